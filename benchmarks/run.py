@@ -1,0 +1,80 @@
+"""The trackvib benchmark suite: ``python benchmarks/run.py [--quick] [--json]``.
+
+Each ``benchmarks/bench_<area>.py`` defines ``cases(quick: bool) -> list[dict]`` where a case is
+``{"key": str, "setup": callable -> callable, "target_s": float | None, "repeats": int}``:
+``setup()`` builds inputs outside the timing and returns the zero-argument function to time.
+Times are medians of the repeats, measured in this one run; compare ratios, not absolute
+seconds (2-core noisy machine).  ``extras(results) -> dict`` (optional) derives ratios etc.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+
+def _modules():
+    for path in sorted(HERE.glob("bench_*.py")):
+        spec = importlib.util.spec_from_file_location(f"trackvib_bench_{path.stem}", path)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        yield mod
+
+
+def time_case(case) -> float:
+    fn = case["setup"]()
+    fn()  # warm-up (imports, caches)
+    times = []
+    for _ in range(case.get("repeats", 5)):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def run(quick=False, progress=True) -> dict:
+    results, targets = {}, {}
+    mods = list(_modules())
+    for mod in mods:
+        for case in mod.cases(quick):
+            if progress:
+                print(f"  timing {case['key']} ...", file=sys.stderr, flush=True)
+            results[case["key"]] = time_case(case)
+            targets[case["key"]] = case.get("target_s")
+    for mod in mods:
+        if hasattr(mod, "extras"):
+            results.update(mod.extras(results))
+    results["targets_s"] = targets
+    results["machine"] = {"platform": platform.platform(), "python": platform.python_version(),
+                          "processor": platform.processor() or platform.machine()}
+    return results
+
+
+def table(results: dict) -> str:
+    lines = [f"{'case':36s} {'value':>12s} {'target':>10s}"]
+    for key, val in results.items():
+        if key in ("targets_s", "machine"):
+            continue
+        tgt = results["targets_s"].get(key)
+        lines.append(f"{key:36s} {val:12.4g} {'' if tgt is None else f'{tgt:10.3g}'}")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    res = run(args.quick)
+    print(json.dumps(res) if args.json else table(res))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Comparison harness: canonical cases, studies, the fidelity report and the ``trackvib`` CLI."""

@@ -1,0 +1,185 @@
+"""The ``trackvib`` command line (contract: shared/notes/cli.md).
+
+Thin by design: parse, dispatch to ``comparisons.commands.<command>_<model>.run(args)``, print
+JSON or a table, write plots atomically.  User errors (:class:`continuum.errors.TrackvibError`)
+become ``trackvib: error: <message>`` on stderr with exit status 2 and no traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import math
+import sys
+
+from continuum.errors import TrackvibError
+
+MODELS = ("continuum", "multibody")
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose errors are one line and exit 2 (no usage dump)."""
+
+    def error(self, message):
+        sys.stderr.write(f"trackvib: error: {message}\n")
+        raise SystemExit(2)
+
+
+def _model_arg(p):
+    p.add_argument("--model", required=True, choices=MODELS, help="which model to run")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="trackvib", description="Continuum vs multibody track vibration benchmark")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True)
+
+    p = sub.add_parser("modes", help="natural frequencies and modes")
+    _model_arg(p)
+    p.add_argument("--case", required=True, choices=("test-span", "circuit"))
+    p.add_argument("--fmax", type=float, default=None, help="highest frequency, Hz (20 circuit / 150 test span)")
+    p.add_argument("--stretching", choices=("quasi-static", "dynamic"), default="quasi-static",
+                   help="continuum span stretching model")
+    p.add_argument("--pitches", type=int, default=None, help="multibody: number of pitches")
+    p.add_argument("--span-length", type=float, default=None, help="test span chord length, m")
+    p.add_argument("--tension", type=float, default=None, help="test span static tension, N")
+    p.add_argument("--bending-stiffness", type=float, default=None, help="multibody bushing k_t, N m/rad")
+    _common(p, plot=True)
+
+    p = sub.add_parser("frf", help="harmonic frequency response")
+    _model_arg(p)
+    p.add_argument("--case", choices=("circuit", "test-span"), default="circuit")
+    p.add_argument("--input", choices=("front-roadwheel", "rear-roadwheel", "actuator"), default=None)
+    p.add_argument("--direction", choices=("longitudinal", "transverse"), default="longitudinal")
+    p.add_argument("--amplitude", type=float, default=0.0305, help="input amplitude, m")
+    p.add_argument("--fmin", type=float, default=0.0, help="Hz")
+    p.add_argument("--fmax", type=float, default=None, help="Hz (14 circuit / 140 test span)")
+    p.add_argument("--points", type=int, default=1401)
+    p.add_argument("--modes", type=int, default=8, help="continuum: retained modes")
+    p.add_argument("--damping", type=float, default=0.05, help="modal damping ratio")
+    _common(p, plot=True)
+
+    p = sub.add_parser("polygonal", help="steady-state response to polygonal action vs speed")
+    _model_arg(p)
+    p.add_argument("--vmin-mph", type=float, default=0.2)
+    p.add_argument("--vmax-mph", type=float, default=7.0)
+    p.add_argument("--points", type=int, default=None, help="281 continuum / 14 multibody")
+    p.add_argument("--modes", type=int, default=8)
+    p.add_argument("--damping", type=float, default=0.05)
+    _common(p, plot=True)
+
+    p = sub.add_parser("bump", help="90 s bump-course response")
+    _model_arg(p)
+    p.add_argument("--duration", type=float, default=90.0, help="s")
+    p.add_argument("--modes", type=int, default=8)
+    p.add_argument("--sample-rate", type=float, default=200.0, help="output sampling, Hz")
+    _common(p, plot=True)
+
+    p = sub.add_parser("export", help="N-mode continuum model as a state-space .npz")
+    p.add_argument("--modes", type=int, default=8)
+    p.add_argument("--out", default="trackvib-statespace.npz")
+    p.add_argument("--json", action="store_true")
+
+    p = sub.add_parser("report", help="run the paper's cases through both models and write the report")
+    p.add_argument("--out", default="trackvib-report")
+    p.add_argument("--quick", action="store_true")
+    p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    p.add_argument("--workers", type=int, default=None, help="local Dask workers")
+    p.add_argument("--json", action="store_true")
+
+    p = sub.add_parser("bench", help="benchmark suite")
+    p.add_argument("--quick", action="store_true")
+    p.add_argument("--json", action="store_true")
+    return parser
+
+
+def _common(p, plot=False):
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    if plot:
+        p.add_argument("--plot", default=None, metavar="FILE.png", help="write a figure")
+
+
+def _command_module(args):
+    name = args.command if not hasattr(args, "model") else f"{args.command}_{args.model}"
+    try:
+        return importlib.import_module(f"comparisons.commands.{name}")
+    except ModuleNotFoundError as exc:
+        if exc.name == f"comparisons.commands.{name}":
+            what = f"--model {args.model}" if hasattr(args, "model") else "this command"
+            raise TrackvibError(f"{args.command}: {what} is not available yet "
+                                f"(available models: {', '.join(_available(args.command))})") from None
+        raise
+
+
+def _available(command):
+    out = []
+    for m in MODELS:
+        try:
+            importlib.import_module(f"comparisons.commands.{command}_{m}")
+            out.append(m)
+        except ModuleNotFoundError:
+            pass
+    return out or ["none"]
+
+
+def format_table(result: dict) -> str:
+    """A readable rendering of a command's result: scalars first, then aligned columns."""
+    lines, columns = [], {}
+    for key, val in result.items():
+        if isinstance(val, dict) and all(isinstance(v, list) for v in val.values()):
+            for k, v in val.items():
+                columns[f"{key}[{k}]"] = v
+        elif isinstance(val, list) and val and not isinstance(val[0], (list, dict)):
+            columns[key] = val
+        else:
+            lines.append(f"{key}: {_fmt(val)}")
+    groups = {}
+    for k, v in columns.items():
+        groups.setdefault(len(v), []).append(k)
+    for n, keys in groups.items():
+        widths = [max(len(k), 12) for k in keys]
+        lines.append("  ".join(k.rjust(w) for k, w in zip(keys, widths)))
+        for i in range(n):
+            lines.append("  ".join(_fmt(columns[k][i]).rjust(w) for k, w in zip(keys, widths)))
+    return "\n".join(lines)
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.6g}" if math.isfinite(v) else str(v)
+    if isinstance(v, dict):
+        return ", ".join(f"{k}={_fmt(x)}" for k, x in v.items())
+    return str(v)
+
+
+def run(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    module = _command_module(args)
+    result = module.run(args)
+    plot_path = getattr(args, "plot", None)
+    if plot_path:
+        if not hasattr(module, "plot"):
+            raise TrackvibError(f"--plot is not available for {args.command} --model {args.model}")
+        from comparisons.output import save_figure
+        save_figure(module.plot(result, args), plot_path)
+    if args.json:
+        sys.stdout.write(json.dumps(result, allow_nan=False) + "\n")
+    else:
+        text = module.table(result) if hasattr(module, "table") else format_table(result)
+        sys.stdout.write(text + "\n")
+    return 0
+
+
+def main(argv=None) -> None:
+    try:
+        code = run(argv)
+    except TrackvibError as exc:
+        sys.stderr.write(f"trackvib: error: {exc}\n")
+        code = 2
+    except KeyboardInterrupt:
+        sys.stderr.write("trackvib: interrupted\n")
+        code = 130
+    raise SystemExit(code)
+
+
+if __name__ == "__main__":
+    main()
