@@ -1,0 +1,11 @@
+"""``trackvib report``: run the paper's cases through both models and write the fidelity report."""
+from comparisons.report import make_report
+from comparisons.sweep import Sweeper
+
+
+def run(args):
+    sweeper = Sweeper.default(scheduler=args.scheduler, workers=args.workers, progress=not args.json)
+    try:
+        return make_report(args.out, quick=args.quick, sweeper=sweeper, progress=not args.json)
+    finally:
+        sweeper.close()
