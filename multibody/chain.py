@@ -290,6 +290,37 @@ class Chain:
                                                                               configuration=cfg))[:2])
         return out
 
+    def pin_jacobian(self, mbs, pin: int, configuration=None) -> np.ndarray:
+        """(2, n_ode2) matrix mapping small ODE2 increments to the (x, y) displacement (m) of pin ``pin``
+        (linearised at ``configuration``, default Current; inner pins = mean of the two pitch ends).
+
+        Use it to sample mode shapes or harmonic responses at the pins.
+        """
+        pin = check_int("pin", pin, 0, self.n_pins - 1)
+        pose = self.pitch_poses(mbs, configuration)
+        idx = self.ode2_indices(mbs)
+        n_ode2 = mbs.systemData.ODE2Size()
+        half = 0.5 * self.pitch_length_m
+        n = self.n_pitches
+        ends = []  # (pitch, sign): sign +1 right end, -1 left end
+        if self.closed:
+            ends = [((pin - 1) % n, 1.0), (pin, -1.0)]
+        elif pin == 0:
+            ends = [(0, -1.0)]
+        elif pin == n:
+            ends = [(n - 1, 1.0)]
+        else:
+            ends = [(pin - 1, 1.0), (pin, -1.0)]
+        jac = np.zeros((2, n_ode2))
+        for i, sign in ends:
+            th = pose[i, 2]
+            w = 1.0 / len(ends)
+            jac[0, idx[i, 0]] += w
+            jac[1, idx[i, 1]] += w
+            jac[0, idx[i, 2]] += -w * sign * half * math.sin(th)
+            jac[1, idx[i, 2]] += w * sign * half * math.cos(th)
+        return jac
+
     @property
     def end_pin_stiffness_n_per_m(self) -> float:
         """Default stiffness of an end-pin (support) bushing, N/m."""
@@ -303,7 +334,7 @@ def _wrap_angle(a):
 def add_chain(mbs, pin_positions, track: TrackProperties, bushing: Bushing, *, closed: bool = False,
               pitch_length_m: float | None = None, pitch_mass_kg: float | None = None,
               pitch_inertia_kg_m2: float | None = None, gravity_m_s2: float | None = None,
-              bending_rest_angle_rad=None) -> Chain:
+              bending_rest_angle_rad=None, reference_poses=None) -> Chain:
     """Add N rigid pitches joined by bushings to ``mbs`` (not assembled).
 
     Parameters
@@ -330,6 +361,9 @@ def add_chain(mbs, pin_positions, track: TrackProperties, bushing: Bushing, *, c
     bending_rest_angle_rad : float or array, optional
         Relative angle phi_rest (rad) at which each bending spring is unstressed (one value or one
         per bending spring in pin order); default from data/bushing.toml (0 = straight).
+    reference_poses : array (N, 3), optional
+        Explicit reference centre x, y (m) and angle (rad) of each pitch, overriding the placement
+        from ``pin_positions`` (which then only fixes N and the default pitch length).
 
     Returns
     -------
@@ -361,11 +395,16 @@ def add_chain(mbs, pin_positions, track: TrackProperties, bushing: Bushing, *, c
     if rest.shape != (n_bend,):
         raise TrackvibError(f"bending_rest_angle_rad must be one value or {n_bend} values, got {rest.shape}")
 
-    centres = pins[:n] + 0.5 * chords
-    angles = np.arctan2(chords[:, 1], chords[:, 0])
-    if closed:  # unwrap so consecutive angles differ by less than pi
-        angles = np.unwrap(angles)
-    poses = np.column_stack([centres, angles])
+    if reference_poses is None:
+        centres = pins[:n] + 0.5 * chords
+        angles = np.arctan2(chords[:, 1], chords[:, 0])
+        if closed:  # unwrap so consecutive angles differ by less than pi
+            angles = np.unwrap(angles)
+        poses = np.column_stack([centres, angles])
+    else:
+        poses = np.array(reference_poses, dtype=float)
+        if poses.shape != (n, 3) or not np.all(np.isfinite(poses)):
+            raise TrackvibError(f"reference_poses must be finite with shape ({n}, 3), got {poses.shape}")
     half = 0.5 * ell
 
     nodes, bodies, lm, rm, rotm, massm = [], [], [], [], [], []
@@ -400,7 +439,7 @@ def add_chain(mbs, pin_positions, track: TrackProperties, bushing: Bushing, *, c
             # moment kt*(phi - phi_rest); coordinate markers measure displacements from the
             # reference, phi = (theta_ref_b - theta_ref_a) + (q_b - q_a)
             d_ref = float(_wrap_angle(poses[b, 2] - poses[a, 2]))
-            rest_j = float(rest[pin - 1] if not closed else rest[pin])
+            rest_j = float(rest[pin - 1] if not closed else rest[pin])  # pin order
             bending[pin] = mbs.AddObject(ei.ObjectConnectorCoordinateSpringDamper(
                 markerNumbers=[rotm[a], rotm[b]], stiffness=kt, damping=ct, offset=rest_j - d_ref,
                 visualization={"show": False, "drawSize": -1.0, "color": [-1.0, -1.0, -1.0, -1.0]}))

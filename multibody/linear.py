@@ -23,7 +23,7 @@ Public API
 ----------
 ``solve_statics(mbs, *, load_steps=1, stabilizer=0.0, relative_tolerance=1e-8, max_iterations=50)
 -> exudyn.SimulationSettings``; ``linearized_system(mbs, prescribed_coordinates=()) -> LinearSystem``;
-``linear_modes(system, n_modes=None) -> Modes``; ``exudyn_frequencies_hz(mbs, constrained_coordinates)``;
+``linear_modes(system, n_modes=None, fmax_hz=None) -> Modes``; ``exudyn_frequencies_hz(mbs, constrained_coordinates)``;
 ``classify_modes(chain, mbs, shapes, tolerance=1e-3) -> (kinds, node_counts, longitudinal_fraction)``;
 ``modal_frf(system, modes, frequencies_hz, prescribed_amplitude, damping_ratio) -> HarmonicResponse``;
 ``direct_frf(system, frequencies_hz, prescribed_amplitude) -> HarmonicResponse``.
@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from continuum.errors import TrackvibError, check_int, check_range
+from continuum.errors import TrackvibError, check_int, check_positive, check_range
 
 
 # ----------------------------------------------------------------------------- statics
@@ -198,13 +198,19 @@ class Modes:
     shapes: np.ndarray
 
 
-def linear_modes(system: LinearSystem, n_modes: int | None = None) -> Modes:
+def linear_modes(system: LinearSystem, n_modes: int | None = None, fmax_hz: float | None = None) -> Modes:
     """Eigen-solution of K_ff phi = w^2 M_ff phi (symmetrised K), mass-normalised.
+
+    With a diagonal M_ff (rigid 2-D bodies referenced at their centres) the problem is brought to
+    standard form D^-1/2 K D^-1/2 and, if that matrix is banded (a chain in pitch order), solved by
+    LAPACK's banded solver; otherwise a dense generalized solve.
 
     Parameters
     ----------
     n_modes : int, optional
         Keep the lowest ``n_modes`` (default all).
+    fmax_hz : float, optional
+        Keep only modes below ``fmax_hz`` (computed selectively; cheaper).
 
     Raises
     ------
@@ -214,10 +220,40 @@ def linear_modes(system: LinearSystem, n_modes: int | None = None) -> Modes:
     mff = system.block("mass", "free", "free")
     kff = system.block("stiffness", "free", "free")
     kff = 0.5 * (kff + kff.T)
-    w2, phi = scipy.linalg.eigh(kff, 0.5 * (mff + mff.T))
-    scale = max(abs(w2).max(), 1.0)
-    if w2[0] < -1e-8 * scale:
-        raise TrackvibError(f"multibody linearised stiffness is indefinite (omega^2 = {w2[0]:.3g}): "
+    mff = 0.5 * (mff + mff.T)
+    n = len(kff)
+    w2_max = None if fmax_hz is None else (2 * np.pi * check_positive("fmax", fmax_hz, "Hz")) ** 2
+    diag = np.diag(mff)
+    if np.all(diag > 0) and not np.any(mff - np.diag(diag)):
+        dinv = 1.0 / np.sqrt(diag)
+        a = kff * dinv[:, None] * dinv[None, :]
+        rows, cols = np.nonzero(a)
+        bw = int(np.max(np.abs(rows - cols))) if len(rows) else 0
+        scale = float(np.max(np.abs(np.diag(a)))) if n else 1.0
+        if bw < n // 4:
+            ab = np.zeros((bw + 1, n))
+            for k in range(bw + 1):
+                ab[bw - k, k:] = np.diagonal(a, k)
+            if w2_max is None:
+                w2, y = scipy.linalg.eig_banded(ab)
+            else:
+                w2, y = scipy.linalg.eig_banded(ab, select="v", select_range=(-2.0 * scale, w2_max))
+        elif w2_max is None:
+            w2, y = np.linalg.eigh(a)
+        else:
+            w2, y = scipy.linalg.eigh(a, subset_by_value=(-2.0 * scale, w2_max))
+        phi = y * dinv[:, None]
+        # lowest eigenvalue (for the stability check) if not in the selection
+        w2_min = w2[0] if len(w2) else scipy.linalg.eigh(a, eigvals_only=True, subset_by_index=(0, 0))[0]
+    else:
+        scale = float(np.max(np.abs(np.diag(kff))) / max(np.max(np.abs(np.diag(mff))), 1e-300))
+        if w2_max is None:
+            w2, phi = scipy.linalg.eigh(kff, mff, driver="gvd")
+        else:
+            w2, phi = scipy.linalg.eigh(kff, mff, subset_by_value=(-2.0 * scale, w2_max), driver="gvx")
+        w2_min = w2[0] if len(w2) else scipy.linalg.eigh(kff, mff, eigvals_only=True, subset_by_index=(0, 0))[0]
+    if w2_min < -1e-8 * max(scale, 1.0):
+        raise TrackvibError(f"multibody linearised stiffness is indefinite (omega^2 = {w2_min:.3g}): "
                             "the static state is not a stable equilibrium")
     if n_modes is not None:
         n_modes = check_int("n_modes", n_modes, 1, len(w2))
@@ -236,35 +272,41 @@ def exudyn_frequencies_hz(mbs, constrained_coordinates=()) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- classification
-def pitch_motion(chain, mbs, shape) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pitch-centre motion of a shape in each pitch's static frame.
+def pitch_motion(chain, mbs, shapes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pitch-centre motion of shape(s) in each pitch's static (Current) frame.
+
+    Parameters
+    ----------
+    shapes : ndarray (n_ode2,) or (n_ode2, n_modes)
 
     Returns
     -------
-    tangential, normal, rotation : ndarray (N,)
+    tangential, normal, rotation : ndarray (N,) or (N, n_modes)
         Centre displacement along / normal to the static pitch axis (m) and rotation (rad).
     """
     idx = chain.ode2_indices(mbs)
     theta = chain.pitch_poses(mbs)[:, 2]
-    dx, dy, dth = (np.asarray(shape)[idx[:, i]] for i in range(3))
+    q = np.asarray(shapes)
+    dx, dy, dth = (q[idx[:, i]] for i in range(3))
     c, s = np.cos(theta), np.sin(theta)
+    if q.ndim == 2:
+        c, s = c[:, None], s[:, None]
     return c * dx + s * dy, -s * dx + c * dy, dth
 
 
-def pin_motion(chain, mbs, shape) -> tuple[np.ndarray, np.ndarray]:
-    """Pin displacement (m) along / normal to the local chain tangent, one entry per pin.
+def pin_motion(chain, mbs, shapes) -> tuple[np.ndarray, np.ndarray]:
+    """Pin displacement (m) along / normal to the local chain tangent, one row per pin.
 
     The end pins of an open chain are the pitch-end points; inner pins the mean of the two
-    pitch ends.  Tangent at a pin = mean of the adjacent pitch axes.
+    pitch ends.  Tangent at a pin = mean of the adjacent pitch axes (small-angle mean).
     """
-    t, nrm, rot = pitch_motion(chain, mbs, shape)
+    t, nrm, rot = pitch_motion(chain, mbs, shapes)
     half = 0.5 * chain.pitch_length_m
-    # displacement of left / right pitch ends in the pitch frame: (t, n -/+ half*rot)
     left_n, right_n = nrm - half * rot, nrm + half * rot
     if chain.closed:
-        return 0.5 * (t + np.roll(t, 1)), 0.5 * (left_n + np.roll(right_n, 1))
-    tang = np.concatenate([[t[0]], 0.5 * (t[1:] + t[:-1]), [t[-1]]])
-    norm = np.concatenate([[left_n[0]], 0.5 * (left_n[1:] + right_n[:-1]), [right_n[-1]]])
+        return 0.5 * (t + np.roll(t, 1, axis=0)), 0.5 * (left_n + np.roll(right_n, 1, axis=0))
+    tang = np.concatenate([t[:1], 0.5 * (t[1:] + t[:-1]), t[-1:]])
+    norm = np.concatenate([left_n[:1], 0.5 * (left_n[1:] + right_n[:-1]), right_n[-1:]])
     return tang, norm
 
 
@@ -295,19 +337,17 @@ def classify_modes(chain, mbs, shapes, tolerance: float = 1e-3):
     longitudinal_fraction : ndarray (n_modes,)
         Share of the kinetic energy in motion along the pitch axes.
     """
+    q = np.asarray(shapes).reshape(np.shape(shapes)[0], -1)
     m, j = chain.pitch_mass_kg, chain.pitch_inertia_kg_m2
-    kinds, nodes, frac = [], [], []
-    for col in np.asarray(shapes).T:
-        t, nrm, rot = pitch_motion(chain, mbs, col)
-        e_long = m * np.sum(t ** 2)
-        e_tr = m * np.sum(nrm ** 2) + j * np.sum(rot ** 2)
-        f = e_long / (e_long + e_tr) if e_long + e_tr > 0 else 0.0
-        kind = "longitudinal" if f > 0.5 else "transverse"
-        pt, pn = pin_motion(chain, mbs, col)
-        nodes.append(count_nodes(pt if kind == "longitudinal" else pn, tolerance))
-        kinds.append(kind)
-        frac.append(f)
-    return kinds, nodes, np.array(frac)
+    t, nrm, rot = pitch_motion(chain, mbs, q)
+    e_long = m * np.sum(t ** 2, axis=0)
+    e_tr = m * np.sum(nrm ** 2, axis=0) + j * np.sum(rot ** 2, axis=0)
+    total = e_long + e_tr
+    frac = np.divide(e_long, total, out=np.zeros_like(total), where=total > 0)
+    pt, pn = pin_motion(chain, mbs, q)
+    kinds = ["longitudinal" if f > 0.5 else "transverse" for f in frac]
+    nodes = [count_nodes(pt[:, i] if kinds[i] == "longitudinal" else pn[:, i], tolerance) for i in range(len(kinds))]
+    return kinds, nodes, frac
 
 
 # ----------------------------------------------------------------------------- harmonic response

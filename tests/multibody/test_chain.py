@@ -43,7 +43,8 @@ def test_free_ring_has_three_rigid_body_modes_and_no_stress_when_rest_angle_matc
     SC, mbs, chain = _ring(n=n, rest=2 * np.pi / n)
     modes = li.linear_modes(li.linearized_system(mbs))
     w = modes.frequencies_hz
-    assert np.all(w[:3] < 1e-6 * w[3])     # x, y translation + rotation of the whole ring
+    # x, y translation + rotation of the whole ring; round-off floor: omega^2 ~ eps * max(omega^2)
+    assert np.all(w[:3] < 1e-4 * w[3])
     assert w[3] > 1.0
     for obj in list(chain.bending_springs.values()) + list(chain.bushings.values()):
         assert np.all(np.abs(mbs.GetObjectOutput(obj, exu.OutputVariableType.Force)) < 1e-6)

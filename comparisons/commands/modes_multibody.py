@@ -1,0 +1,109 @@
+"""``trackvib modes --model multibody``: linearised modes of the exudyn chain models.
+
+``--case test-span``: the 7-pitch test span (:mod:`multibody.test_span`), statics solved and
+checked, modes about the sagged state below ``--fmax`` (default 150 Hz), classified.
+``--case circuit``: dispatched to :mod:`comparisons.commands.circuit_multibody` (``modes(args)``).
+"""
+from __future__ import annotations
+
+import importlib
+
+from continuum.errors import TrackvibError, check_int, check_nonnegative, check_positive
+from continuum.params import load_test_span_meta
+
+TEST_SPAN_FMAX_HZ = 150.0  # contract default (shared/notes/cli.md)
+
+
+def circuit_command():
+    """The circuit engineer's command module, or a TrackvibError if it has not landed."""
+    try:
+        return importlib.import_module("comparisons.commands.circuit_multibody")
+    except ModuleNotFoundError as exc:
+        if exc.name == "comparisons.commands.circuit_multibody":
+            raise TrackvibError("multibody circuit not available yet") from None
+        raise
+
+
+def test_span_inputs(args) -> dict:
+    """Validated test-span keyword arguments for :func:`multibody.test_span.build_test_span`."""
+    out = {}
+    if getattr(args, "pitches", None) is not None:
+        out["pitches"] = check_int("--pitches", args.pitches, 2)
+    if getattr(args, "span_length", None) is not None:
+        out["span_length_m"] = check_positive("--span-length", args.span_length, "m")
+    if getattr(args, "tension", None) is not None:
+        out["tension_n"] = check_positive("--tension", args.tension, "N")
+    if getattr(args, "bending_stiffness", None) is not None:
+        out["bending_stiffness_nm_per_rad"] = check_nonnegative("--bending-stiffness", args.bending_stiffness,
+                                                                "N m/rad")
+    return out
+
+
+test_span_inputs.__test__ = False
+
+
+def run(args) -> dict:
+    if args.case == "circuit":
+        return circuit_command().modes(args)
+    from multibody import test_span as ts
+
+    fmax = TEST_SPAN_FMAX_HZ if args.fmax is None else check_positive("--fmax", args.fmax, "Hz")
+    model = ts.build_test_span(**test_span_inputs(args))
+    modes = ts.span_modes(model, fmax)
+    meta = load_test_span_meta()
+    first_long = modes.first_longitudinal_hz
+    return {
+        "model": "multibody",
+        "case": "test-span",
+        "frequencies_hz": [float(f) for f in modes.frequencies_hz],
+        "kind": list(modes.kinds),
+        "node_count": [int(n) for n in modes.node_counts],
+        "static_tension_n": float(model.static_tension_n),
+        "static_sag_m": float(model.static_sag_m),
+        "pitches": int(model.pitches),
+        "pitch_length_m": float(model.chain.pitch_length_m),
+        "span_length_m": float(model.params.span_length_m),
+        "bending_stiffness_nm_per_rad": float(model.chain.bushing.bending_stiffness_nm_per_rad),
+        "fmax_hz": float(fmax),
+        "first_longitudinal_hz": None if first_long is None else float(first_long),
+        "longitudinal_measured_hz": float(meta["longitudinal_measured_hz"]),
+    }
+
+
+def table(result) -> str:
+    if result.get("case") != "test-span":
+        from comparisons.cli import format_table
+        return format_table(result)
+    lines = [f"multibody test span: {result['pitches']} pitches of {result['pitch_length_m']:.5g} m, "
+             f"span {result['span_length_m']:.5g} m, k_t = {result['bending_stiffness_nm_per_rad']:g} N m/rad",
+             f"static tension {result['static_tension_n']:.6g} N, mid-span sag {result['static_sag_m'] * 1e3:.4g} mm",
+             f"{'mode':>4s} {'frequency_hz':>13s} {'kind':>13s} {'nodes':>6s}"]
+    for i, (f, k, n) in enumerate(zip(result["frequencies_hz"], result["kind"], result["node_count"]), 1):
+        lines.append(f"{i:4d} {f:13.4f} {k:>13s} {n:6d}")
+    fl = result["first_longitudinal_hz"]
+    lines.append(f"first longitudinal mode: {'none below fmax' if fl is None else f'{fl:.2f} Hz'} "
+                 f"(paper measured ~{result['longitudinal_measured_hz']:g} Hz)")
+    return "\n".join(lines)
+
+
+def plot(result, args):
+    if result.get("case") != "test-span":
+        mod = circuit_command()
+        if not hasattr(mod, "plot_modes"):
+            raise TrackvibError("--plot is not available for modes --model multibody --case circuit")
+        return mod.plot_modes(result, args)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for f, k in zip(result["frequencies_hz"], result["kind"]):
+        ax.axvline(f, color="C0" if k == "transverse" else "C3", lw=1.5)
+    ax.axvline(result["longitudinal_measured_hz"], color="k", ls=":", lw=1, label="paper: longitudinal ~110 Hz")
+    ax.plot([], [], color="C0", label="transverse")
+    ax.plot([], [], color="C3", label="longitudinal")
+    ax.set_xlabel("frequency, Hz")
+    ax.set_yticks([])
+    ax.set_title(f"multibody test span: {result['pitches']} pitches, T = {result['static_tension_n'] / 1e3:.1f} kN")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
