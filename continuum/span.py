@@ -140,26 +140,27 @@ def quasi_static_fields(span: SpanElement, omega_rad_s: float, coefficients, s_m
     Parameters
     ----------
     span : SpanElement
-    omega_rad_s : float
+    omega_rad_s : float or array
         Circular frequency w > 0, rad/s.
     coefficients : sequence (A, B, F, G)
         A, B, G in m; F the (uniform) dynamic strain, dimensionless. May be complex.
     s_m : array_like
-        Positions S along the span, m.
+        Positions S along the span, m.  ``omega_rad_s``, the coefficients and ``s_m`` broadcast
+        (e.g. one mode per column: w and coefficients shaped (k,), s shaped (n, 1)).
 
     Returns
     -------
-    (U, V, strain) : arrays shaped like ``s_m`` (m, m, dimensionless).
+    (U, V, strain) : arrays of the broadcast shape (m, m, dimensionless).
     """
     a_coef, b_coef, f_coef, g_coef = coefficients
     s = np.asarray(s_m, dtype=float)
-    a = float(wavenumber(span, omega_rad_s))
-    c = float(particular_coefficient(span, omega_rad_s))
+    a = wavenumber(span, omega_rad_s)
+    c = particular_coefficient(span, omega_rad_s)
     sin, cos = np.sin(a * s), np.cos(a * s)
     v = a_coef * sin + b_coef * cos - c * f_coef
     int_v = a_coef * (1.0 - cos) / a + b_coef * sin / a - c * f_coef * s
     u = f_coef * s + span.curvature_per_m * int_v + g_coef
-    strain = f_coef * np.ones_like(s)
+    strain = f_coef * np.ones_like(u)
     return u, v, strain
 
 
@@ -184,13 +185,63 @@ def state_matrix(span: SpanElement, omega_rad_s, stretching: str = "dynamic"):
     return m
 
 
+def _even_odd_parts(sq, s):
+    """cosh(sqrt(sq) s) and sinh(sqrt(sq) s)/sqrt(sq), real, for real sq of either sign."""
+    k = np.sqrt(np.abs(sq))
+    ks = k * s
+    pos = sq > 0
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        g = np.where(pos, np.cosh(ks), np.cos(ks))
+        h = np.where(pos, np.sinh(ks), np.sin(ks)) / np.where(k > 0, k, 1.0)
+    h = np.where(k * np.maximum(np.abs(s), 1e-300) < 1e-8, s * (1.0 + sq * s * s / 6.0), h)
+    return g, h
+
+
 def transfer_matrix(span: SpanElement, omega_rad_s, s_m, stretching: str = "dynamic"):
     """Transfer matrix exp(M(w) S): z(S) = T z(0), for z = (U, eps, V, V').
 
     ``omega_rad_s`` and ``s_m`` broadcast; result shape broadcast + (4, 4).
+
+    Closed form: M has the eigenvalues +-mu_1, +-mu_2 (its characteristic polynomial is even),
+    mu^2 = s_1, s_2 the roots of s^2 - (tr M^2 / 2) s + det M, and
+    exp(M S) = g(M^2) + M h(M^2) with g = cosh(sqrt(s) S), h = sinh(sqrt(s) S)/sqrt(s)
+    interpolated linearly in M^2 through s_1, s_2 (exact: the minimal polynomial of M^2 is
+    (x - s_1)(x - s_2)).  Falls back to ``scipy.linalg.expm`` if s_1 and s_2 nearly coincide.
     """
     w, s = np.broadcast_arrays(np.asarray(omega_rad_s, dtype=float), np.asarray(s_m, dtype=float))
-    return expm(state_matrix(span, w, stretching) * s[..., None, None])
+    m = state_matrix(span, w, stretching)
+    m2 = m @ m
+    half_trace = 0.5 * np.trace(m2, axis1=-2, axis2=-1)
+    det = np.linalg.det(m)
+    root = np.sqrt(np.maximum(half_trace ** 2 - 4.0 * det, 0.0) / 4.0)
+    half = 0.5 * half_trace
+    big = half + np.where(half < 0, -root, root)           # larger-magnitude root
+    small = np.where(big != 0, det / np.where(big != 0, big, 1.0), 0.0)
+    gap = small - big
+    ok = np.abs(gap) > 1e-9 * np.maximum(np.abs(big), 1e-300)
+    gap = np.where(ok, gap, 1.0)
+    g1, h1 = _even_odd_parts(small, s)
+    g2, h2 = _even_odd_parts(big, s)
+    a1 = (g1 - g2) / gap
+    b1 = (h1 - h2) / gap
+    # both roots small (low w): divided differences from the series, no cancellation
+    s2 = s * s
+    low = np.abs(big) * s2 < 1e-2
+    if np.any(low):
+        p1 = small + big
+        p2 = small * small + small * big + big * big
+        p3 = p1 * (small * small + big * big)
+        a1 = np.where(low, s2 / 2 + p1 * s2 ** 2 / 24 + p2 * s2 ** 3 / 720 + p3 * s2 ** 4 / 40320, a1)
+        b1 = np.where(low, s * (s2 / 6 + p1 * s2 ** 2 / 120 + p2 * s2 ** 3 / 5040 + p3 * s2 ** 4 / 362880), b1)
+        ok = ok | low
+    a0 = g1 - a1 * small
+    b0 = h1 - b1 * small
+    eye = np.eye(4)
+    t = a0[..., None, None] * eye + a1[..., None, None] * m2 \
+        + m @ (b0[..., None, None] * eye + b1[..., None, None] * m2)
+    if not np.all(ok):
+        t[~ok] = expm(m[~ok] * s[~ok][..., None, None])
+    return t
 
 
 def end_stiffness(span: SpanElement, omega_rad_s, stretching: str = "dynamic"):

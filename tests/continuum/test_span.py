@@ -115,3 +115,16 @@ def test_bad_fmax_and_stretching():
         irvine_frequencies_hz(span, 0.0)
     with pytest.raises(TrackvibError, match="stretching"):
         natural_frequencies(SpanChain((span,)), 10.0, stretching="static")
+
+
+@pytest.mark.parametrize("stretching", ["quasi-static", "dynamic"])
+def test_closed_form_transfer_matrix_equals_expm(stretching):
+    # exp(M S) = g(M^2) + M h(M^2) (span.transfer_matrix) vs scipy's Pade expm, 1e-11 relative
+    from scipy.linalg import expm
+    from continuum.span import state_matrix, transfer_matrix
+    span = _test_span(3.0, length=2.95)
+    w = np.array([1e-5, 0.3, 6.0, 40.0, 300.0, 3000.0])
+    t = transfer_matrix(span, w, span.length_m, stretching)
+    e = expm(state_matrix(span, w, stretching) * span.length_m)
+    scale = np.max(np.abs(e), axis=(1, 2))[:, None, None]
+    np.testing.assert_allclose(t / scale, e / scale, atol=1e-11)
