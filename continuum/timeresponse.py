@@ -1,0 +1,235 @@
+"""Time response of the N-mode model by exact discretisation of the modal equations (paper eq 29).
+
+Each modal equation ``b'' + 2 zeta w b' + w^2 b = -G q'' - P q`` (see :mod:`continuum.forcing`)
+is written, without differentiating the input, as
+
+    b = -G q + b~,     b~ = [(2 zeta w G) s + (w^2 G - P)] / (s^2 + 2 zeta w s + w^2)  q,
+
+so the prescribed boundary displacements q(t) enter directly; the accelerations q'' of the App. A
+transformation never have to be formed (a sampled roadarm angle is enough).  The strictly proper
+part is discretised *exactly* for a first-order hold (inputs piecewise linear between samples):
+the 2x2 modal system and the hold integrals come from one batched matrix exponential for all
+modes, the result is a second-order recursive filter per mode applied with
+:func:`scipy.signal.lfilter` (compiled; no Python loop over time steps, no ``lsim``/``dlsim``).
+The system starts at rest in the static configuration of the first input sample.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.signal
+
+from .errors import TrackvibError, check_positive
+from .forcing import ModalForcedModel
+
+
+@dataclass(frozen=True)
+class DiscreteModalFilters:
+    """Second-order discrete filters per mode for a time step (FOH-exact).
+
+    Attributes
+    ----------
+    time_step_s : float
+    b_displacement, b_velocity : ndarray (N, 3)
+        Numerators of ``x1/u`` and ``x2/u`` for ``x1'' + 2 zeta w x1' + w^2 x1 = u``, ``x2 = x1'``.
+    a : ndarray (N, 3)
+        Common denominators ``[1, -tr(Phi), det(Phi)]``.
+    """
+
+    time_step_s: float
+    b_displacement: np.ndarray
+    b_velocity: np.ndarray
+    a: np.ndarray
+
+
+def discretise_modes(frequencies_rad_s, damping_ratio: float, time_step_s: float) -> DiscreteModalFilters:
+    """Exact first-order-hold discretisation of ``x'' + 2 zeta w x' + w^2 x = u`` for every mode.
+
+    With ``u`` linear between samples, ``x_{k+1} = Phi x_k + Gamma0 u_k + Gamma1 (u_{k+1}-u_k)/h``
+    with ``Phi = e^{Ah}``, ``Gamma0 = int_0^h e^{As} ds B = A^-1 (Phi - I) B`` and
+    ``Gamma1 = int_0^h e^{As} (h - s) ds B = A^-1 (Gamma0 - h B)`` (integration by parts), all in
+    closed form for the under-damped oscillator (``0 <= zeta < 1``), vectorised over modes.
+    The discrete transfer functions follow from ``C adj(zI - Phi) (Gamma0 - Gamma1/h + z Gamma1/h)``.
+    """
+    h = check_positive("time step", time_step_s, "s")
+    w = np.asarray(frequencies_rad_s, dtype=float)
+    z = float(damping_ratio)
+    if np.any(w <= 0) or not 0 <= z < 1:
+        raise TrackvibError("modal frequencies must be > 0 and the damping ratio in [0, 1)")
+    sigma = z * w
+    wd = w * np.sqrt(1 - z * z)
+    decay = np.exp(-sigma * h)
+    c, s = np.cos(wd * h), np.sin(wd * h)
+    p11 = decay * (c + sigma / wd * s)
+    p12 = decay * s / wd
+    p21 = -w**2 * p12
+    p22 = decay * (c - sigma / wd * s)
+    w2 = w**2
+    # A^-1 = [[-2 z w, -1], [w^2, 0]] / w^2 ;  B = [0, 1]
+    g0 = np.stack([(-2 * z * w * p12 - (p22 - 1)) / w2, p12], axis=1)          # A^-1 (Phi - I) B
+    r = g0 - np.stack([np.zeros_like(w), np.full_like(w, h)], axis=1)           # Gamma0 - h B
+    g1 = np.stack([(-2 * z * w * r[:, 0] - r[:, 1]) / w2, r[:, 0]], axis=1)     # A^-1 (...)
+    g = g0 - g1 / h
+    f = g1 / h
+    a = np.stack([np.ones_like(w), -(p11 + p22), p11 * p22 - p12 * p21], axis=1)
+    b_x1 = np.stack([f[:, 0], g[:, 0] - p22 * f[:, 0] + p12 * f[:, 1], -p22 * g[:, 0] + p12 * g[:, 1]], axis=1)
+    b_x2 = np.stack([f[:, 1], p21 * f[:, 0] + g[:, 1] - p11 * f[:, 1], p21 * g[:, 0] - p11 * g[:, 1]], axis=1)
+    return DiscreteModalFilters(h, b_x1, b_x2, a)
+
+
+def discretise_modes_expm(frequencies_rad_s, damping_ratio: float, time_step_s: float) -> DiscreteModalFilters:
+    """Reference implementation of :func:`discretise_modes` from the exponential of the augmented
+    matrix ``[[A, B, 0], [0, 0, 1], [0, 0, 0]] h`` (used by the tests as an independent check)."""
+    h = check_positive("time step", time_step_s, "s")
+    w = np.asarray(frequencies_rad_s, dtype=float)
+    n = len(w)
+    aug = np.zeros((n, 4, 4))
+    aug[:, 0, 1] = 1.0
+    aug[:, 1, 0] = -w**2
+    aug[:, 1, 1] = -2 * damping_ratio * w
+    aug[:, 1, 2] = 1.0
+    aug[:, 2, 3] = 1.0
+    e = scipy.linalg.expm(aug * h)
+    phi, g0, g1 = e[:, :2, :2], e[:, :2, 2], e[:, :2, 3]
+    g, f = g0 - g1 / h, g1 / h
+    p11, p12, p21, p22 = phi[:, 0, 0], phi[:, 0, 1], phi[:, 1, 0], phi[:, 1, 1]
+    a = np.stack([np.ones(n), -(p11 + p22), p11 * p22 - p12 * p21], axis=1)
+    b_x1 = np.stack([f[:, 0], g[:, 0] - p22 * f[:, 0] + p12 * f[:, 1], -p22 * g[:, 0] + p12 * g[:, 1]], axis=1)
+    b_x2 = np.stack([f[:, 1], p21 * f[:, 0] + g[:, 1] - p11 * f[:, 1], p21 * g[:, 0] - p11 * g[:, 1]], axis=1)
+    return DiscreteModalFilters(h, b_x1, b_x2, a)
+
+
+def _steady_zi(b: np.ndarray, a: np.ndarray, u0: float) -> np.ndarray:
+    """Initial state of a transposed direct-form-II biquad at steady state for constant input ``u0``."""
+    gain = b.sum() / a.sum()
+    y = gain * u0
+    z1 = b[2] * u0 - a[2] * y
+    z0 = b[1] * u0 - a[1] * y + z1
+    return np.array([z0, z1])
+
+
+@dataclass(frozen=True)
+class TimeResponse:
+    """Outputs of a time simulation.
+
+    Attributes
+    ----------
+    time_s : ndarray (T,)
+    outputs : ndarray (10, T)
+        Rows as ``output_names`` (mid-span V of spans 1-5 in m, then dynamic tensions in N).
+    filtered_coordinates : ndarray (N, T)
+        ``b~ = b + G q`` (the filter states); :attr:`modal_coordinates` gives ``b``.
+    inputs_m : ndarray (6, T)
+    inertia_participation : ndarray (N, 6)
+    output_names : tuple of str
+    """
+
+    time_s: np.ndarray
+    outputs: np.ndarray
+    filtered_coordinates: np.ndarray
+    inputs_m: np.ndarray
+    inertia_participation: np.ndarray
+    output_names: tuple
+
+    @property
+    def modal_coordinates(self) -> np.ndarray:
+        """Modal coordinates b_j(t) of eq (29), shape (N, T)."""
+        return self.filtered_coordinates - self.inertia_participation @ self.inputs_m
+
+    @property
+    def midspan_transverse_m(self) -> np.ndarray:
+        """Mid-span transverse displacement of spans 1-5, shape (5, T), m."""
+        return self.outputs[:5]
+
+    @property
+    def dynamic_tension_n(self) -> np.ndarray:
+        """Dynamic tension of spans 1-5, shape (5, T), N."""
+        return self.outputs[5:10]
+
+
+def second_derivative(signal, time_step_s: float, window_s: float = 0.011, polyorder: int = 3) -> np.ndarray:
+    """Robust second time derivative of sampled signals (last axis): Savitzky-Golay.
+
+    A local cubic least-squares fit over ``window_s`` (odd number of samples, at least
+    ``polyorder + 2``) differentiated twice: exact for cubics, and it does not amplify sample
+    noise like repeated finite differences.  Used for the ``R q''`` term when the input
+    accelerations are not supplied (smooth histories should supply them).
+    """
+    from scipy.signal import savgol_filter
+
+    h = check_positive("time step", time_step_s, "s")
+    x = np.asarray(signal, dtype=float)
+    n = int(round(check_positive("window", window_s, "s") / h))
+    n = max(n, polyorder + 2)
+    n += 1 - n % 2
+    if x.shape[-1] < n:
+        raise TrackvibError(f"signal too short for the derivative window ({x.shape[-1]} < {n} samples)")
+    return savgol_filter(x, n, polyorder, deriv=2, delta=h, axis=-1, mode="interp")
+
+
+def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
+             filters: DiscreteModalFilters | None = None, accelerations_m_s2: np.ndarray | None = None,
+             acceleration_term: bool = True) -> TimeResponse:
+    """Response of the N-mode model to sampled boundary displacements.
+
+    Parameters
+    ----------
+    model : ModalForcedModel
+    time_step_s : float
+        Uniform sample interval of ``inputs_m``, s.
+    inputs_m : ndarray, shape (6, T)
+        Boundary displacements q(t) (rows as :data:`continuum.forcing.INPUTS`), m; taken as
+        piecewise linear between samples (first-order hold; exact for such inputs).
+    filters : DiscreteModalFilters, optional
+        Precomputed :func:`discretise_modes` for this model and step.
+    accelerations_m_s2 : ndarray (6, T), optional
+        q''(t) for the model's second mode-acceleration term ``R q''``
+        (:attr:`continuum.forcing.ModalForcedModel.acceleration_output`); if the model has that
+        term and this is None, q'' comes from :func:`second_derivative`.
+    acceleration_term : bool
+        False leaves ``R q''`` out.
+
+    Returns
+    -------
+    TimeResponse
+    """
+    q = np.asarray(inputs_m, dtype=float)
+    if q.ndim != 2 or q.shape[0] != len(model.input_names) or q.shape[1] < 2:
+        raise TrackvibError(f"inputs must have shape ({len(model.input_names)}, T >= 2), got {q.shape}")
+    if not np.isfinite(q.sum()):
+        raise TrackvibError("inputs must be finite (in m)")
+    w = model.frequencies_rad_s
+    z = model.damping_ratio
+    if filters is None:
+        filters = discretise_modes(w, z, time_step_s)
+    g = model.inertia_participation
+    p = model.stiffness_participation
+    n0 = (w**2)[:, None] * g - p          # coefficient of s^0 in the numerator, (N, 6)
+    n1 = (2 * z * w)[:, None] * g         # coefficient of s^1
+    proportional = not np.any(p)
+    r0 = n0 @ q                           # (N, T)
+    r1 = None if proportional else n1 @ q
+    beta = np.empty_like(r0)
+    for j in range(len(w)):               # loop over modes only; lfilter runs the time recursion
+        a = filters.a[j]
+        if proportional:
+            # n1 = (2 zeta / w) n0: one filter with numerator (2 zeta w s + w^2) / w^2 on r0
+            b = filters.b_displacement[j] + (2 * z / w[j]) * filters.b_velocity[j]
+            beta[j], _ = scipy.signal.lfilter(b, a, r0[j], zi=_steady_zi(b, a, r0[j, 0]))
+        else:
+            b0, b1 = filters.b_displacement[j], filters.b_velocity[j]
+            y0, _ = scipy.signal.lfilter(b0, a, r0[j], zi=_steady_zi(b0, a, r0[j, 0]))
+            y1, _ = scipy.signal.lfilter(b1, a, r1[j], zi=_steady_zi(b1, a, r1[j, 0]))
+            beta[j] = y0 + y1
+    # y = C_s q + C_m (b~ - G q) = (C_s - C_m G) q + C_m b~
+    y = (model.static_output - model.modal_output @ g) @ q + model.modal_output @ beta
+    if acceleration_term and model.has_acceleration_term:
+        acc = second_derivative(q, filters.time_step_s) if accelerations_m_s2 is None else \
+            np.asarray(accelerations_m_s2, dtype=float)
+        if acc.shape != q.shape:
+            raise TrackvibError(f"accelerations must have the shape of the inputs {q.shape}, got {acc.shape}")
+        y += model.acceleration_output @ acc
+    t = np.arange(q.shape[1]) * filters.time_step_s
+    return TimeResponse(t, y, beta, q, g, model.output_names)

@@ -1,0 +1,75 @@
+"""Direct frequency-domain solve of the inhomogeneous circuit BVP (paper eqs 17-24)."""
+import numpy as np
+import pytest
+
+from continuum import direct, forcing, params
+from continuum.circuit import SpanChain, circuit_matrix
+
+
+@pytest.fixture(scope="module")
+def circuit():
+    return params.load_circuit()
+
+
+def test_complex_matrix_equals_circuit_matrix_at_real_frequencies(circuit):
+    # the complex-frequency rows used for hysteretic damping are the circuit module's R(w): exact
+    chain = SpanChain.from_circuit(circuit)
+    for w in (0.7, 23.0, 75.0, 400.0):
+        r = circuit_matrix(circuit, w)
+        np.testing.assert_allclose(direct.complex_circuit_matrix(chain, w).real, r, rtol=0, atol=1e-12 * abs(r).max())
+
+
+def test_rhs_rows_prescribe_each_boundary_value(circuit):
+    # the solution for unit input j has exactly that boundary value (eqs 17-22)
+    chain = SpanChain.from_circuit(circuit)
+    w = 2 * np.pi * 4.3
+    a = np.linalg.solve(direct.complex_circuit_matrix(chain, w), direct.right_hand_sides())
+    from continuum.circuit import span_fields
+    L = circuit.span_lengths_m
+    u1, v1, _ = span_fields(chain, w, a.real, 1, 0.0)
+    _, v1e, _ = span_fields(chain, w, a.real, 1, L[0])
+    _, v4e, _ = span_fields(chain, w, a.real, 4, L[3])
+    u5, v5, _ = span_fields(chain, w, a.real, 5, L[4])
+    np.testing.assert_allclose(np.vstack([u1, v1, v1e, v4e, u5, v5]), np.eye(6), atol=1e-12)
+
+
+def test_low_frequency_limit_is_the_static_lifting(circuit):
+    # as w -> 0 the BVP solution tends to the closed-form static solution; the difference is the
+    # inertial O(w^2) term: at 1e-3 Hz, (w / w1)^2 ~ 1e-7
+    h = direct.direct_frequency_response(circuit, [0.0, 1e-3])
+    assert np.abs(h[1] - h[0]).max() <= 1e-6 * np.abs(h[0]).max()
+
+
+@pytest.mark.parametrize("eta", [0.0, 0.1])
+def test_reciprocity_of_the_longitudinal_roadwheel_inputs(circuit, eta):
+    # Maxwell-Betti: the boundary force at the rear roadwheel per unit front motion equals the one
+    # at the front per unit rear motion. Along +S the force on the track is -T_1 at S_1 = 0 and
+    # +T_5 at S_5 = L_5, so T_5 / U_1(0) = -T_1 / U_5(L_5) at every frequency (with or without
+    # hysteretic damping); the direct solve does not use symmetry, so this is a real check.
+    f = np.linspace(0.3, 20, 41)
+    h = direct.direct_frequency_response(circuit, f, eta)
+    np.testing.assert_allclose(h[:, 9, 0], -h[:, 5, 4], rtol=1e-9)
+
+
+def test_test_span_accelerance_closed_form_static_and_resonance():
+    ts = params.load_test_span()
+    # low frequency: quasi-static stretch, V(S) = C F (cos aS + tan(aL/2) sin aS - 1) -> parabola
+    # eps EA K S (L - S) / (2 P0); accelerance -> -w^2 V / (EA F)
+    f = 0.05
+    tr, lo = direct.test_span_accelerance(ts, [f])
+    k = ts.track.weight_n_per_m / ts.static_tension_n
+    s = 2 * ts.pitch_length_m
+    v_per_strain = ts.track.ea_n * k * s * (ts.span_length_m - s) / (2 * ts.static_tension_n)
+    w = 2 * np.pi * f
+    assert tr[0].real == pytest.approx(-w**2 * v_per_strain / ts.track.ea_n, rel=1e-5)
+    # per load-cell FORCE the response peaks where the dynamic tension vanishes with V != 0: a
+    # transverse shape with eps = 0 and V(0) = V(L) = 0, i.e. the taut-string frequency
+    # sqrt(P0/rho)/(2L) -- not the (sag-raised) Irvine frequency of the displacement-driven span
+    from continuum.span import SpanElement, irvine_frequencies_hz, taut_string_frequencies_hz
+    sp = SpanElement.from_track(ts.track, ts.static_tension_n, ts.span_length_m)
+    grid = np.linspace(2, 12, 4001)
+    mag = np.abs(direct.test_span_accelerance(ts, grid, 0.01)[0])
+    # grid step 2.5 mHz; the 1 % loss factor shifts the peak by far less than that
+    assert grid[np.argmax(mag)] == pytest.approx(taut_string_frequencies_hz(sp, 1)[0], abs=0.005)
+    freqs, symmetric = irvine_frequencies_hz(sp, 12.0)
+    assert freqs[symmetric][0] - grid[np.argmax(mag)] > 0.02  # and the two are distinguishable
