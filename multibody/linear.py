@@ -32,6 +32,7 @@ Units: SI (kg, N/m, s); frequencies in Hz where named ``_hz``; shapes in ODE2 co
 """
 from __future__ import annotations
 
+import math
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -174,8 +175,10 @@ def linearized_system(mbs, prescribed_coordinates=(), settings=None) -> LinearSy
     prescribed = np.array(sorted(set(int(i) for i in prescribed_coordinates)), dtype=int)
     free = np.setdiff1d(np.arange(n), prescribed)
     kff = k[np.ix_(free, free)]
-    norm = np.linalg.norm(kff)
-    asym = float(np.linalg.norm(kff - kff.T) / norm) if norm > 0 else 0.0
+    # element-wise Frobenius norms (np.linalg.norm calls multi-threaded BLAS, slow on a busy 2-core box)
+    norm = math.sqrt(float(np.sum(kff * kff)))
+    diff = kff - kff.T
+    asym = math.sqrt(float(np.sum(diff * diff))) / norm if norm > 0 else 0.0
     return LinearSystem(mass=m, stiffness=k, damping=d, free=free, prescribed=prescribed, stiffness_asymmetry=asym)
 
 

@@ -1,6 +1,7 @@
 """The 7-pitch test span of paper sec 3 (Table 1, Fig 5) as an exudyn pin-jointed bushing chain.
 
-Rig: N rigid pitches (:mod:`multibody.chain`) between a fixed pin (left, at the origin) and the
+Rig: N rigid pitches (:mod:`multibody.chain`; mass :func:`pitch_mass_kg`, rho per unit length of
+the tensioned strand) between a fixed pin (left, at the origin) and the
 actuator / load-cell pin (right, at (L, 0)); "span length" L is the chord between these two end
 pins.  Each end pin is an end bushing of stiffness 2k (k = EA / L_pitch), so the span has the
 strand's axial compliance L / EA.  Gravity -y; the span sags.
@@ -87,18 +88,33 @@ def discrete_catenary(n_pitches: int, pitch_length_m: float, pitch_weight_n: flo
             "support_right": support_right, "pin_forces": forces}
 
 
+def pitch_mass_kg(pitch_length_m: float, tension_n: float, ea_n: float, density_kg_per_m: float,
+                  stiffness_factor: float = 1.0) -> float:
+    """Mass of one pitch, kg: rho times the pitch's share of the *tensioned* strand.
+
+    rho (Table 3) is taken per unit length of the static, tensioned strand, as in the continuum
+    linearised about that state.  A rigid pitch of length L_pitch plus its bushing stretched by
+    T / k occupies L_pitch (1 + T / (factor EA)), so m = rho L_pitch (1 + T / (factor EA)).
+    (Using rho L_pitch instead makes every chain frequency higher by sqrt(1 + T/EA), 0.3 % at
+    66.8 kN: a definition offset, not discreteness.)
+    """
+    return density_kg_per_m * pitch_length_m * (1.0 + tension_n / (stiffness_factor * ea_n))
+
+
 def pitch_length_for_span(span_length_m: float, n_pitches: int, horizontal_tension_n: float, ea_n: float,
                           density_kg_per_m: float, gravity_m_s2: float, stiffness_factor: float = 1.0,
                           end_pin_stiffness_factor: float = 2.0) -> float:
     """Pitch length L_pitch (m) whose discrete catenary at tension H has chord ``span_length_m``.
 
     Bushing stiffness k = factor EA / L_pitch, end bushings end_factor * k, pitch weight
-    rho L_pitch g: a fixed-point iteration on L_pitch (converges to round-off in a few steps).
+    :func:`pitch_mass_kg` * g: a fixed-point iteration on L_pitch (converges to round-off in a few
+    steps).
     """
     ell = span_length_m / n_pitches
     for _ in range(50):
         k = stiffness_factor * ea_n / ell
-        cat = discrete_catenary(n_pitches, ell, density_kg_per_m * ell * gravity_m_s2, horizontal_tension_n,
+        mass = pitch_mass_kg(ell, horizontal_tension_n, ea_n, density_kg_per_m, stiffness_factor)
+        cat = discrete_catenary(n_pitches, ell, mass * gravity_m_s2, horizontal_tension_n,
                                 k, end_pin_stiffness_factor * k)
         chord = cat["support_right"][0]
         new = ell * span_length_m / chord
@@ -264,7 +280,8 @@ def _assemble(p, ell, stiffness_factor, kt, g, end_factor, harmonic_actuator, pi
     track = p.track
     n, length, tension = p.pitches, p.span_length_m, p.static_tension_n
     k = stiffness_factor * track.ea_n / ell
-    cat = discrete_catenary(n, ell, track.density_kg_per_m * ell * g, tension, k, end_factor * k)
+    mass = pitch_mass_kg(ell, tension, track.ea_n, track.density_kg_per_m, stiffness_factor)
+    cat = discrete_catenary(n, ell, mass * g, tension, k, end_factor * k)
     # exact end points of the catenary; the chord error of pitch_length_for_span is ~1e-15 L
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
@@ -274,7 +291,7 @@ def _assemble(p, ell, stiffness_factor, kt, g, end_factor, harmonic_actuator, pi
                           cat["right_ends"][-1:]])
     # each pitch exactly on its catenary position (centre, angle)
     poses = np.column_stack([0.5 * (cat["left_ends"] + cat["right_ends"]), cat["angles_rad"]])
-    chain = ch.add_chain(mbs, ref_pins, track, bushing, pitch_length_m=ell, gravity_m_s2=g,
+    chain = ch.add_chain(mbs, ref_pins, track, bushing, pitch_length_m=ell, pitch_mass_kg=mass, gravity_m_s2=g,
                          pitch_inertia_kg_m2=pitch_inertia, reference_poses=poses)
     ch.attach_pin_to_ground(mbs, chain, 0, position=[0.0, 0.0])
     actuator = ch.add_moving_point(mbs, [length, 0.0], mass_kg=chain.pitch_mass_kg)
