@@ -321,6 +321,16 @@ class Chain:
             jac[1, idx[i, 2]] += w * sign * half * math.cos(th)
         return jac
 
+    def pin_positions_reference(self) -> np.ndarray:
+        """Pin positions (m) of the reference placement (no system state needed)."""
+        half = 0.5 * self.pitch_length_m
+        pose = self.reference_poses
+        e = np.column_stack([np.cos(pose[:, 2]), np.sin(pose[:, 2])])
+        left, right = pose[:, :2] - half * e, pose[:, :2] + half * e
+        if self.closed:
+            return 0.5 * (left + np.roll(right, 1, axis=0))
+        return np.vstack([left[:1], 0.5 * (left[1:] + right[:-1]), right[-1:]])
+
     @property
     def end_pin_stiffness_n_per_m(self) -> float:
         """Default stiffness of an end-pin (support) bushing, N/m."""
@@ -500,20 +510,6 @@ def attach_pin_to_ground(mbs, chain: Chain, pin: int, position=None, stiffness_n
         position = chain.pin_positions_reference()[pin]
     return attach_pin_to_marker(mbs, chain, pin, ground_marker(mbs, position), stiffness_n_per_m,
                                 damping_n_s_per_m)
-
-
-def _pin_positions_reference(self: Chain) -> np.ndarray:
-    half = 0.5 * self.pitch_length_m
-    pose = self.reference_poses
-    e = np.column_stack([np.cos(pose[:, 2]), np.sin(pose[:, 2])])
-    left, right = pose[:, :2] - half * e, pose[:, :2] + half * e
-    if self.closed:
-        return 0.5 * (left + np.roll(right, 1, axis=0))
-    return np.vstack([left[:1], 0.5 * (left[1:] + right[:-1]), right[-1:]])
-
-
-Chain.pin_positions_reference = _pin_positions_reference
-Chain.pin_positions_reference.__doc__ = "Pin positions (m) of the reference placement (no coordinates needed)."
 
 
 @dataclass

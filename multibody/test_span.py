@@ -249,8 +249,6 @@ def build_test_span(params: TestSpanParameters | None = None, *, pitches: int | 
     TrackvibError
         Bad input, a failed static solve, or a converged state whose tension or sag is wrong.
     """
-    import exudyn as exu
-
     p = _span_parameters(params, pitches, span_length_m, tension_n)
     stiffness_factor = check_positive("stiffness factor", stiffness_factor)
     if bending_stiffness_nm_per_rad is not None:

@@ -1,6 +1,5 @@
 """CLI contract of ``trackvib modes/frf --model multibody`` (shared/notes/cli.md)."""
 import importlib.util
-import json
 
 import pytest
 
