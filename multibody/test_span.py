@@ -13,7 +13,8 @@ tension H of the continuum).  At fixed chord L and tension T the pitch length is
 forces, bushings deflected by force / stiffness) and :func:`pitch_length_for_span` the pitch
 length whose chord is L.  Exudyn's static solver then solves the actual model from that shape
 (with k_t > 0 the pitch length is corrected until the load cell reads T), and the solved state is
-checked: tension within ``TENSION_TOLERANCE`` (0.1 %), sag within 25 % of the catenary's.
+checked (:func:`_check_static_state`): tension within ``TENSION_TOLERANCE`` (0.1 %), the shape on
+the catenary (k_t = 0) or not folded and not sagging more than it (k_t > 0).
 
 Linear analysis (:mod:`multibody.linear`) about the static state: modes (kind, node count; the
 first longitudinal mode: the paper measured ~110 Hz), the Fig 5 accelerance (transverse and
@@ -74,15 +75,12 @@ def discrete_catenary(n_pitches: int, pitch_length_m: float, pitch_weight_n: flo
     forces = np.column_stack([-h * np.ones(n + 1), v])
     theta = np.arctan2(-(v[:-1] + v[1:]), 2.0 * h)
     e = pitch_length_m * np.column_stack([np.cos(theta), np.sin(theta)])
-    left, right = np.empty((n, 2)), np.empty((n, 2))
-    gap_end0 = np.array([h, -v[0]]) / end_stiffness_n_per_m
-    pos = gap_end0.copy()
-    for i in range(n):
-        left[i] = pos
-        right[i] = pos + e[i]
-        if i < n - 1:
-            pos = right[i] + np.array([h, -v[i + 1]]) / inner_stiffness_n_per_m
-    support_right = right[-1] + np.array([h, -v[n]]) / end_stiffness_n_per_m
+    gaps = np.column_stack([np.full(n + 1, h), -v]) / np.concatenate(
+        [[end_stiffness_n_per_m], np.full(n - 1, inner_stiffness_n_per_m), [end_stiffness_n_per_m]])[:, None]
+    # left end of pitch i = gap at pin 0 + axes of pitches < i + inner gaps at pins 1..i
+    left = gaps[0] + np.vstack([[0.0, 0.0], np.cumsum(e[:-1] + gaps[1:n], axis=0)])
+    right = left + e
+    support_right = right[-1] + gaps[n]
     pins = np.vstack([[0.0, 0.0], 0.5 * (left[1:] + right[:-1]), support_right])
     return {"left_ends": left, "right_ends": right, "angles_rad": theta, "pins": pins,
             "support_right": support_right, "pin_forces": forces}
@@ -178,6 +176,7 @@ class TestSpan:
     catenary_sag_m: float
     harmonic: dict | None = None
     sensors: dict | None = None
+    catenary_pins: np.ndarray | None = None
 
     @property
     def pitches(self) -> int:
@@ -322,26 +321,41 @@ def _assemble(p, ell, stiffness_factor, kt, g, end_factor, harmonic_actuator, pi
     mbs.Assemble()
     model = TestSpan(system_container=sc, mbs=mbs, chain=chain, actuator=actuator, load_cell=load_cell, params=p,
                      stiffness_factor=stiffness_factor, static_tension_n=float("nan"), static_sag_m=float("nan"),
-                     catenary_sag_m=midspan_sag(cat["pins"]), harmonic=harmonic, sensors=sensors)
+                     catenary_sag_m=midspan_sag(cat["pins"]), harmonic=harmonic, sensors=sensors,
+                     catenary_pins=cat["pins"])
     return model
 
 
 def _check_static_state(model: TestSpan, tension_n: float) -> None:
+    """Reject a converged but wrong static state (raises TrackvibError naming the symptom).
+
+    * load-cell tension within ``TENSION_TOLERANCE`` of the target;
+    * k_t = 0: every pin on the discrete catenary of the same links (1e-6 of the span length);
+    * k_t > 0 (no closed form): the chain must not fold back (pin x increasing, |pitch angle| <
+      pi/2) and, under gravity, sag in (0, 1.01 x the pinned chain's sag] (straight-unstressed
+      bending springs only stiffen the span).
+    """
     h = model.load_cell_tension_n()
-    pins = np.vstack([[0.0, 0.0], model.chain.pin_positions(model.mbs)[1:-1], [model.params.span_length_m, 0.0]])
-    sag = midspan_sag(pins)
+    length = model.params.span_length_m
+    pins = model.chain.pin_positions(model.mbs)
+    polyline = np.vstack([[0.0, 0.0], pins[1:-1], [length, 0.0]])
+    sag = midspan_sag(polyline)
+    where = "multibody test-span statics converged to a wrong state"
     if not (math.isfinite(h) and abs(h - tension_n) <= TENSION_TOLERANCE * tension_n):
-        raise TrackvibError(f"multibody test-span statics converged to a wrong state: load-cell tension {h:.6g} N "
-                            f"differs from the target {tension_n:.6g} N by more than {TENSION_TOLERANCE:.1%}")
-    if model.chain.gravity_m_s2 > 0:
-        ref = model.catenary_sag_m
-        if not (sag > 0 and abs(sag - ref) <= 0.25 * ref):
-            raise TrackvibError(f"multibody test-span statics converged to a wrong state: mid-span sag {sag:.4g} m, "
-                                f"catenary of the same links {ref:.4g} m")
+        raise TrackvibError(f"{where}: load-cell tension {h:.6g} N differs from the target {tension_n:.6g} N by "
+                            f"more than {TENSION_TOLERANCE:.1%}")
     theta = model.chain.pitch_poses(model.mbs)[:, 2]
-    if np.any(np.abs(theta) > 0.5):
-        raise TrackvibError("multibody test-span statics converged to a wrong state: a pitch is rotated by more "
-                            "than 0.5 rad from the chord")
+    if np.any(np.diff(polyline[:, 0]) <= 0) or np.any(np.abs(theta) >= 0.5 * math.pi):
+        raise TrackvibError(f"{where}: the chain folds back (a pitch points backwards)")
+    if model.chain.bushing.bending_stiffness_nm_per_rad == 0.0:
+        dev = float(np.max(np.abs(pins[1:-1] - model.catenary_pins[1:-1]))) if len(pins) > 2 else 0.0
+        if dev > 1e-6 * length:
+            raise TrackvibError(f"{where}: pins are {dev:.3g} m off the catenary of the same links")
+    elif model.chain.gravity_m_s2 > 0:
+        ref = model.catenary_sag_m
+        if not (0.0 < sag <= 1.01 * ref):
+            raise TrackvibError(f"{where}: mid-span sag {sag:.4g} m outside (0, {1.01 * ref:.4g}] m (the pinned "
+                                "chain's sag)")
     model.static_tension_n = h
     model.static_sag_m = sag
 
