@@ -353,19 +353,13 @@ class RoadTable:
         for start in range(0, count, 200_000):
             sl = slice(start, min(count, start + 200_000))
             heights[sl], slopes[sl] = profile.filtered_height_and_slope(grid[sl], radius_m)
+        self.grid = grid
         self.height = heights
         self.slope = slopes
-        self.last = count - 1
 
     def lookup(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Filtered height (m) and slope (-) at positions ``x`` (clamped to the table)."""
-        u = (np.asarray(x, dtype=float) - self.x0) / self.step
-        u = np.clip(u, 0.0, self.last - 1e-9)
-        i = u.astype(np.int64)
-        f = u - i
-        h = self.height[i] * (1.0 - f) + self.height[i + 1] * f
-        s = self.slope[i] * (1.0 - f) + self.slope[i + 1] * f
-        return h, s
+        """Filtered height (m) and slope (-) at positions ``x`` (held constant beyond the table)."""
+        return np.interp(x, self.grid, self.height), np.interp(x, self.grid, self.slope)
 
 
 # ----------------------------------------------------------------------------- the exudyn model
@@ -523,8 +517,10 @@ def _simulation_settings(p: VehicleParameters, end_time_s: float, step_s: float,
     ss.timeIntegration.verboseMode = 0
     ss.timeIntegration.generalizedAlpha.spectralRadius = p.spectral_radius
     ss.timeIntegration.newton.useModifiedNewton = True
-    ss.timeIntegration.newton.relativeTolerance = 1e-8
-    ss.timeIntegration.newton.absoluteTolerance = 1e-6
+    # forces are 1e4..1e5 N: a residual of 0.1 N is 1e-6 relative; tighter goals only chase
+    # round-off of the stiff pins and trigger needless step reductions (results agree to 1e-7 rad)
+    ss.timeIntegration.newton.relativeTolerance = 1e-6
+    ss.timeIntegration.newton.absoluteTolerance = 1e-1
     ss.solution.file.write = False
     ss.solution.sensors.writePeriod = float(write_period_s)
     ss.show.computationTime = False

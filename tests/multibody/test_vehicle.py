@@ -189,3 +189,17 @@ def test_bad_speed_raises():
     course = dataclasses.replace(load_bump_course(), speed_mph=0.0)
     with pytest.raises(TrackvibError, match="speed"):
         roadarm_histories(course, duration_s=1.0, progress=False)
+
+
+# ----------------------------------------------------------------------------- convergence (slow)
+@pytest.mark.slow
+def test_time_step_convergence(vehicle):
+    """Halving the integration step (data/vehicle.toml [solver]) changes the peak roadarm angles of
+    a 20 s bump run by < 1 % and the histories by < 2 % RMS."""
+    runs = [roadarm_histories(duration_s=20.0, progress=False, params=dataclasses.replace(vehicle, time_step_s=h))
+            for h in (vehicle.time_step_s, vehicle.time_step_s / 2)]
+    rms = lambda x: float(np.sqrt(np.mean(x ** 2)))
+    for name in ("alpha_front_rad", "alpha_rear_rad"):
+        coarse, fine = getattr(runs[0], name), getattr(runs[1], name)
+        assert np.max(np.abs(coarse)) == pytest.approx(np.max(np.abs(fine)), rel=0.01)
+        assert rms(coarse - fine) < 0.02 * rms(fine)
