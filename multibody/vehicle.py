@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -356,10 +356,16 @@ class RoadTable:
         self.grid = grid
         self.height = heights
         self.slope = slopes
+        self._packed = heights + 1j * slopes
 
     def lookup(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Filtered height (m) and slope (-) at positions ``x`` (held constant beyond the table)."""
         return np.interp(x, self.grid, self.height), np.interp(x, self.grid, self.slope)
+
+    def lookup_complex(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Same as :meth:`lookup` in one interpolation pass (height + i slope)."""
+        z = np.interp(x, self.grid, self._packed)
+        return z.real, z.imag
 
 
 # ----------------------------------------------------------------------------- the exudyn model
@@ -378,9 +384,8 @@ class VehicleModel:
     joint_objects: list
     speed_m_s: float
     road: RoadTable | None
-    ground_height_m: np.ndarray = field(repr=False)
-    ground_rate_m_s: np.ndarray = field(repr=False)
     hull_force_load: int = -1
+    symbolic_contact: object = None
 
     def station_coordinates(self) -> tuple[np.ndarray, np.ndarray]:
         """ODE2 indices of (x, y, phi) of the hull and of each arm body (for state vectors)."""
@@ -389,9 +394,37 @@ class VehicleModel:
         return idx_h, idx_a
 
 
+def contact_force_python(mbs, t, item, deltaL, deltaL_t, stiffness, damping, offset):
+    """Unilateral penalty contact of a roadwheel (spring-force user function, N).
+
+    ``deltaL`` = wheel-centre rise from static (m), ``offset`` = delta0 + road rise + (c/k) * road
+    rate (set each step), so that k (offset - deltaL) - c deltaL_t = k p + c p_t with the
+    penetration p = delta0 + road rise - wheel rise.  Compressive only (no adhesion); the returned
+    value is the connector force (the wheel is pushed up by -return).
+    """
+    force = stiffness * (offset - deltaL) - damping * deltaL_t
+    return -force if force > 0.0 else 0.0
+
+
+def _contact_force_symbolic(mbs, t, item, deltaL, deltaL_t, stiffness, damping, offset):
+    import exudyn as exu
+
+    force = stiffness * (offset - deltaL) - damping * deltaL_t
+    return -exu.symbolic.max(force, 0.0)
+
+
+def _use_symbolic_contact(mbs, contacts):
+    from exudyn.utilities import CreateSymbolicUserFunction
+
+    sym = CreateSymbolicUserFunction(mbs, _contact_force_symbolic, "springForceUserFunction", contacts[0])
+    for obj in contacts:
+        mbs.SetObjectParameter(obj, "springForceUserFunction", sym)
+    return sym  # the handle must outlive the system (kept by the VehicleModel)
+
+
 def build_vehicle(params: VehicleParameters | None = None, profile: TerrainProfile | None = None,
                   speed_m_s: float = 0.0, duration_s: float = 0.0, extra_hull_force_n: float = 0.0,
-                  hull_start_offset=(0.0, 0.0)) -> VehicleModel:
+                  hull_start_offset=(0.0, 0.0), symbolic_contact: bool = True) -> VehicleModel:
     """Assemble the exudyn model of :class:`VehicleParameters` on a road.
 
     The reference configuration is the static equilibrium on flat road (the geometry of
@@ -412,6 +445,9 @@ def build_vehicle(params: VehicleParameters | None = None, profile: TerrainProfi
         Additional downward force at the hull centre of gravity (static-sag checks), N.
     hull_start_offset : (float, float)
         Initial hull (bounce m, pitch rad) offset from equilibrium (statics checks).
+    symbolic_contact : bool
+        Evaluate the contact law as an exudyn symbolic (C++) user function instead of Python
+        (same law, :func:`contact_force_python`; about 2x faster overall).
     """
     import exudyn as exu
     import exudyn.itemInterface as ei
@@ -446,18 +482,8 @@ def build_vehicle(params: VehicleParameters | None = None, profile: TerrainProfi
         hull_force_load = mbs.AddLoad(ei.LoadForceVector(markerNumber=m_hull_pos,
                                                          loadVector=[0.0, -float(extra_hull_force_n), 0.0]))
 
-    n = p.station_count
-    ground_height = np.zeros(n)
-    ground_rate = np.zeros(n)
-    delta0 = p.static_contact_deflection_m
     k_c, c_c = p.contact_stiffness_n_per_m, p.contact_damping_n_s_per_m
-    contact_index = {}
-
-    def contact_force(mbs_, t, item, deltaL, deltaL_t, stiffness, damping, offset):
-        i = contact_index[item]
-        pen = delta0 + ground_height[i] - deltaL
-        force = k_c * pen + c_c * (ground_rate[i] - deltaL_t)
-        return -force if force > 0.0 else 0.0
+    delta0 = p.static_contact_deflection_m
 
     arm_nodes, contacts, torsions, joints = [], [], [], []
     torques = p.static_torsion_torques_nm
@@ -490,13 +516,14 @@ def build_vehicle(params: VehicleParameters | None = None, profile: TerrainProfi
             markerNumbers=[m_hull_rot, m_arm_rot], stiffness=p.torsion_stiffness_nm_per_rad,
             damping=p.damper_rates_nm_s_per_rad[i], offset=float(torques[i] / p.torsion_stiffness_nm_per_rad))))
         m_arm_y = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=1))
+        # contact: offset = delta0 + road height + (c/k) road rate, set every step (pre-step)
         obj = mbs.AddObject(ei.CoordinateSpringDamper(markerNumbers=[m_ground_coord, m_arm_y],
-                                                      stiffness=k_c, damping=c_c,
-                                                      springForceUserFunction=contact_force))
-        contact_index[int(obj)] = i
+                                                      stiffness=k_c, damping=c_c, offset=delta0,
+                                                      springForceUserFunction=contact_force_python))
         contacts.append(obj)
         arm_nodes.append(node)
 
+    keep = _use_symbolic_contact(mbs, contacts) if symbolic_contact else None
     road = None
     if profile is not None:
         wheel_x = np.array(p.roadwheel_centres_m)[:, 0]
@@ -504,7 +531,7 @@ def build_vehicle(params: VehicleParameters | None = None, profile: TerrainProfi
                          float(wheel_x.max()) + speed * duration + 2.0)
     mbs.Assemble()
     model = VehicleModel(p, SC, mbs, hull_node, arm_nodes, hull_body, contacts, torsions, joints,
-                         speed, road, ground_height, ground_rate, hull_force_load)
+                         speed, road, hull_force_load, keep)
     return model
 
 
@@ -681,7 +708,10 @@ def simulate(model: VehicleModel, duration_s: float, sample_rate_hz: float = 100
     idx_h, idx_a = model.station_coordinates()
     ix = idx_a[:, 0]
     wheel_x = np.array(p.roadwheel_centres_m)[:, 0]
-    gh, gr = model.ground_height_m, model.ground_rate_m_s
+    contacts = list(model.contact_objects)
+    delta0 = p.static_contact_deflection_m
+    damp_ratio = p.contact_damping_n_s_per_m / p.contact_stiffness_n_per_m
+    set_param = mbs.SetObjectParameter
     if road is not None:
         h0, _ = road.lookup(wheel_x)
         if np.max(np.abs(h0)) > 1e-12:
@@ -692,15 +722,19 @@ def simulate(model: VehicleModel, duration_s: float, sample_rate_hz: float = 100
                desc="vehicle bump run", bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]")
     tick = [0.0]
 
+    last_offsets = [delta0] * len(contacts)
+    sys_data = mbs.systemData
+
     def pre_step(mbs_, t):
         if road is not None:
-            q = mbs_.systemData.GetODE2Coordinates()
-            v = mbs_.systemData.GetODE2Coordinates_t()
-            vx = np.take(v, ix)
-            x = wheel_x + np.take(q, ix) + vx * h + speed * (t + h)
-            height, slope = road.lookup(x)
-            gh[:] = height
-            gr[:] = slope * (speed + vx)
+            vx = sys_data.GetODE2Coordinates_t()[ix]
+            x = wheel_x + sys_data.GetODE2Coordinates()[ix] + vx * h + speed * (t + h)
+            height, slope = road.lookup_complex(x)
+            rate = slope * (speed + vx)
+            for i, off in enumerate((delta0 + height + damp_ratio * rate).tolist()):
+                if off != last_offsets[i]:  # flat road: nothing to update
+                    set_param(contacts[i], "offset", off)
+                    last_offsets[i] = off
         if progress and t - tick[0] >= 0.25:
             bar.update(t - tick[0])
             tick[0] = t

@@ -159,6 +159,19 @@ def test_psd_of_a_known_sinusoid(short_run):
     assert np.trapezoid(pr, f) == pytest.approx((0.5 * amp) ** 2 / 2, rel=0.02)
 
 
+def test_symbolic_and_python_contact_agree(vehicle):
+    """The C++ (symbolic) contact law is the Python one: identical histories over the first impact."""
+    from multibody.terrain import bump_course_profile
+    from multibody.vehicle import build_vehicle, simulate
+
+    course = load_bump_course()
+    prof = bump_course_profile(course, length_m=20.0, first_obstacle_m=vehicle.first_obstacle_m)
+    runs = [simulate(build_vehicle(vehicle, prof, speed_m_s=course.speed_m_s, duration_s=1.5, symbolic_contact=s), 1.5)
+            for s in (True, False)]
+    assert np.max(np.abs(runs[0].alpha_front_rad)) > 0.05  # the front wheel has hit the obstacle
+    np.testing.assert_allclose(runs[0].station_alpha_rad, runs[1].station_alpha_rad, rtol=0, atol=1e-12)
+
+
 def test_progress_bar_goes_to_stderr(capsys):
     roadarm_histories(duration_s=0.05, progress=True)
     out = capsys.readouterr()
