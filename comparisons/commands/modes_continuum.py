@@ -1,0 +1,90 @@
+"""``trackvib modes --model continuum``: natural frequencies of the continuum model (paper secs 2-4.2).
+
+``--case circuit``: the five-span upper circuit (Table 3, geometry inclinations), default
+``--fmax`` 20 Hz; ``--case test-span``: the fixed-fixed 7-pitch test span, default 150 Hz,
+``--span-length`` / ``--tension`` override the inferred length and the 66 818 N tension.
+``--stretching quasi-static`` (the paper's model) or ``dynamic`` (longitudinal inertia kept).
+Every mode below ``--fmax`` is listed (exact count, certified against the Ritz model).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+from continuum.errors import TrackvibError, check_choice, check_positive
+
+DEFAULT_FMAX_HZ = {"circuit": 20.0, "test-span": 150.0}  # contract defaults (shared/notes/cli.md)
+MULTIBODY_ONLY = (("pitches", "--pitches"), ("bending_stiffness", "--bending-stiffness"))
+TEST_SPAN_ONLY = (("span_length", "--span-length"), ("tension", "--tension"))
+
+
+def compute(args):
+    """Validate ``args`` and return the :class:`continuum.modes.CircuitModes`."""
+    from continuum import modes, params
+    from continuum.span import check_stretching
+
+    case = check_choice("--case", args.case, DEFAULT_FMAX_HZ)
+    stretching = check_stretching(args.stretching)
+    for attr, flag in MULTIBODY_ONLY:
+        if getattr(args, attr, None) is not None:
+            raise TrackvibError(f"{flag} applies to --model multibody only (the continuum model has no pitches "
+                                "or bushing bending stiffness)")
+    fmax = DEFAULT_FMAX_HZ[case] if args.fmax is None else check_positive("--fmax", args.fmax, "Hz")
+    if case == "circuit":
+        for attr, flag in TEST_SPAN_ONLY:
+            if getattr(args, attr, None) is not None:
+                raise TrackvibError(f"{flag} applies to --case test-span only")
+        return modes.circuit_modes(params.load_circuit(), fmax, stretching)
+    span = params.load_test_span()
+    changes = {}
+    if getattr(args, "span_length", None) is not None:
+        changes["span_length_m"] = check_positive("--span-length", args.span_length, "m")
+    if getattr(args, "tension", None) is not None:
+        changes["static_tension_n"] = check_positive("--tension", args.tension, "N")
+    if changes:
+        span = dataclasses.replace(span, **changes)
+    return modes.test_span_modes(span, fmax, stretching)
+
+
+def run(args) -> dict:
+    m = compute(args)
+    out = {
+        "model": "continuum",
+        "case": m.case,
+        "stretching": m.stretching,
+        "fmax_hz": float(m.fmax_hz),
+        "frequencies_hz": [float(f) for f in m.frequencies_hz],
+        "kind": list(m.kind),
+    }
+    if m.case == "circuit":
+        out["dominant_span"] = [int(s) for s in m.dominant_span]
+    out["modal_mass_kg"] = [float(x) for x in m.modal_masses_kg]
+    out["dynamic_tension_n_per_m"] = {str(i + 1): [float(x) for x in m.tension_amplitude_n[:, i]]
+                                      for i in range(m.chain.n_spans)}
+    if m.case == "test-span":
+        sp = m.chain.spans[0]
+        out["span_length_m"] = float(sp.length_m)
+        out["static_tension_n"] = float(sp.tension_n)
+        out["irvine_lambda_sq"] = float(sp.irvine_lambda_sq)
+    return out
+
+
+def table(result) -> str:
+    lines = [f"continuum {result['case']} modes below {result['fmax_hz']:g} Hz ({result['stretching']} stretching)"]
+    if result["case"] == "test-span":
+        lines.append(f"span {result['span_length_m']:.5g} m, tension {result['static_tension_n']:.6g} N, "
+                     f"Irvine lambda^2 = {result['irvine_lambda_sq']:.4g}")
+    head = f"{'mode':>4s} {'frequency_hz':>13s} {'kind':>13s}"
+    if "dominant_span" in result:
+        head += f" {'span':>5s}"
+    lines.append(head + f" {'modal_mass_kg':>14s}")
+    for j, f in enumerate(result["frequencies_hz"]):
+        row = f"{j + 1:4d} {f:13.5f} {result['kind'][j]:>13s}"
+        if "dominant_span" in result:
+            row += f" {result['dominant_span'][j]:5d}"
+        lines.append(row + f" {result['modal_mass_kg'][j]:14.5g}")
+    return "\n".join(lines)
+
+
+def plot(result, args):
+    from continuum.plots import plot_circuit_modes
+    return plot_circuit_modes(compute(args), n=4)
