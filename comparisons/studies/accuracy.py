@@ -1,0 +1,256 @@
+"""Study "Accuracy vs lambda/L_pitch": continuum-vs-multibody span frequencies (paper sec 3.2 claim).
+
+The paper's claim (sec 3.2, ``data/test_span.toml``): the continuum is accurate to within 10 % when
+lambda >= 2.5 L_pitch, lambda = distance between nodes (span mode n: lambda = L/n).
+
+For spans of N = 3 ... 60 pitches (pitch p, span length N p, the test-span tension, gravity on: the
+spans sag as the rig does) every transverse mode n = 1 ... N-1 of the exudyn pinned-bushing chain
+(:mod:`multibody.test_span`) is paired with mode n of the paper's quasi-static continuum span
+(Irvine's closed form, :func:`continuum.span.irvine_frequencies_hz`) at the same span length and
+tension; e = f_continuum / f_multibody - 1 at lambda / L_pitch = N / n.  Two families:
+
+* ``kt0``: k_t = 0, pitch of the inferred test span (``data/test_span.toml``): pure discreteness.
+* ``identified``: the k_t and pitch (span length / 7) identified by the Table 1 study (read from its
+  results when it ran, else identified here): discreteness + bending.
+
+Overlaid: the dispersion law of the straight periodic chain (:mod:`comparisons.dispersion_law`).
+The lambda / L_pitch beyond which every |e| stays below 10 %, 5 % and 1 %
+(:func:`comparisons.dispersion_law.crossing_ratio`) is reported per family, beside the law's
+prediction and the paper's claim.  The spans are independent cases run through ``ctx.sweeper``
+(Dask when available); each builds its exudyn model inside the worker.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from comparisons import dispersion_law as dl
+from continuum import params
+from continuum.errors import TrackvibError, check_int, check_nonnegative, check_positive
+
+KEY = "accuracy"
+TITLE = "Accuracy vs lambda/L_pitch: continuum vs multibody spans of 3-60 pitches"
+
+THRESHOLDS = (0.10, 0.05, 0.01)
+PITCHES_FULL = tuple(range(3, 61))
+PITCHES_QUICK = (3, 4, 5, 6, 7, 8, 10, 12, 15, 20, 25, 30, 40, 60)
+
+
+def span_case(pitches: int, pitch_m: float, bending_stiffness_nm_per_rad: float = 0.0,
+              tension_n: float | None = None, family: str = "") -> dict:
+    """A picklable description of one span of the sweep (see :func:`span_errors`)."""
+    return {"pitches": check_int("pitches", pitches, 2), "pitch_m": check_positive("pitch_m", pitch_m, "m"),
+            "bending_stiffness_nm_per_rad": check_nonnegative("bending stiffness", bending_stiffness_nm_per_rad,
+                                                              "N m/rad"),
+            "tension_n": tension_n, "family": family}
+
+
+def span_errors(case: dict) -> dict:
+    """Continuum and multibody transverse frequencies of one span, paired by mode number.
+
+    Module-level (picklable) sweeper function; the exudyn model is built here, in the worker.
+
+    Parameters
+    ----------
+    case : dict
+        From :func:`span_case`: ``pitches`` N, ``pitch_m`` p (span length N p, m),
+        ``bending_stiffness_nm_per_rad``, ``tension_n`` (None: test-span default), ``family``.
+
+    Returns
+    -------
+    dict
+        ``family``, ``pitches``, ``span_length_m``, ``pitch_m``, ``tension_n``, ``modes`` (n = 1..N-1),
+        ``lambda_over_pitch`` (N/n), ``multibody_hz``, ``continuum_hz``, ``error`` (f_c/f_mb - 1),
+        ``node_counts`` (multibody inner nodes; n - 1 expected), ``pitch_mass_kg``.
+    """
+    from comparisons import cases
+    from continuum.span import SpanElement, irvine_frequencies_hz
+    from multibody.test_span import build_test_span, span_modes
+
+    n_p = case["pitches"]
+    length = n_p * case["pitch_m"]
+    kt = case["bending_stiffness_nm_per_rad"]
+    # pitches through build_test_span (it moves the accelerometer pin inside short spans)
+    sp = cases.test_span(span_length_m=length, static_tension_n=case["tension_n"])
+    model = build_test_span(sp, pitches=n_p, bending_stiffness_nm_per_rad=kt)
+    sp = model.params
+    tension = model.params.static_tension_n
+    p = length / n_p
+    m = model.chain.pitch_mass_kg
+    # highest transverse mode (lambda -> p): w^2 -> 12 (T p + 4 k_t) / (m p^2); 40 % margin
+    w_top = math.sqrt(12.0 * (tension * p + 4.0 * kt) / (m * p * p))
+    modes = span_modes(model, fmax_hz=1.4 * w_top / (2 * math.pi))
+    tr = [(float(f), int(c)) for f, k, c in zip(modes.frequencies_hz, modes.kinds, modes.node_counts)
+          if k == "transverse"]
+    if len(tr) < n_p - 1:
+        raise TrackvibError(f"accuracy sweep: {n_p}-pitch span has {len(tr)} transverse modes below "
+                            f"{1.4 * w_top / (2 * math.pi):.4g} Hz, expected {n_p - 1}")
+    tr = tr[:n_p - 1]
+    f_mb = np.array([f for f, _ in tr])
+    span = SpanElement.from_track(sp.track, tension, length)
+    f_c, _ = irvine_frequencies_hz(span, 1.02 * (n_p - 1) * span.transverse_wave_speed_m_s / (2 * length) + 1e-9)
+    if len(f_c) < n_p - 1:
+        raise TrackvibError(f"accuracy sweep: continuum span of {length:.4g} m has fewer than {n_p - 1} modes")
+    f_c = f_c[:n_p - 1]
+    n = np.arange(1, n_p)
+    return {"family": case["family"], "pitches": n_p, "span_length_m": length, "pitch_m": p, "tension_n": tension,
+            "bending_stiffness_nm_per_rad": kt, "pitch_mass_kg": m, "modes": n.tolist(),
+            "lambda_over_pitch": (n_p / n).tolist(), "multibody_hz": f_mb.tolist(), "continuum_hz": f_c.tolist(),
+            "error": (f_c / f_mb - 1.0).tolist(), "node_counts": [c for _, c in tr]}
+
+
+def sweep(families: dict, pitch_counts, sweeper=None) -> dict:
+    """Run every (family, N) span; returns family -> list of :func:`span_errors` results.
+
+    Parameters
+    ----------
+    families : dict name -> {"pitch_m": float, "bending_stiffness_nm_per_rad": float}
+    pitch_counts : sequence of int (>= 2)
+    """
+    from comparisons.sweep import run_cases
+
+    cases = [span_case(n, f["pitch_m"], f["bending_stiffness_nm_per_rad"], f.get("tension_n"), name)
+             for name, f in families.items() for n in pitch_counts]
+    out = run_cases(span_errors, cases, sweeper, desc="accuracy: spans")
+    by_family = {name: [] for name in families}
+    for r in out:
+        by_family[r["family"]].append(r)
+    return by_family
+
+
+def samples(results: list) -> tuple:
+    """Flatten span results to arrays (lambda/p, e, N, n, node-count ok)."""
+    r = np.concatenate([np.asarray(x["lambda_over_pitch"]) for x in results])
+    e = np.concatenate([np.asarray(x["error"]) for x in results])
+    big_n = np.concatenate([np.full(len(x["modes"]), x["pitches"]) for x in results])
+    n = np.concatenate([np.asarray(x["modes"]) for x in results])
+    ok = np.concatenate([np.asarray(x["node_counts"]) == np.asarray(x["modes"]) - 1 for x in results])
+    return r, e, big_n, n, ok
+
+
+def crossings(lambda_over_pitch, errors, thresholds=THRESHOLDS) -> dict:
+    """{"10": ratio, "5": ..., "1": ...} from :func:`comparisons.dispersion_law.crossing_ratio`."""
+    return {f"{100 * t:g}": dl.crossing_ratio(lambda_over_pitch, errors, t) for t in thresholds}
+
+
+def _family_parameters(ctx) -> tuple:
+    """(families dict, note on where the identified k_t came from)."""
+    base = params.load_test_span()
+    p0 = base.span_length_m / base.pitches
+    res = ctx.results.get("table1") if ctx is not None else None
+    if res is not None and not getattr(res, "missing", None) and \
+            "identified_bending_stiffness_nm_per_rad" in getattr(res, "results", {}):
+        kt = float(res.results["identified_bending_stiffness_nm_per_rad"])
+        length = float(res.results["identified_span_length_m"])
+        note = "k_t and span length from the Table 1 study of this report"
+    else:
+        from comparisons.studies import table1
+        ident = table1.identify(table1.measured_table1(), table1.measurement_sigmas())
+        kt, length = ident.bending_stiffness_nm_per_rad, ident.span_length_m
+        note = "k_t and span length identified here (the Table 1 study did not run)"
+    fams = {"kt0": {"pitch_m": p0, "bending_stiffness_nm_per_rad": 0.0},
+            "identified": {"pitch_m": length / base.pitches, "bending_stiffness_nm_per_rad": kt}}
+    return fams, note
+
+
+def run(ctx):
+    import pandas as pd
+
+    from comparisons.report import StudyResult
+
+    base = params.load_test_span()
+    meta = params.load_test_span_meta()
+    claim_ratio = float(meta["continuum_accuracy_claim_lambda_over_pitch"])
+    claim_error = float(meta["continuum_accuracy_claim_error"])
+    families, note = _family_parameters(ctx)
+    counts = PITCHES_QUICK if ctx.quick else PITCHES_FULL
+    by_family = sweep(families, counts, ctx.sweeper)
+
+    rows, measured, predicted, claim = [], {}, {}, {}
+    for name, results in by_family.items():
+        fam = families[name]
+        r, e, big_n, n, ok = samples(results)
+        law = dl.predicted_error(r, base.static_tension_n, fam["pitch_m"], fam["bending_stiffness_nm_per_rad"])
+        for i in range(r.size):
+            rows.append({"family": name, "pitches": int(big_n[i]), "mode": int(n[i]), "lambda_over_pitch": r[i],
+                         "error": e[i], "law_error": law[i], "node_count_ok": bool(ok[i])})
+        measured[name] = crossings(r, e)
+        predicted[name] = {f"{100 * t:g}": dl.predicted_crossing_ratio(t, base.static_tension_n, fam["pitch_m"],
+                                                                       fam["bending_stiffness_nm_per_rad"])
+                           for t in THRESHOLDS}
+        beyond = r >= claim_ratio
+        claim[name] = {"max_abs_error_beyond_claim": float(np.max(np.abs(e[beyond]))),
+                       "holds": bool(np.max(np.abs(e[beyond])) < claim_error),
+                       "max_abs_law_deviation": float(np.max(np.abs(e - law))),
+                       "node_count_mismatches": int(np.count_nonzero(~ok))}
+    df = pd.DataFrame(rows)
+    cross_rows = []
+    for name in by_family:
+        for t in THRESHOLDS:
+            k = f"{100 * t:g}"
+            cross_rows.append({"family": name, "threshold": t, "lambda_over_pitch_measured": measured[name][k],
+                               "lambda_over_pitch_law": predicted[name][k],
+                               "pitch_m": families[name]["pitch_m"],
+                               "bending_stiffness_nm_per_rad": families[name]["bending_stiffness_nm_per_rad"]})
+    cross_df = pd.DataFrame(cross_rows)
+
+    m0, mi = measured["kt0"], measured["identified"]
+    kt_id = families["identified"]["bending_stiffness_nm_per_rad"]
+    findings = (
+        f"Spans of {min(counts)}-{max(counts)} pitches, all {len(df) // 2} transverse modes per family "
+        f"(e = f_continuum/f_multibody - 1; the chain is stiffer at short lambda, e < 0). Pure discreteness "
+        f"(k_t = 0): |e| stays below 10 % / 5 % / 1 % for lambda/L_pitch beyond {m0['10']:.2f} / {m0['5']:.2f} / "
+        f"{m0['1']:.2f} (dispersion law: {predicted['kt0']['10']:.2f} / {predicted['kt0']['5']:.2f} / "
+        f"{predicted['kt0']['1']:.2f}). With the identified bushing bending stiffness k_t = {kt_id:.0f} N m/rad "
+        f"({note}): {mi['10']:.2f} / {mi['5']:.2f} / {mi['1']:.2f} (law {predicted['identified']['10']:.2f} / "
+        f"{predicted['identified']['5']:.2f} / {predicted['identified']['1']:.2f}). The paper's claim (within "
+        f"{100 * claim_error:.0f} % when lambda >= {claim_ratio:g} L_pitch) "
+        f"{'holds' if claim['kt0']['holds'] else 'fails'} for pure discreteness (largest |e| beyond it "
+        f"{100 * claim['kt0']['max_abs_error_beyond_claim']:.1f} %) and "
+        f"{'holds' if claim['identified']['holds'] else 'fails'} with the identified k_t "
+        f"({100 * claim['identified']['max_abs_error_beyond_claim']:.1f} %). The sagged spans follow the straight-chain "
+        f"law to within {100 * claim['kt0']['max_abs_law_deviation']:.2f} % (k_t = 0) and "
+        f"{100 * claim['identified']['max_abs_law_deviation']:.2f} % (identified) in e: sag, finite bushing stiffness "
+        f"and the continuum's quasi-static stretching are second-order here. |e| is not monotonic near lambda = "
+        f"L_pitch (for k_t = 0 the law peaks at ~17 % near lambda = 1.2 L_pitch and returns to 9.3 % at lambda = "
+        f"L_pitch), so a crossing is the lambda beyond which every mode stays within the bound."
+        + (f" Node-count mismatches (multibody mode not having n - 1 nodes): "
+           f"{claim['kt0']['node_count_mismatches']} / {claim['identified']['node_count_mismatches']}."
+           if claim["kt0"]["node_count_mismatches"] or claim["identified"]["node_count_mismatches"] else ""))
+    results = {
+        "lambda_over_pitch_at_error": {"kt0": m0, "identified": mi},
+        "accuracy": {"dispersion_law_lambda_over_pitch_at_error": predicted, "claim": claim,
+                     "claim_lambda_over_pitch": claim_ratio, "claim_error": claim_error,
+                     "families": {k: dict(v) for k, v in families.items()}, "identified_source": note,
+                     "pitch_counts": list(counts)},
+    }
+    return StudyResult(KEY, TITLE, findings=findings, tables={"crossings": cross_df, "errors": df},
+                       figures={"error_vs_lambda": _figure(df, families, base, claim_ratio, claim_error)},
+                       results=results)
+
+
+def _figure(df, families, base, claim_ratio, claim_error):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    grid = np.geomspace(1.0, max(80.0, float(df["lambda_over_pitch"].max())), 600)
+    for (name, fam), color in zip(families.items(), ("C0", "C3")):
+        d = df[df["family"] == name]
+        label = "k_t = 0" if name == "kt0" else f"k_t = {fam['bending_stiffness_nm_per_rad']:.0f} N m/rad"
+        ax.loglog(d["lambda_over_pitch"], np.maximum(np.abs(d["error"]), 1e-6), "o", ms=3, color=color,
+                  mfc="none", label=f"exudyn chain vs continuum, {label}")
+        law = dl.predicted_error(grid, base.static_tension_n, fam["pitch_m"], fam["bending_stiffness_nm_per_rad"])
+        ax.loglog(grid, np.abs(law), "-", color=color, lw=1, label=f"dispersion law, {label}")
+    for t in THRESHOLDS:
+        ax.axhline(t, color="0.8", lw=0.7)
+    ax.axvline(claim_ratio, color="k", ls="--", lw=0.8, label=f"paper: within {100 * claim_error:.0f} % for "
+                                                              f"lambda >= {claim_ratio:g} L_pitch")
+    ax.set_xlabel("lambda / L_pitch (lambda = L / n, distance between nodes)")
+    ax.set_ylabel("|f_continuum / f_multibody - 1|")
+    ax.set_ylim(1e-4, 1.0)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig

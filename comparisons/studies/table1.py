@@ -1,0 +1,542 @@
+"""Study "Table 1, three ways": measured vs continuum vs multibody 7-pitch test span (paper sec 3, Table 1).
+
+* **Continuum**: the paper's quasi-static span (eqs (1)-(12); Irvine's closed form,
+  :func:`continuum.span.irvine_frequencies_hz`) for the transverse modes f1-f4; it has no
+  longitudinal mode, so the longitudinal row uses the dynamic-stretching continuum
+  (:func:`continuum.modes.test_span_modes`, ``stretching="dynamic"``) when that module is present.
+* **Multibody**: the exudyn pin-jointed bushing chain (:mod:`multibody.test_span`), with k_t = 0
+  (pure pinned chain) at the inferred span length, and with the span length L and the bushing
+  bending stiffness k_t **identified** from the five measured frequencies (f1-f4 and the
+  ~110 Hz longitudinal mode, which mainly fixes L: the fixed-fixed rod value sqrt(EA/rho)/(2L)).
+* **Identification**: weighted least squares (``scipy.optimize.least_squares``, trust-region
+  reflective, bounds k_t >= 0) of the residuals r_i = (f_i(L, k_t) - f_i,measured) / sigma_i with
+  the assumed measurement standard deviations sigma_i of ``data/identification.toml``.
+  Covariance from the central-difference Jacobian J of r at the optimum: C = (J^T J)^-1 for the
+  assumed sigmas, and C * chi^2 / (m - p) scaled by the residual variance (the interval reported;
+  it widens the assumed-sigma one when the model cannot fit the data to the assumed accuracy);
+  two-sided intervals with Student t, m - p degrees of freedom.
+* **k_t vs assumed length**: k_t re-identified at fixed span lengths (a profile), through the
+  sweeper.
+* **Anomalies** I3-I5 of ``data/inconsistencies.csv`` recomputed from the Table 1 data and beside
+  the same quantities in both models.
+
+Results keys: ``table1`` (rows), ``identified_bending_stiffness_nm_per_rad``,
+``identified_span_length_m`` (floats), ``table1_identification`` (intervals, method, sigmas, the
+k_t = 0 and fixed-length fits), ``table1_kt_vs_length`` (rows), ``table1_anomalies`` (rows).
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from continuum import params
+from continuum.errors import TrackvibError, check_nonnegative, check_positive
+
+KEY = "table1"
+TITLE = "Table 1, three ways: measured vs continuum vs multibody test span"
+
+#: Internal scale of k_t in the fit (N m/rad per unit parameter): keeps both parameters O(1).
+KT_SCALE_NM_PER_RAD = 1000.0
+N_TRANSVERSE = 4
+
+
+# ----------------------------------------------------------------------------- settings
+def load_identification_settings() -> dict:
+    """Numeric settings of ``data/identification.toml`` (keys without ``_source``).
+
+    Returns
+    -------
+    dict
+        ``transverse_sigma_hz``, ``longitudinal_sigma_hz`` (Hz), ``initial_bending_stiffness_nm_per_rad``,
+        ``span_length_min_m``, ``span_length_max_m``, ``confidence_level``, ``profile_span_length_min_m``,
+        ``profile_span_length_max_m``, ``profile_points``, ``profile_points_quick``.
+    """
+    t = params.read_toml("identification.toml")
+    out = {}
+    for table in ("measurement_uncertainty", "fit"):
+        if table not in t:
+            raise TrackvibError(f"data file identification.toml: missing table [{table}]")
+        out.update({k: v for k, v in t[table].items() if not k.endswith("_source")})
+    for k in ("transverse_sigma_hz", "longitudinal_sigma_hz", "span_length_min_m", "span_length_max_m",
+              "profile_span_length_min_m", "profile_span_length_max_m"):
+        if k not in out:
+            raise TrackvibError(f"data file identification.toml: missing key {k!r}")
+        check_positive(k, out[k])
+    check_nonnegative("initial_bending_stiffness_nm_per_rad", out["initial_bending_stiffness_nm_per_rad"], "N m/rad")
+    return out
+
+
+def measured_table1():
+    """Measured frequencies (Hz) in fit order: transverse f1..f4, then the first longitudinal."""
+    t1 = params.load_table1()
+    tr = t1[t1["kind"] == "transverse"].sort_values("mode")
+    lo = t1[t1["kind"] == "longitudinal"].sort_values("mode")
+    if len(tr) < N_TRANSVERSE or len(lo) < 1:
+        raise TrackvibError("data file table1.csv: needs transverse modes 1-4 and a longitudinal mode")
+    return np.concatenate([tr["measured_hz"].to_numpy(float)[:N_TRANSVERSE], lo["measured_hz"].to_numpy(float)[:1]])
+
+
+def measurement_sigmas(settings=None) -> np.ndarray:
+    """Assumed standard deviations (Hz) in fit order (see ``data/identification.toml``)."""
+    s = load_identification_settings() if settings is None else settings
+    return np.array([s["transverse_sigma_hz"]] * N_TRANSVERSE + [s["longitudinal_sigma_hz"]])
+
+
+# ----------------------------------------------------------------------------- the two models
+def multibody_table1_hz(span_length_m: float, bending_stiffness_nm_per_rad: float = 0.0,
+                        tension_n: float | None = None, pitches: int | None = None) -> np.ndarray:
+    """Multibody test span: transverse f1..f4 and the first longitudinal frequency, Hz (shape (5,)).
+
+    Parameters
+    ----------
+    span_length_m : float
+        Chord between the end pins, m.
+    bending_stiffness_nm_per_rad : float
+        Bushing k_t, N m/rad.
+    tension_n : float, optional
+        Static tension, N (default data/test_span.toml).
+    pitches : int, optional
+        Pitch count (default 7).
+    """
+    from multibody.test_span import build_test_span, span_modes
+
+    model = build_test_span(span_length_m=span_length_m, tension_n=tension_n, pitches=pitches,
+                            bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad)
+    track = model.params.track
+    rod_hz = math.sqrt(track.ea_n / track.density_kg_per_m) / (2.0 * model.params.span_length_m)
+    modes = span_modes(model, fmax_hz=1.5 * rod_hz)
+    tr = [float(f) for f, k in zip(modes.frequencies_hz, modes.kinds) if k == "transverse"][:N_TRANSVERSE]
+    lo = modes.first_longitudinal_hz
+    if len(tr) < N_TRANSVERSE or lo is None:
+        raise TrackvibError(f"multibody test span (L = {span_length_m:.4g} m, k_t = {bending_stiffness_nm_per_rad:.4g}"
+                            " N m/rad): fewer than 4 transverse modes or no longitudinal mode below 1.5x the rod value")
+    return np.array(tr + [lo])
+
+
+def _continuum_span(span_params):
+    from continuum.span import SpanElement
+    return SpanElement.from_track(span_params.track, span_params.static_tension_n, span_params.span_length_m)
+
+
+def continuum_table1_hz(span_length_m: float | None = None) -> tuple:
+    """Continuum test span: quasi-static f1..f4 and the dynamic-stretching first longitudinal, Hz.
+
+    Returns
+    -------
+    (frequencies_hz, longitudinal_source) : ndarray (5,), str
+        The longitudinal entry is nan (source "not available") when :mod:`continuum.modes`
+        is not installed: the paper's quasi-static model has no longitudinal mode.
+    """
+    from continuum.span import irvine_frequencies_hz
+
+    sp_params = _test_span(span_length_m)
+    span = _continuum_span(sp_params)
+    fmax = 1.05 * N_TRANSVERSE * span.transverse_wave_speed_m_s / (2 * span.length_m)
+    tr, _ = irvine_frequencies_hz(span, fmax)
+    if len(tr) < N_TRANSVERSE:
+        raise TrackvibError("continuum test span: fewer than 4 transverse modes found")
+    lo, source = continuum_longitudinal_hz(sp_params)
+    return np.concatenate([tr[:N_TRANSVERSE], [lo]]), source
+
+
+def continuum_longitudinal_hz(span_params) -> tuple:
+    """First longitudinal mode of the dynamic-stretching continuum span, Hz, and its source label."""
+    try:
+        from continuum.modes import test_span_modes
+    except ImportError:
+        return float("nan"), "not available (continuum.modes missing)"
+    span = _continuum_span(span_params)
+    rod_hz = span.longitudinal_wave_speed_m_s / (2 * span.length_m)
+    modes = test_span_modes(span_params, fmax_hz=1.1 * rod_hz, stretching="dynamic")
+    for f, k in zip(modes.frequencies_hz, modes.kind):
+        if k == "longitudinal":
+            return float(f), "dynamic stretching (continuum.modes)"
+    return float("nan"), "not found below 1.1x the rod value"
+
+
+def _test_span(span_length_m=None):
+    from comparisons import cases
+    return cases.test_span(span_length_m=span_length_m)
+
+
+# ----------------------------------------------------------------------------- identification
+@dataclass
+class Identification:
+    """Result of a weighted least-squares fit of the test span to the measured frequencies.
+
+    Attributes
+    ----------
+    span_length_m, bending_stiffness_nm_per_rad : float
+        Estimates (a fixed parameter keeps its given value).
+    fitted : tuple of str
+        Names of the fitted parameters (``"span_length_m"``, ``"bending_stiffness_nm_per_rad"``).
+    std_assumed, std_scaled : dict name -> float
+        Standard errors from (J^T J)^-1 with the assumed sigmas, and scaled by chi^2 / dof.
+    ci : dict name -> (low, high)
+        Two-sided interval at ``confidence_level`` from ``std_scaled`` (Student t, dof).
+    chi2 : float
+        Sum of squared weighted residuals.
+    dof : int
+        Data points minus fitted parameters.
+    model_hz, residual_hz : ndarray
+        Model frequencies at the optimum and model - measured, Hz (fit order).
+    evaluations : int
+        Model evaluations of the optimiser.
+    """
+
+    span_length_m: float
+    bending_stiffness_nm_per_rad: float
+    fitted: tuple
+    std_assumed: dict = field(default_factory=dict)
+    std_scaled: dict = field(default_factory=dict)
+    ci: dict = field(default_factory=dict)
+    chi2: float = float("nan")
+    dof: int = 0
+    confidence_level: float = 0.95
+    model_hz: np.ndarray = None
+    residual_hz: np.ndarray = None
+    evaluations: int = 0
+
+    @property
+    def reduced_chi2(self) -> float:
+        return self.chi2 / self.dof if self.dof > 0 else float("nan")
+
+    def to_dict(self) -> dict:
+        return {"span_length_m": self.span_length_m, "bending_stiffness_nm_per_rad": self.bending_stiffness_nm_per_rad,
+                "fitted": list(self.fitted), "std_assumed_sigma": dict(self.std_assumed),
+                "std_residual_scaled": dict(self.std_scaled),
+                "ci": {k: [float(a), float(b)] for k, (a, b) in self.ci.items()},
+                "confidence_level": self.confidence_level, "chi2": self.chi2, "dof": self.dof,
+                "reduced_chi2": self.reduced_chi2, "model_hz": [float(v) for v in self.model_hz],
+                "residual_hz": [float(v) for v in self.residual_hz], "evaluations": self.evaluations}
+
+
+_NAMES = ("span_length_m", "bending_stiffness_nm_per_rad")
+
+
+def identify(measured_hz, sigma_hz, *, fit_length: bool = True, fit_bending: bool = True,
+             span_length_m: float | None = None, bending_stiffness_nm_per_rad: float | None = None,
+             model=None, settings: dict | None = None) -> Identification:
+    """Fit span length and/or k_t of the multibody test span to measured frequencies.
+
+    Parameters
+    ----------
+    measured_hz, sigma_hz : array (5,)
+        Measured frequencies and their standard deviations, Hz, in the order of ``model``'s output
+        (transverse f1..f4, first longitudinal).
+    fit_length, fit_bending : bool
+        Which parameters to fit (at least one); the other is held at its given value.
+    span_length_m, bending_stiffness_nm_per_rad : float, optional
+        Start values (fitted) or fixed values (not fitted); default the inferred length of
+        ``data/test_span.toml`` and the initial k_t of ``data/identification.toml``.
+    model : callable(span_length_m, bending_stiffness_nm_per_rad) -> array (5,), optional
+        Default :func:`multibody_table1_hz`.
+    """
+    from scipy.optimize import least_squares
+    from scipy.stats import t as student_t
+
+    s = load_identification_settings() if settings is None else settings
+    model = multibody_table1_hz if model is None else model
+    meas = np.asarray(measured_hz, dtype=float)
+    sig = np.asarray(sigma_hz, dtype=float)
+    if meas.shape != sig.shape or np.any(sig <= 0):
+        raise TrackvibError("sigma_hz must match measured_hz in shape and be > 0")
+    if not (fit_length or fit_bending):
+        raise TrackvibError("identify: fit at least one of span length and bending stiffness")
+    length0 = _test_span().span_length_m if span_length_m is None else check_positive("span_length_m", span_length_m, "m")
+    kt0 = (s["initial_bending_stiffness_nm_per_rad"] if bending_stiffness_nm_per_rad is None
+           else check_nonnegative("bending_stiffness_nm_per_rad", bending_stiffness_nm_per_rad, "N m/rad"))
+    mask = np.array([fit_length, fit_bending])
+    full0 = np.array([length0, kt0 / KT_SCALE_NM_PER_RAD])
+    lo = np.array([s["span_length_min_m"], 0.0])[mask]
+    hi = np.array([s["span_length_max_m"], np.inf])[mask]
+    x0 = np.clip(full0[mask], lo, np.where(np.isfinite(hi), hi, np.inf))
+    count = [0]
+
+    def unpack(x):
+        full = full0.copy()
+        full[mask] = x
+        return full[0], full[1] * KT_SCALE_NM_PER_RAD
+
+    def frequencies(x):
+        count[0] += 1
+        length, kt = unpack(x)
+        return np.asarray(model(length, kt), dtype=float)
+
+    def residual(x):
+        return (frequencies(x) - meas) / sig
+
+    sol = least_squares(residual, x0, bounds=(lo, hi), diff_step=1e-4, x_scale=np.array([0.01, 0.1])[mask],
+                        xtol=1e-10, ftol=1e-10, gtol=1e-10)
+    x = sol.x
+    jac = _central_jacobian(residual, x, lo, steps=np.array([1e-4, 1e-3])[mask])
+    r = residual(x)
+    chi2 = float(r @ r)
+    dof = meas.size - int(mask.sum())
+    cov = np.linalg.pinv(jac.T @ jac)
+    scale = np.array([1.0, KT_SCALE_NM_PER_RAD])[mask]
+    std_a = np.sqrt(np.clip(np.diag(cov), 0, None)) * scale
+    std_s = std_a * math.sqrt(chi2 / dof) if dof > 0 else std_a * float("nan")
+    level = float(s.get("confidence_level", 0.95))
+    tq = float(student_t.ppf(0.5 + level / 2, dof)) if dof > 0 else float("nan")
+    length, kt = unpack(x)
+    values = {"span_length_m": length, "bending_stiffness_nm_per_rad": kt}
+    names = [n for n, m in zip(_NAMES, mask) if m]
+    ci = {}
+    for n, sd in zip(names, std_s):
+        low = values[n] - tq * sd
+        if n == "bending_stiffness_nm_per_rad":
+            low = max(low, 0.0)  # physical bound
+        ci[n] = (low, values[n] + tq * sd)
+    f = frequencies(x)
+    return Identification(span_length_m=length, bending_stiffness_nm_per_rad=kt, fitted=tuple(names),
+                          std_assumed=dict(zip(names, map(float, std_a))), std_scaled=dict(zip(names, map(float, std_s))),
+                          ci=ci, chi2=chi2, dof=dof, confidence_level=level, model_hz=f, residual_hz=f - meas,
+                          evaluations=count[0])
+
+
+def _central_jacobian(fun, x, lower, steps):
+    """d fun / d x by central differences (one-sided at a lower bound)."""
+    f0 = fun(x)
+    jac = np.empty((f0.size, x.size))
+    for j in range(x.size):
+        h = steps[j] * max(1.0, abs(x[j]))
+        xp, xm = x.copy(), x.copy()
+        xp[j] += h
+        if x[j] - h >= lower[j]:
+            xm[j] -= h
+            jac[:, j] = (fun(xp) - fun(xm)) / (2 * h)
+        else:
+            jac[:, j] = (fun(xp) - f0) / h
+    return jac
+
+
+def _profile_case(case: dict) -> dict:
+    """k_t identified at one fixed (assumed) span length (sweeper case; module level: picklable)."""
+    ident = identify(case["measured_hz"], case["sigma_hz"], fit_length=False, fit_bending=True,
+                     span_length_m=case["span_length_m"], bending_stiffness_nm_per_rad=case["kt_start"],
+                     settings=case["settings"])
+    return {"span_length_m": case["span_length_m"], "bending_stiffness_nm_per_rad": ident.bending_stiffness_nm_per_rad,
+            "kt_ci_low": ident.ci["bending_stiffness_nm_per_rad"][0],
+            "kt_ci_high": ident.ci["bending_stiffness_nm_per_rad"][1],
+            "kt_std_assumed": ident.std_assumed["bending_stiffness_nm_per_rad"], "chi2": ident.chi2,
+            **{f"f{i + 1}_residual_hz": float(v) for i, v in enumerate(ident.residual_hz[:N_TRANSVERSE])},
+            "longitudinal_residual_hz": float(ident.residual_hz[N_TRANSVERSE])}
+
+
+def bending_stiffness_vs_length(lengths_m, measured_hz=None, sigma_hz=None, sweeper=None, settings=None) -> list:
+    """k_t re-identified at each assumed span length (rows; see :func:`_profile_case`)."""
+    from comparisons.sweep import run_cases
+
+    s = load_identification_settings() if settings is None else settings
+    meas = measured_table1() if measured_hz is None else np.asarray(measured_hz, float)
+    sig = measurement_sigmas(s) if sigma_hz is None else np.asarray(sigma_hz, float)
+    cases = [{"span_length_m": float(length), "measured_hz": meas, "sigma_hz": sig, "settings": s,
+              "kt_start": s["initial_bending_stiffness_nm_per_rad"]} for length in lengths_m]
+    return run_cases(_profile_case, cases, sweeper, desc="table1: k_t vs length")
+
+
+# ----------------------------------------------------------------------------- anomalies
+def _percent_in(text) -> float:
+    m = re.search(r"([0-9.]+)\s*%", str(text))
+    return float(m.group(1)) / 100 if m else float("nan")
+
+
+def anomalies(continuum_hz, multibody_hz) -> list:
+    """I3-I5 of ``data/inconsistencies.csv`` recomputed from Table 1, beside both models.
+
+    ``continuum_hz`` / ``multibody_hz``: transverse f1..f4 (Hz) of the continuum and the k_t = 0
+    multibody at the inferred length.
+    """
+    t1 = params.load_table1()
+    tr = t1[t1["kind"] == "transverse"].sort_values("mode")
+    meas = tr["measured_hz"].to_numpy(float)
+    theory = tr["paper_theory_hz"].to_numpy(float)
+    inc = params.load_inconsistencies().set_index("id")
+    c, m = np.asarray(continuum_hz, float), np.asarray(multibody_hz, float)
+    rows = []
+    rows.append({"id": "I3", "quantity": "f1 / (f2/2)", "measured": meas[0] / (meas[1] / 2),
+                 "paper_theory": theory[0] / (theory[1] / 2), "continuum": c[0] / (c[1] / 2),
+                 "multibody_kt0": m[0] / (m[1] / 2),
+                 "note": "a uniform sagged continuum span has f1 >= f2/2 (sag raises symmetric modes only); "
+                         "both paper columns are below 1; the pinned chain is too (discreteness stiffens f2 more)"})
+    rows.append({"id": "I4", "quantity": "f4 / (2 f2)", "measured": meas[3] / (2 * meas[1]),
+                 "paper_theory": theory[3] / (2 * theory[1]), "continuum": c[3] / (2 * c[1]),
+                 "multibody_kt0": m[3] / (2 * m[1]),
+                 "note": "antisymmetric continuum modes are exact multiples (ratio 1); the theory column is not"})
+    stated = _percent_in(inc.loc["I5", "paper_value"]) if "I5" in inc.index else float("nan")
+    rows.append({"id": "I5", "quantity": "mode-4 error (paper states %.0f %%)" % (100 * stated),
+                 "measured": (meas[3] - theory[3]) / meas[3], "paper_theory": (meas[3] - theory[3]) / theory[3],
+                 "continuum": (meas[3] - c[3]) / meas[3], "multibody_kt0": (meas[3] - m[3]) / meas[3],
+                 "note": "columns: (measured - theory)/measured, (measured - theory)/theory, and the models' "
+                         "errors relative to the measurement; neither paper ratio gives the stated value"})
+    rows.append({"id": "I5b", "quantity": "mode-3 error (for comparison)",
+                 "measured": (meas[2] - theory[2]) / meas[2], "paper_theory": (meas[2] - theory[2]) / theory[2],
+                 "continuum": (meas[2] - c[2]) / meas[2], "multibody_kt0": (meas[2] - m[2]) / meas[2],
+                 "note": "not an anomaly: the paper's mode-3 percentage is compared with these two ratios in the paper "
+                         "reproduction study"})
+    return rows
+
+
+# ----------------------------------------------------------------------------- the study
+def run(ctx):
+    import pandas as pd
+
+    from comparisons.report import StudyResult
+
+    try:
+        import multibody.test_span  # noqa: F401
+    except ImportError as exc:  # pragma: no cover - the multibody model is part of the package
+        return StudyResult.unavailable(KEY, TITLE, f"multibody test span not importable: {exc}")
+    s = load_identification_settings()
+    meas = measured_table1()
+    sig = measurement_sigmas(s)
+    base = _test_span()
+    t1 = params.load_table1()
+    theory = np.concatenate([t1[t1["kind"] == "transverse"].sort_values("mode")["paper_theory_hz"].to_numpy(float)[:4],
+                             [float("nan")]])
+
+    cont, lsource = continuum_table1_hz()
+    mb0 = multibody_table1_hz(base.span_length_m, 0.0)
+    full = identify(meas, sig, settings=s)
+    kt_only = identify(meas, sig, fit_length=False, span_length_m=base.span_length_m, settings=s)
+    length_only = identify(meas, sig, fit_bending=False, bending_stiffness_nm_per_rad=0.0, settings=s)
+    mb_id = full.model_hz
+    cont_id, _ = continuum_table1_hz(full.span_length_m)
+
+    labels = [("transverse", i + 1) for i in range(N_TRANSVERSE)] + [("longitudinal", 1)]
+    rows = []
+    for j, (kind, mode) in enumerate(labels):
+        rows.append({"mode": mode, "kind": kind, "measured_hz": meas[j], "paper_theory_hz": theory[j],
+                     "continuum_hz": cont[j], "multibody_hz": mb0[j], "multibody_identified_hz": mb_id[j],
+                     "continuum_identified_length_hz": cont_id[j],
+                     "continuum_error": cont[j] / meas[j] - 1, "multibody_error": mb0[j] / meas[j] - 1,
+                     "multibody_identified_error": mb_id[j] / meas[j] - 1,
+                     "sigma_hz": sig[j]})
+    table = pd.DataFrame(rows)
+
+    n_prof = int(s["profile_points_quick"] if ctx.quick else s["profile_points"])
+    lengths = np.linspace(s["profile_span_length_min_m"], s["profile_span_length_max_m"], n_prof)
+    lengths = np.unique(np.round(np.concatenate([lengths, [base.span_length_m, full.span_length_m]]), 6))
+    profile = bending_stiffness_vs_length(lengths, meas, sig, ctx.sweeper, s)
+    prof_df = pd.DataFrame(profile)
+
+    fits = []
+    for name, f in (("L and k_t", full), ("k_t at inferred L", kt_only), ("L with k_t = 0", length_only)):
+        fits.append({"fit": name, "span_length_m": f.span_length_m,
+                     "span_length_ci_low": f.ci.get("span_length_m", (np.nan, np.nan))[0],
+                     "span_length_ci_high": f.ci.get("span_length_m", (np.nan, np.nan))[1],
+                     "bending_stiffness_nm_per_rad": f.bending_stiffness_nm_per_rad,
+                     "kt_ci_low": f.ci.get("bending_stiffness_nm_per_rad", (np.nan, np.nan))[0],
+                     "kt_ci_high": f.ci.get("bending_stiffness_nm_per_rad", (np.nan, np.nan))[1],
+                     "chi2": f.chi2, "dof": f.dof,
+                     **{f"{k}_{m}_residual_hz": float(v) for (k, m), v in zip(labels, f.residual_hz)}})
+    fits_df = pd.DataFrame(fits)
+    anom = anomalies(cont[:4], mb0[:4])
+    anom_df = pd.DataFrame(anom)
+
+    ci_l = full.ci["span_length_m"]
+    ci_k = full.ci["bending_stiffness_nm_per_rad"]
+    pitch_id = full.span_length_m / base.pitches
+    findings = (
+        f"With k_t = 0 at the inferred span length {base.span_length_m:.4g} m the pinned chain gives "
+        f"f1-f4 = {', '.join(f'{v:.2f}' for v in mb0[:4])} Hz against the measured "
+        f"{', '.join(f'{v:.1f}' for v in meas[:4])} Hz and the continuum's {', '.join(f'{v:.2f}' for v in cont[:4])} Hz: "
+        f"discreteness alone closes {100 * (mb0[3] - cont[3]) / (meas[3] - cont[3]):.0f} % of the continuum's mode-4 gap "
+        f"and {100 * (mb0[2] - cont[2]) / (meas[2] - cont[2]):.0f} % of the mode-3 gap. "
+        f"The longitudinal mode is {mb0[4]:.1f} Hz (multibody) / {cont[4]:.1f} Hz (continuum, {lsource}) against the "
+        f"measured {meas[4]:.0f} Hz. Fitting span length and bushing bending stiffness together (weighted least squares "
+        f"on the multibody model; assumed sigma {sig[0]:g} Hz transverse, {sig[4]:g} Hz longitudinal) gives "
+        f"L = {full.span_length_m:.4f} m ({100 * full.confidence_level:.0f} % CI {ci_l[0]:.3f}-{ci_l[1]:.3f} m; pitch "
+        f"{pitch_id:.4f} m) and k_t = {full.bending_stiffness_nm_per_rad:.0f} N m/rad (CI {ci_k[0]:.0f}-{ci_k[1]:.0f}); "
+        f"intervals from the Jacobian scaled by the residual variance (chi2 = {full.chi2:.1f} on {full.dof} dof, "
+        f"reduced {full.reduced_chi2:.1f}: the model cannot meet the assumed accuracy). Residuals (model - measured): "
+        f"{', '.join(f'{v:+.2f}' for v in full.residual_hz)} Hz. The 110 Hz longitudinal mode and the transverse set "
+        f"disagree on the length: the rod value sqrt(EA/rho)/(2L) = 110 Hz needs L = "
+        f"{math.sqrt(base.track.ea_n / base.track.density_kg_per_m) / (2 * meas[4]):.3f} m, the transverse modes "
+        f"{full.span_length_m:.2f} m; with the assumed sigmas the transverse modes win. The identified k_t grows with the "
+        f"assumed length (from {prof_df['bending_stiffness_nm_per_rad'].iloc[0]:.0f} N m/rad at {lengths[0]:.3f} m to "
+        f"{prof_df['bending_stiffness_nm_per_rad'].iloc[-1]:.0f} at {lengths[-1]:.3f} m), so k_t is only as well known as "
+        f"the length. Anomalies recomputed: measured f1/(f2/2) = {anom[0]['measured']:.3f}, theory "
+        f"{anom[0]['paper_theory']:.3f} (continuum {anom[0]['continuum']:.4f} >= 1, pinned chain "
+        f"{anom[0]['multibody_kt0']:.3f}); theory f4/(2 f2) = {anom[1]['paper_theory']:.3f}; the mode-4 error is "
+        f"{100 * anom[2]['measured']:.1f} % of measured or {100 * anom[2]['paper_theory']:.1f} % of theory, not the stated "
+        f"{anom[2]['quantity'].split('states ')[1].rstrip(')')}.")
+
+    figures = {"frequencies": _figure_frequencies(table), "kt_vs_length": _figure_profile(prof_df, full, base)}
+    results = {
+        "table1": _records(table[["mode", "kind", "measured_hz", "paper_theory_hz", "continuum_hz", "multibody_hz",
+                                  "multibody_identified_hz", "continuum_identified_length_hz"]]),
+        "identified_bending_stiffness_nm_per_rad": float(full.bending_stiffness_nm_per_rad),
+        "identified_span_length_m": float(full.span_length_m),
+        "table1_identification": {
+            "method": "weighted least squares on the exudyn test span (scipy least_squares, TRF, k_t >= 0); "
+                      "covariance (J^T J)^-1 from the central-difference Jacobian of the weighted residuals, "
+                      "scaled by chi2/dof; Student-t intervals",
+            "assumed_sigma_hz": [float(v) for v in sig], "longitudinal_source": lsource,
+            "fit": full.to_dict(), "kt_at_inferred_length": kt_only.to_dict(), "length_with_kt0": length_only.to_dict()},
+        "table1_kt_vs_length": _records(prof_df),
+        "table1_anomalies": _records(anom_df),
+    }
+    return StudyResult(KEY, TITLE, findings=findings,
+                       tables={"frequencies": table, "fits": fits_df, "kt_vs_length": prof_df, "anomalies": anom_df},
+                       figures=figures, results=results)
+
+
+def _records(df) -> list:
+    out = []
+    for rec in df.to_dict(orient="records"):
+        out.append({k: (None if isinstance(v, float) and not math.isfinite(v) else
+                        (v.item() if hasattr(v, "item") else v)) for k, v in rec.items()})
+    return out
+
+
+def _figure_frequencies(table):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    tr = table[table["kind"] == "transverse"]
+    x = tr["mode"].to_numpy()
+    for col, mk, lab in (("measured_hz", "ko", "measured"), ("paper_theory_hz", "kx", "paper theory"),
+                         ("continuum_hz", "s", "continuum (quasi-static)"), ("multibody_hz", "^", "multibody k_t = 0"),
+                         ("multibody_identified_hz", "v", "multibody identified L, k_t")):
+        ax.plot(x, tr[col].to_numpy() / tr["measured_hz"].to_numpy(), mk, label=lab, mfc="none" if mk != "ko" else None)
+    ax.axhline(1.0, color="0.7", lw=0.8)
+    ax.set_xticks(x)
+    ax.set_xlabel("transverse mode n")
+    ax.set_ylabel("frequency / measured")
+    ax.set_title("Test span, Table 1 (15 000 lbf)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def _figure_profile(prof_df, full, base):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    L = prof_df["span_length_m"].to_numpy()
+    ax.fill_between(L, prof_df["kt_ci_low"], prof_df["kt_ci_high"], color="C0", alpha=0.2, label="95 % CI at fixed L")
+    ax.plot(L, prof_df["bending_stiffness_nm_per_rad"], "C0o-", label="k_t identified at assumed L")
+    lo, hi = full.ci["span_length_m"]
+    klo, khi = full.ci["bending_stiffness_nm_per_rad"]
+    ax.errorbar([full.span_length_m], [full.bending_stiffness_nm_per_rad],
+                xerr=[[full.span_length_m - lo], [hi - full.span_length_m]],
+                yerr=[[full.bending_stiffness_nm_per_rad - klo], [khi - full.bending_stiffness_nm_per_rad]],
+                fmt="C3s", capsize=3, label="joint fit (L, k_t)")
+    ax.axvline(base.span_length_m, color="0.5", ls="--", lw=0.8, label="inferred L (data)")
+    ax.set_xlabel("assumed span length L, m")
+    ax.set_ylabel("k_t, N m/rad")
+    ax2 = ax.twinx()
+    ax2.plot(L, prof_df["chi2"], "C2:", label="chi2")
+    ax2.set_ylabel("chi2 of the fixed-L fit", color="C2")
+    ax.legend(fontsize=8, loc="upper left")
+    fig.tight_layout()
+    return fig
