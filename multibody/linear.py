@@ -169,7 +169,8 @@ def linearized_system(mbs, prescribed_coordinates=(), settings=None) -> LinearSy
     """
     import exudyn as exu
     s = exu.SimulationSettings() if settings is None else settings
-    m, k, d = mbs.ComputeLinearizedSystem(s)[:3]
+    with quiet_exudyn():
+        m, k, d = mbs.ComputeLinearizedSystem(s)[:3]
     m, k, d = (np.asarray(a, dtype=float) for a in (m, k, d))
     n = m.shape[0]
     prescribed = np.array(sorted(set(int(i) for i in prescribed_coordinates)), dtype=int)

@@ -382,6 +382,20 @@ class SpanModes:
     longitudinal_fraction: np.ndarray
     shapes: np.ndarray
 
+    def pin_shapes(self, model: "TestSpan") -> tuple[np.ndarray, np.ndarray]:
+        """Shapes sampled at the pins: (transverse, longitudinal) arrays (n_modes, n_pins), m.
+
+        Transverse = normal to the chord (y), longitudinal = along it (x); each mode scaled so that
+        its largest pin displacement component is +1 (deterministic sign).
+        """
+        jac = np.stack([model.chain.pin_jacobian(model.mbs, j) for j in range(model.chain.n_pins)])  # (P, 2, n)
+        disp = np.einsum("pcn,nm->mpc", jac, self.shapes)          # (modes, pins, 2)
+        flat = disp.reshape(len(disp), -1)
+        if len(flat):
+            peak = flat[np.arange(len(flat)), np.argmax(np.abs(flat), axis=1)]
+            disp = disp / peak[:, None, None]
+        return disp[:, :, 1], disp[:, :, 0]
+
     @property
     def first_longitudinal_hz(self) -> float | None:
         for f, k in zip(self.frequencies_hz, self.kinds):

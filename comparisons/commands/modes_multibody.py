@@ -52,6 +52,8 @@ def run(args) -> dict:
     modes = ts.span_modes(model, fmax)
     meta = load_test_span_meta()
     first_long = modes.first_longitudinal_hz
+    shape_v, shape_u = modes.pin_shapes(model)
+    pins = model.chain.pin_positions(model.mbs)
     return {
         "model": "multibody",
         "case": "test-span",
@@ -67,6 +69,10 @@ def run(args) -> dict:
         "fmax_hz": float(fmax),
         "first_longitudinal_hz": None if first_long is None else float(first_long),
         "longitudinal_measured_hz": float(meta["longitudinal_measured_hz"]),
+        "pin_x_m": [float(v) for v in pins[:, 0]],
+        "pin_y_m": [float(v) for v in pins[:, 1]],
+        "shape_transverse": [[float(v) for v in row] for row in shape_v],
+        "shape_longitudinal": [[float(v) for v in row] for row in shape_u],
     }
 
 
@@ -95,15 +101,21 @@ def plot(result, args):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    for f, k in zip(result["frequencies_hz"], result["kind"]):
-        ax.axvline(f, color="C0" if k == "transverse" else "C3", lw=1.5)
-    ax.axvline(result["longitudinal_measured_hz"], color="k", ls=":", lw=1, label="paper: longitudinal ~110 Hz")
-    ax.plot([], [], color="C0", label="transverse")
-    ax.plot([], [], color="C3", label="longitudinal")
-    ax.set_xlabel("frequency, Hz")
-    ax.set_yticks([])
-    ax.set_title(f"multibody test span: {result['pitches']} pitches, T = {result['static_tension_n'] / 1e3:.1f} kN")
-    ax.legend(fontsize=8)
+    n = len(result["frequencies_hz"])
+    fig, axes = plt.subplots(max(n, 1), 1, figsize=(6, 1.2 + 1.1 * max(n, 1)), sharex=True, squeeze=False)
+    x = result["pin_x_m"]
+    for i, ax in enumerate(axes[:, 0]):
+        if i >= n:
+            ax.text(0.5, 0.5, "no mode below fmax", ha="center", transform=ax.transAxes)
+            continue
+        ax.plot(x, result["shape_transverse"][i], "o-", ms=3, label="transverse (y)")
+        ax.plot(x, result["shape_longitudinal"][i], "s--", ms=3, label="longitudinal (x)")
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_ylabel(f"{result['frequencies_hz'][i]:.2f} Hz", fontsize=8)
+        ax.set_yticks([])
+    axes[0, 0].legend(fontsize=7, loc="upper right")
+    axes[0, 0].set_title(f"multibody test span: {result['pitches']} pitches, T = {result['static_tension_n'] / 1e3:.1f} kN"
+                         f" (paper: longitudinal ~{result['longitudinal_measured_hz']:g} Hz)", fontsize=9)
+    axes[-1, 0].set_xlabel("pin position along the chord, m")
     fig.tight_layout()
     return fig

@@ -13,6 +13,10 @@ def test_modes_test_span_json_keys(cli_json):
     assert r["frequencies_hz"] == sorted(r["frequencies_hz"]) and max(r["frequencies_hz"]) < 150.0
     assert set(r["kind"]) <= {"transverse", "longitudinal"}
     assert "longitudinal" in r["kind"]
+    # pin-sampled shapes: one row per mode, one value per pin, normalised to a +1 peak component
+    assert len(r["shape_transverse"]) == len(r["frequencies_hz"]) and len(r["pin_x_m"]) == r["pitches"] + 1
+    for v, u in zip(r["shape_transverse"], r["shape_longitudinal"]):
+        assert max(max(v), max(u)) == pytest.approx(1.0) and min(min(v), min(u)) >= -1.0 - 1e-12
 
 
 def test_modes_options_change_the_model(cli_json):
