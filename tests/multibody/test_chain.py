@@ -92,3 +92,25 @@ def test_bad_input_names_the_parameter():
     with pytest.raises(TrackvibError, match="static solve"):
         SC2, mbs2, _ = _ring()      # a free ring has no static solution (singular stiffness)
         li.solve_statics(mbs2)
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_pin_jacobian_is_the_derivative_of_pin_positions(closed):
+    # central differences of the exact (nonlinear) pin positions; step 1e-6 rad/m -> O(h^2) = 1e-12
+    if closed:
+        SC, mbs, chain = _ring(n=9, rest=2 * np.pi / 9)
+    else:
+        track = load_track()
+        x = np.linspace(0.0, 1.0, 6)
+        SC = exu.SystemContainer()
+        mbs = SC.AddSystem()
+        chain = ch.add_chain(mbs, np.column_stack([x, 0.2 * np.sin(3 * x)]), track, ch.bushing_from_track(track, 0.2))
+        mbs.Assemble()
+    rng = np.random.default_rng(4)
+    q0 = rng.normal(scale=1e-2, size=mbs.systemData.ODE2Size())
+    dq = rng.normal(size=len(q0))
+    h = 1e-6
+    numeric = (chain.pin_positions(mbs, coordinates=q0 + h * dq) - chain.pin_positions(mbs, coordinates=q0 - h * dq)) / (2 * h)
+    mbs.systemData.SetODE2Coordinates(q0, exu.ConfigurationType.Current)
+    for pin in range(chain.n_pins):
+        np.testing.assert_allclose(chain.pin_jacobian(mbs, pin) @ dq, numeric[pin], atol=1e-8)
