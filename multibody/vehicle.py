@@ -8,16 +8,20 @@ bump course.  This module generates those histories with an exudyn multibody mod
   symmetric vehicle), bounce and pitch free, forward position held by a constraint (the road
   moves under the vehicle at the constant speed V, which is equivalent to driving at V);
 * seven trailing roadarms (one rigid body each, roadwheel mass lumped at the wheel centre),
-  pinned to the hull by ``RevoluteJoint2D``; each torsion bar is a ``CoordinateSpringDamper``
+  pinned to the hull by stiff preloaded spring pins (``CartesianSpringDamper``, 1e9 N/m: unlike an
+  ideal ``RevoluteJoint2D`` they carry the arms' load stiffness into exudyn's linearisation, which
+  the frequency checks need); each torsion bar is a ``CoordinateSpringDamper``
   between the hull's and the arm's rotation coordinates, preloaded so that the geometry of
   ``data/geometry.toml`` is the static equilibrium; rotary dampers where the vehicle has them;
 * wheel-terrain contact: a unilateral penalty spring-damper per roadwheel acting vertically at
   the wheel centre against the **wheel-radius filtered** road (:mod:`multibody.terrain`).  It is
   a ``CoordinateSpringDamper`` between a ground coordinate and the wheel's vertical coordinate
-  with a Python spring-force user function ``max(0, k p + c p_t)``.  The road height under each
-  wheel and its rate are evaluated once per time step (pre-step function) at the wheel's
-  predicted end-of-step position from an exact envelope table; the contact law itself is
-  evaluated inside the Newton iteration, so lift-off and touch-down are implicit.  Why this
+  with the spring-force user function ``max(0, k p + c p_t)`` (penetration p), compiled as an
+  exudyn symbolic (C++) user function (:func:`contact_force_python` is the same law in Python).
+  The road height under each wheel and its rate are evaluated once per time step (pre-step
+  function) at the wheel's predicted end-of-step position from an exact envelope table and passed
+  through the connector's offset; the contact law itself is evaluated inside the Newton
+  iteration, so lift-off and touch-down are implicit.  Why this
   choice: the filtered profile of a rigid wheel is exactly what a point follower on c(x) sees,
   the vertical force through the wheel centre keeps the frictionless contact of the paper's
   track-on-pavement case simple, and one vectorised terrain lookup per step is cheap.  The
