@@ -920,3 +920,102 @@ def polygonal_response(params, speed_m_s, modes: int = 8, damping: float = 0.05,
     nominal = amplitudes(p0)
     env = np.stack([np.abs(amplitudes(p)) for p in np.linspace((1 - band) * p0, (1 + band) * p0, n_band)])
     return PolygonalResponse(v, v / p0, nominal, env.min(axis=0), env.max(axis=0), p0, band, model.mode_count)
+
+
+@dataclass(frozen=True)
+class RoadarmResponse:
+    """Time response to roadarm motion with polygonal action superposed (paper sec 4.4.3, Fig 11).
+
+    Attributes
+    ----------
+    time_s : ndarray (T,)
+    alpha_front_rad, alpha_rear_rad : ndarray (T,)
+    midspan_transverse_m, dynamic_tension_n : ndarray (5, T)
+    speed_m_s : float or None
+        Vehicle speed of the superposed polygonal action (None: roadarm motion only).
+    polygonal_frequency_hz : float or None
+    modes : int
+    """
+
+    time_s: np.ndarray
+    alpha_front_rad: np.ndarray
+    alpha_rear_rad: np.ndarray
+    midspan_transverse_m: np.ndarray
+    dynamic_tension_n: np.ndarray
+    speed_m_s: float | None
+    polygonal_frequency_hz: float | None
+    modes: int
+
+
+def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed_m_s=None,
+                          alpha_front_accel_rad_s2=None, alpha_rear_accel_rad_s2=None, modes: int = 8,
+                          damping: float = 0.05, geometry=None, model: ModalForcedModel | None = None,
+                          sites: PolygonalSites | None = None) -> RoadarmResponse:
+    """Response of the N-mode model to roadarm histories alpha_1(t), alpha_5(t) (eqs 17-18) with
+    the polygonal action of the vehicle speed superposed (eqs 19-23).
+
+    The roadarm part starts at rest in the static configuration of the first sample and is
+    stepped exactly (:func:`continuum.timeresponse.simulate`); the polygonal part, the vehicle
+    having run at constant speed before t = 0, is the exact steady state
+    ``Re(H(Omega) Q e^{i Omega t})`` added by superposition (no start-up transient).
+
+    Parameters
+    ----------
+    time_s : array (T,)
+        Uniform sample times, s.
+    alpha_front_rad, alpha_rear_rad : array (T,)
+        Roadarm angles (positive: roadwheel up relative to the hull), rad.
+    speed_m_s : float, optional
+        Vehicle speed for the polygonal action (None: no polygonal action).
+    alpha_front_accel_rad_s2, alpha_rear_accel_rad_s2 : array (T,), optional
+        Angular accelerations (e.g. from the vehicle integrator) for the ``R q''`` term of the
+        mode-acceleration correction; if omitted they are differentiated robustly
+        (Savitzky-Golay, :func:`continuum.timeresponse.second_derivative`).  The modal
+        equations themselves need no derivatives (:mod:`continuum.timeresponse`).
+    modes, damping : int, float
+    geometry : TrackGeometry, optional
+        For k_u, k_v and the polygonal sites (default :func:`continuum.geometry.load_geometry`).
+    model : ModalForcedModel, optional
+        Prebuilt model (skips the mode computation).
+    """
+    from .timeresponse import second_derivative, simulate
+
+    t = np.asarray(time_s, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise TrackvibError("time_s must be a 1-D array of at least 2 samples (in s)")
+    h = float(t[1] - t[0])
+    if h <= 0 or np.ptp(np.diff(t)) > 1e-6 * h:
+        raise TrackvibError("time_s must be uniformly increasing (in s)")
+    af, ar = np.asarray(alpha_front_rad, float), np.asarray(alpha_rear_rad, float)
+    if af.shape != t.shape or ar.shape != t.shape or not np.isfinite(af.sum() + ar.sum()):
+        raise TrackvibError("roadarm angles must be finite arrays with one value per time sample (in rad)")
+    a = np.vstack([af, ar])
+    model = model_for(params, modes, damping) if model is None else model
+    if geometry is None:
+        from .geometry import load_geometry
+        geometry = load_geometry()
+    g = roadarm_matrix_from_geometry(geometry)
+    aa = None
+    if model.has_acceleration_term:
+        if alpha_front_accel_rad_s2 is not None and alpha_rear_accel_rad_s2 is not None:
+            aaf = np.asarray(alpha_front_accel_rad_s2, float)
+            aar = np.asarray(alpha_rear_accel_rad_s2, float)
+            if aaf.shape != t.shape or aar.shape != t.shape:
+                raise TrackvibError("roadarm accelerations must have one value per time sample (in rad/s^2)")
+            aa = np.vstack([aaf, aar])
+        else:
+            aa = second_derivative(a, h)
+    r = simulate(model, h, a, accelerations_m_s2=aa, input_matrix=g)
+    y = r.outputs
+    f_poly = None
+    if speed_m_s is not None:
+        # the vehicle has been running at this speed: polygonal action in steady state (exact)
+        v = check_positive("speed", speed_m_s, "m/s")
+        sites = polygonal_sites_from_geometry(geometry) if sites is None else sites
+        omega = polygonal_frequency_rad_s(v, sites.pitch_length_m)
+        f_poly = float(omega / (2 * np.pi))
+        amp = model.harmonic_amplitudes(f_poly, polygonal_phasors(sites))[0]      # (10,)
+        phase = omega * t
+        y += np.column_stack([amp.real, -amp.imag]) @ np.vstack([np.cos(phase), np.sin(phase)])
+    return RoadarmResponse(t, a[0], a[1], y[:5], y[5:],
+                           None if speed_m_s is None else float(speed_m_s), f_poly, model.mode_count)

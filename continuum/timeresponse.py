@@ -171,7 +171,7 @@ def second_derivative(signal, time_step_s: float, window_s: float = 0.011, polyo
 
 def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
              filters: DiscreteModalFilters | None = None, accelerations_m_s2: np.ndarray | None = None,
-             acceleration_term: bool = True) -> TimeResponse:
+             acceleration_term: bool = True, input_matrix: np.ndarray | None = None) -> TimeResponse:
     """Response of the N-mode model to sampled boundary displacements.
 
     Parameters
@@ -179,38 +179,46 @@ def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
     model : ModalForcedModel
     time_step_s : float
         Uniform sample interval of ``inputs_m``, s.
-    inputs_m : ndarray, shape (6, T)
+    inputs_m : ndarray, shape (6, T), or (k, T) with ``input_matrix``
         Boundary displacements q(t) (rows as :data:`continuum.forcing.INPUTS`), m; taken as
         piecewise linear between samples (first-order hold; exact for such inputs).
     filters : DiscreteModalFilters, optional
         Precomputed :func:`discretise_modes` for this model and step.
-    accelerations_m_s2 : ndarray (6, T), optional
-        q''(t) for the model's second mode-acceleration term ``R q''``
+    accelerations_m_s2 : ndarray, shape of ``inputs_m``, optional
+        Their second derivatives, for the model's second mode-acceleration term ``R q''``
         (:attr:`continuum.forcing.ModalForcedModel.acceleration_output`); if the model has that
-        term and this is None, q'' comes from :func:`second_derivative`.
+        term and this is None, they come from :func:`second_derivative`.
     acceleration_term : bool
         False leaves ``R q''`` out.
+    input_matrix : ndarray (6, k), optional
+        ``q = input_matrix @ inputs_m``: few signals driving the six inputs (e.g. the roadarm
+        angles with :func:`continuum.forcing.roadarm_input_matrix`); saves work and memory.
 
     Returns
     -------
     TimeResponse
+        ``inputs_m`` there holds the signals as given.
     """
-    q = np.asarray(inputs_m, dtype=float)
-    if q.ndim != 2 or q.shape[0] != len(model.input_names) or q.shape[1] < 2:
-        raise TrackvibError(f"inputs must have shape ({len(model.input_names)}, T >= 2), got {q.shape}")
-    if not np.isfinite(q.sum()):
+    s = np.asarray(inputs_m, dtype=float)
+    n_in = len(model.input_names)
+    mix = np.eye(n_in) if input_matrix is None else np.asarray(input_matrix, dtype=float)
+    if mix.ndim != 2 or mix.shape[0] != n_in:
+        raise TrackvibError(f"input_matrix must have shape ({n_in}, k), got {mix.shape}")
+    if s.ndim != 2 or s.shape[0] != mix.shape[1] or s.shape[1] < 2:
+        raise TrackvibError(f"inputs must have shape ({mix.shape[1]}, T >= 2), got {s.shape}")
+    if not np.isfinite(s.sum()):
         raise TrackvibError("inputs must be finite (in m)")
     w = model.frequencies_rad_s
     z = model.damping_ratio
     if filters is None:
         filters = discretise_modes(w, z, time_step_s)
-    g = model.inertia_participation
-    p = model.stiffness_participation
-    n0 = (w**2)[:, None] * g - p          # coefficient of s^0 in the numerator, (N, 6)
+    g = model.inertia_participation @ mix                     # (N, k)
+    p = model.stiffness_participation @ mix
+    n0 = (w**2)[:, None] * g - p          # coefficient of s^0 in the numerator, (N, k)
     n1 = (2 * z * w)[:, None] * g         # coefficient of s^1
     proportional = not np.any(p)
-    r0 = n0 @ q                           # (N, T)
-    r1 = None if proportional else n1 @ q
+    r0 = n0 @ s                           # (N, T)
+    r1 = None if proportional else n1 @ s
     beta = np.empty_like(r0)
     for j in range(len(w)):               # loop over modes only; lfilter runs the time recursion
         a = filters.a[j]
@@ -224,12 +232,13 @@ def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
             y1, _ = scipy.signal.lfilter(b1, a, r1[j], zi=_steady_zi(b1, a, r1[j, 0]))
             beta[j] = y0 + y1
     # y = C_s q + C_m (b~ - G q) = (C_s - C_m G) q + C_m b~
-    y = (model.static_output - model.modal_output @ g) @ q + model.modal_output @ beta
+    y = ((model.static_output @ mix) - model.modal_output @ g) @ s
+    y += model.modal_output @ beta
     if acceleration_term and model.has_acceleration_term:
-        acc = second_derivative(q, filters.time_step_s) if accelerations_m_s2 is None else \
+        acc = second_derivative(s, filters.time_step_s) if accelerations_m_s2 is None else \
             np.asarray(accelerations_m_s2, dtype=float)
-        if acc.shape != q.shape:
-            raise TrackvibError(f"accelerations must have the shape of the inputs {q.shape}, got {acc.shape}")
-        y += model.acceleration_output @ acc
-    t = np.arange(q.shape[1]) * filters.time_step_s
-    return TimeResponse(t, y, beta, q, g, model.output_names)
+        if acc.shape != s.shape:
+            raise TrackvibError(f"accelerations must have the shape of the inputs {s.shape}, got {acc.shape}")
+        y += (model.acceleration_output @ mix) @ acc
+    t = np.arange(s.shape[1]) * filters.time_step_s
+    return TimeResponse(t, y, beta, s, g, model.output_names)

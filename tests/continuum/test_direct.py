@@ -73,3 +73,28 @@ def test_test_span_accelerance_closed_form_static_and_resonance():
     assert grid[np.argmax(mag)] == pytest.approx(taut_string_frequencies_hz(sp, 1)[0], abs=0.005)
     freqs, symmetric = irvine_frequencies_hz(sp, 12.0)
     assert freqs[symmetric][0] - grid[np.argmax(mag)] > 0.02  # and the two are distinguishable
+
+
+def test_modal_expansion_converges_to_the_direct_solve(circuit):
+    # Same damping in both (hysteretic, eta = 2 zeta = 0.1). Error = max over 0.5-14 Hz of
+    # |H_modal - H_direct| / max |H_direct|, per output/input pair, worst pair reported.
+    # With the static correction and the second mode-acceleration term the error falls with N
+    # (the unretained modes act quasi-statically) -- measured: N=8: V 6e-2, T 2e-2 (mode 9 at
+    # 14.7 Hz is just outside the band); N=30: V 9e-5, T 4e-4; N=60: V 5e-6, T 4e-4 (floor: the
+    # wheel/stretch modes near 400 Hz beyond the 4th-order term).  Without the correction (the
+    # paper's App. A form) the tensions stay wrong by several times whatever N.
+    f = np.linspace(0.5, 14.0, 28)
+    h = direct.direct_frequency_response(circuit, f, 0.1)
+
+    def worst(model):
+        e = np.abs(model.frequency_response(f, "hysteretic") - h).max(axis=0) / np.abs(h).max(axis=0)
+        return e[:5].max(), e[5:].max()
+
+    basis = forcing.circuit_basis(circuit, 60)
+    err = {n: worst(forcing.build_forced_model(basis.truncate(n), circuit, 0.05)) for n in (8, 30, 60)}
+    assert err[30][0] < err[8][0] / 100 and err[60][0] < err[30][0]
+    assert err[60][0] < 1e-4                   # mid-span displacements
+    assert err[30][1] < 1e-3 and err[60][1] < 1e-3   # dynamic tensions
+    uncorrected = worst(forcing.build_forced_model(basis, circuit, 0.05, static_correction=False))
+    assert uncorrected[1] > 1.0                # the App. A tension trap of paper-notes
+    assert uncorrected[0] < 1e-2               # ... while its displacements do converge

@@ -110,3 +110,47 @@ def test_acceleration_term_steady_state_and_robust_derivative():
     # the derivative itself: cubic fit over 11 ms of a 9 Hz sine, error ~ (w T)^2 / 10 ~ 4e-3
     d2 = timeresponse.second_derivative(q[0], h)
     assert np.abs(d2[100:-100] - acc[0, 100:-100]).max() < 1e-2 * np.abs(acc[0]).max()
+
+
+def test_roadarm_response_harmonic_alpha_and_polygonal_superposition():
+    # a smooth synthetic roadarm history (issue 3: the vehicle model is its own issue):
+    # alpha_1 = A sin(w t) ramped in, alpha_5 = 0; after the ramp and 30 s of decay the response
+    # is H(f) G [A, 0] plus the polygonal steady state Re(H(Omega) Q e^{i Omega t}) -- checked
+    # against the frequency-domain model to 1e-3 of the peak (FOH error ~ (w h)^2 / 12).
+    circuit = params.load_circuit()
+    model = forcing.model_for(circuit, 8)
+    h, f_hz, amp = 1e-3, 4.2, 0.02
+    t = np.arange(0, 34, h)
+    ramp = np.minimum(t / 2.0, 1.0)
+    alpha = amp * ramp * np.sin(2 * np.pi * f_hz * t)
+    speed = 2.0
+    r = forcing.roadarm_time_response(circuit, t, alpha, np.zeros_like(t), speed_m_s=speed, model=model)
+    g = forcing.roadarm_matrix_from_geometry()
+    sites = forcing.polygonal_sites_from_geometry()
+    y_alpha = model.harmonic_amplitudes(f_hz, g @ np.array([amp * np.exp(-0.5j * np.pi), 0.0]))[0]
+    omega = forcing.polygonal_frequency_rad_s(speed, sites.pitch_length_m)
+    y_poly = model.harmonic_amplitudes(omega / (2 * np.pi), forcing.polygonal_phasors(sites))[0]
+    expected = np.real(y_alpha[:, None] * np.exp(2j * np.pi * f_hz * t) + y_poly[:, None] * np.exp(1j * omega * t))
+    got = np.vstack([r.midspan_transverse_m, r.dynamic_tension_n])
+    tail = t > 32
+    scale = np.abs(expected[:, tail]).max(axis=1, keepdims=True)
+    assert (np.abs(got[:, tail] - expected[:, tail]) / scale).max() < 1e-3
+    assert r.polygonal_frequency_hz == pytest.approx(speed / sites.pitch_length_m)
+    # without a speed: roadarm motion only; polygonal part = difference, exactly periodic
+    r0 = forcing.roadarm_time_response(circuit, t, alpha, np.zeros_like(t), model=model)
+    diff = got - np.vstack([r0.midspan_transverse_m, r0.dynamic_tension_n])
+    np.testing.assert_allclose(diff, np.real(y_poly[:, None] * np.exp(1j * omega * t)),
+                               atol=1e-9 * np.abs(y_poly).max())
+
+
+def test_roadarm_response_rejects_bad_histories():
+    from continuum.errors import TrackvibError
+    circuit = params.load_circuit()
+    t = np.array([0.0, 0.001, 0.003, 0.004])
+    with pytest.raises(TrackvibError, match="time_s"):
+        forcing.roadarm_time_response(circuit, t, np.zeros(4), np.zeros(4))
+    t = np.arange(4) * 1e-3
+    with pytest.raises(TrackvibError, match="roadarm angles"):
+        forcing.roadarm_time_response(circuit, t, np.zeros(3), np.zeros(4))
+    with pytest.raises(TrackvibError, match="speed"):
+        forcing.roadarm_time_response(circuit, np.arange(40) * 1e-3, np.zeros(40), np.zeros(40), speed_m_s=-1.0)
