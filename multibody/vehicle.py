@@ -390,6 +390,7 @@ class VehicleModel:
     road: RoadTable | None
     hull_force_load: int = -1
     symbolic_contact: object = None
+    simulated: bool = False
 
     def station_coordinates(self) -> tuple[np.ndarray, np.ndarray]:
         """ODE2 indices of (x, y, phi) of the hull and of each arm body (for state vectors)."""
@@ -693,7 +694,7 @@ def _step_size(sample_rate_hz: float, max_step_s: float) -> float:
 
 def simulate(model: VehicleModel, duration_s: float, sample_rate_hz: float = 1000.0,
              progress: bool = False) -> RoadarmHistories:
-    """Integrate an assembled :class:`VehicleModel` over its road for ``duration_s``.
+    """Integrate a freshly built :class:`VehicleModel` over its road for ``duration_s`` (once).
 
     The road under each wheel is looked up once per step (pre-step function) at the wheel's
     predicted end-of-step abscissa x_wheel + x_dot h + V (t + h); its rate is slope * (V + x_dot).
@@ -706,6 +707,9 @@ def simulate(model: VehicleModel, duration_s: float, sample_rate_hz: float = 100
     if fs * duration < 2:
         raise TrackvibError(f"sample_rate_hz x duration_s must give at least 2 samples, got {fs * duration:g}")
     p, mbs = model.params, model.mbs
+    if model.simulated:
+        raise TrackvibError("this VehicleModel has already been simulated: build a new one per run (build_vehicle)")
+    model.simulated = True
     h = _step_size(fs, p.time_step_s)
     speed = model.speed_m_s
     road = model.road
