@@ -1,0 +1,64 @@
+"""Regression tests: recompute the canonical cases and compare with data/reference/*.json.
+
+The references are written by ``python -m comparisons.reference --write`` (data/reference/README.md:
+what each set holds and why each tolerance).  A model change that moves a frozen number beyond its
+tolerance fails here; rewrite the references only for an intended change.
+"""
+import copy
+
+import pytest
+
+from comparisons import reference
+
+
+@pytest.mark.parametrize("name", sorted(reference.SETS))
+def test_reference_set_unchanged(name):
+    stored = reference.read(name)
+    fresh = reference.compute(name)
+    assert stored["set"] == name
+    problems = reference.compare(stored, fresh)
+    assert not problems, f"{name} moved:\n" + "\n".join(problems)
+    # the tolerances are the documented ones (a loosened tolerance is a change too)
+    assert stored["tolerances"] == fresh["tolerances"]
+
+
+def test_every_stored_value_has_a_stated_tolerance():
+    for name in reference.SETS:
+        stored = reference.read(name)
+        assert set(stored["values"]) == set(stored["tolerances"])
+        for key, tol in stored["tolerances"].items():
+            assert tol["why"] and tol["rtol"] >= 0 and tol["atol"] >= 0, (name, key)
+
+
+def test_comparison_catches_moved_numbers_and_changed_kinds():
+    stored = {"values": {"f_hz": [1.0, 2.0], "kinds": ["transverse", "longitudinal"], "n": [0, 1]},
+              "tolerances": {"f_hz": {"rtol": 1e-6, "atol": 0.0}, "kinds": {"rtol": 0, "atol": 0},
+                             "n": {"rtol": 0, "atol": 0}}}
+    assert reference.compare(stored, copy.deepcopy(stored)) == []
+    fresh = copy.deepcopy(stored)
+    fresh["values"]["f_hz"][1] *= 1 + 2e-6           # beyond rtol 1e-6
+    assert any(p.startswith("f_hz[1]") for p in reference.compare(stored, fresh))
+    fresh = copy.deepcopy(stored)
+    fresh["values"]["f_hz"][1] *= 1 + 5e-7           # within
+    assert reference.compare(stored, fresh) == []
+    fresh = copy.deepcopy(stored)
+    fresh["values"]["f_hz"].append(3.0)              # a new mode appeared
+    assert any("2 values" in p or "3 values" in p for p in reference.compare(stored, fresh))
+    fresh = copy.deepcopy(stored)
+    fresh["values"]["kinds"][0] = "longitudinal"
+    fresh["values"]["n"][1] = 2
+    problems = reference.compare(stored, fresh)
+    assert any(p.startswith("kinds") for p in problems) and any(p.startswith("n:") for p in problems)
+    fresh = copy.deepcopy(stored)
+    del fresh["values"]["n"]
+    assert any("no longer computed" in p for p in reference.compare(stored, fresh))
+
+
+def test_peak_refinement_is_exact_for_a_gaussian():
+    # log of a Gaussian is a parabola: the 3-point refinement recovers its centre and height exactly
+    import numpy as np
+    x = np.linspace(0.0, 10.0, 101)
+    y = 3.0 * np.exp(-((x - 4.237) / 1.3) ** 2)
+    xp, yp = reference._peak(x, y)
+    assert xp == pytest.approx(4.237, rel=1e-12)
+    assert yp == pytest.approx(3.0, rel=1e-12)
