@@ -29,11 +29,13 @@ Public API (stable; the closed circuit is built on it)
 ``Bushing`` (dataclass), ``load_bushing_defaults() -> dict``,
 ``bushing_from_track(track, pitch_length_m, bending_stiffness_nm_per_rad=None, stiffness_factor=1.0)``,
 ``add_chain(mbs, pin_positions, track, bushing, *, closed=False, pitch_length_m=None,
-pitch_mass_kg=None, pitch_inertia_kg_m2=None, gravity_m_s2=None, bending_rest_angle_rad=None) -> Chain``,
+pitch_mass_kg=None, pitch_inertia_kg_m2=None, gravity_m_s2=None, bending_rest_angle_rad=None,
+reference_poses=None) -> Chain``,
 ``Chain`` (indices + ``pin_marker``, ``pin_positions``, ``pitch_poses``, ``bushing_forces``,
-``ode2_indices``), ``ground_marker(mbs, position)``,
-``attach_pin_to_ground(mbs, chain, pin, position=None, stiffness_n_per_m=None, damping=None)``,
-``attach_pin_to_marker(mbs, chain, pin, marker, stiffness_n_per_m=None, damping=None)``,
+``ode2_indices``, ``pin_jacobian``, ``pin_positions_reference``), ``ground_marker(mbs, position)``,
+``wrap_angle(a)``,
+``attach_pin_to_ground(mbs, chain, pin, position=None, stiffness_n_per_m=None, damping_n_s_per_m=None)``,
+``attach_pin_to_marker(mbs, chain, pin, marker, stiffness_n_per_m=None, damping_n_s_per_m=None, side="auto")``,
 ``add_moving_point(mbs, position, mass_kg=1.0) -> MovingPoint`` (a point whose x, y are prescribed
 by ``CoordinateConstraint``s: constant offsets for statics, ``MovingPoint.prescribe`` for time
 histories) and ``attach_pin_to_moving_point(mbs, chain, pin, point, ...)``.
@@ -337,8 +339,12 @@ class Chain:
         return self.end_pin_stiffness_factor * self.bushing.radial_stiffness_n_per_m
 
 
-def _wrap_angle(a):
+def wrap_angle(a):
+    """Angle(s) wrapped to [-pi, pi), rad."""
     return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+_wrap_angle = wrap_angle  # kept: used by multibody.circuit
 
 
 def add_chain(mbs, pin_positions, track: TrackProperties, bushing: Bushing, *, closed: bool = False,
@@ -448,7 +454,7 @@ def add_chain(mbs, pin_positions, track: TrackProperties, bushing: Bushing, *, c
         if kt > 0 or ct > 0:
             # moment kt*(phi - phi_rest); coordinate markers measure displacements from the
             # reference, phi = (theta_ref_b - theta_ref_a) + (q_b - q_a)
-            d_ref = float(_wrap_angle(poses[b, 2] - poses[a, 2]))
+            d_ref = float(wrap_angle(poses[b, 2] - poses[a, 2]))
             rest_j = float(rest[pin - 1] if not closed else rest[pin])  # pin order
             bending[pin] = mbs.AddObject(ei.ObjectConnectorCoordinateSpringDamper(
                 markerNumbers=[rotm[a], rotm[b]], stiffness=kt, damping=ct, offset=rest_j - d_ref,
