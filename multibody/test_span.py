@@ -23,6 +23,16 @@ along the chord; modal damping zeta on all the span's modes, the actuator coordi
 partitioned out), checked by small-amplitude time integration (:func:`time_domain_accelerance`),
 and the tension sweep (:func:`tension_sweep`).
 
+Public API
+----------
+``build_test_span(params=None, *, pitches, span_length_m, tension_n, bending_stiffness_nm_per_rad,
+stiffness_factor=1.0, gravity_m_s2, harmonic_actuator=False, pitch_inertia_kg_m2) -> TestSpan``;
+``span_modes(model, fmax_hz=None) -> SpanModes`` (``.pin_shapes(model)``, ``.first_longitudinal_hz``);
+``accelerance(model, frequencies_hz, damping_ratio, method="modal"|"direct") -> dict``;
+``time_domain_accelerance(frequency_hz, amplitude_m=1e-4, periods=8, steps_per_period=200, **build)``;
+``tension_sweep(tensions_n, fmax_hz=150, continuum_modes=None, **build) -> list of dict``;
+closed forms ``discrete_catenary``, ``pitch_length_for_span``, ``pitch_mass_kg``, ``midspan_sag``.
+
 Units: SI (m, N, kg, s, Hz, N m/rad).
 """
 from __future__ import annotations

@@ -114,3 +114,25 @@ def test_pin_jacobian_is_the_derivative_of_pin_positions(closed):
     mbs.systemData.SetODE2Coordinates(q0, exu.ConfigurationType.Current)
     for pin in range(chain.n_pins):
         np.testing.assert_allclose(chain.pin_jacobian(mbs, pin) @ dq, numeric[pin], atol=1e-8)
+
+
+def test_moving_point_follows_its_prescribed_history():
+    # the CoordinateConstraint holds the point on u(t) exactly (index-3 constraint): 1e-12 m
+    import exudyn.itemInterface as ei
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    point = ch.add_moving_point(mbs, [1.0, 2.0])
+    sensor = mbs.AddSensor(ei.SensorNode(nodeNumber=point.node, storeInternal=True, writeToFile=False,
+                                         outputVariableType=exu.OutputVariableType.Coordinates))
+    mbs.Assemble()
+    point.prescribe(mbs, displacement_x=lambda t: 0.01 * math.sin(10 * t))
+    point.set_offset(mbs, [0.0, -0.003])
+    mbs.Assemble()
+    s = li.quiet_settings(exu.SimulationSettings())
+    s.timeIntegration.endTime = 0.5
+    s.timeIntegration.numberOfSteps = 100
+    with li.quiet_exudyn():
+        assert mbs.SolveDynamic(s)
+    data = np.asarray(mbs.GetSensorStoredData(sensor))
+    np.testing.assert_allclose(data[:, 1], 0.01 * np.sin(10 * data[:, 0]), atol=1e-12)
+    np.testing.assert_allclose(data[1:, 2], -0.003, atol=1e-12)
