@@ -33,7 +33,7 @@ def check_finite(name: str, value, unit: str = "") -> float:
 def check_positive(name: str, value, unit: str = "") -> float:
     """Return ``float(value)``; raise unless finite and > 0."""
     if not _is_number(value) or not math.isfinite(float(value)) or float(value) <= 0:
-        raise TrackvibError(f"{name} must be a positive finite number{_unit(unit)} (> 0), got {value!r}")
+        raise TrackvibError(f"{name} must be a finite number > 0{_unit(unit)}, got {value!r}")
     return float(value)
 
 
