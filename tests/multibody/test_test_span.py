@@ -211,3 +211,18 @@ def test_tension_sweep_antisymmetric_mode_scales_with_sqrt_tension():
     assert f_hi / f_lo == pytest.approx(math.sqrt(89091.0 / 44545.0), rel=1e-2)
     assert all(abs(r["static_tension_n"] - r["tension_n"]) < 1e-6 * r["tension_n"] for r in rows)
     assert meta.pitches == 7
+
+
+def test_tension_sweep_against_the_continuum_discreteness_factor_is_tension_independent():
+    # both models in the sweep (paper sec 3.1 range): the chain/continuum ratio of each mode is the
+    # discreteness factor of the periodic chain, a function of x = pi n / N only; sag (which varies
+    # with T) changes it by < 1e-3 (measured 4e-4).  Mode 2 (antisymmetric, no sag effect) equals the
+    # dispersion-law factor sqrt(4 tan^2(x/2) / (x^2 (1 + tan^2(x/2)/3))) to 1e-3 (T/EA, sag).
+    modes = pytest.importorskip("continuum.modes")
+    rows = ts.tension_sweep([44545.0, 66818.0, 89091.0], fmax_hz=40.0,
+                            continuum_modes=lambda sp, f: modes.test_span_modes(sp, f, "quasi-static").frequencies_hz)
+    ratios = np.array([np.array(r["frequencies_hz"][:4]) / np.array(r["continuum_hz"][:4]) for r in rows])
+    assert np.all(np.ptp(ratios, axis=0) < 1e-3), ratios
+    x = 2 * math.pi / 7
+    t2 = math.tan(x / 2) ** 2
+    assert ratios[:, 1] == pytest.approx(math.sqrt(4 * t2 / (x * x * (1 + t2 / 3))), rel=1e-3)
