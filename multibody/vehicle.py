@@ -800,6 +800,12 @@ def roadarm_histories(course: BumpCourse | None = None, duration_s: float | None
                       params: VehicleParameters | None = None) -> RoadarmHistories:
     """Roadarm histories alpha_1(t), alpha_5(t) of the vehicle driving the bump course.
 
+    At t = 0 the vehicle is at rest in static equilibrium on flat road (bounce, pitch, alpha = 0)
+    and already moving at the course speed; the foot of the first (4.5 in) obstacle lies
+    ``params.first_obstacle_m`` ahead of the front roadwheel, the obstacles alternate 4.5 in /
+    6 in every ``course.obstacle_spacing_m``.  Sign conventions: module docstring (alpha > 0 =
+    roadwheel up relative to the hull).
+
     Parameters
     ----------
     course : BumpCourse, optional
