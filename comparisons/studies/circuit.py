@@ -1,0 +1,291 @@
+"""Study: circuit modes below 20 Hz, continuum (quasi-static and dynamic stretching) vs multibody.
+
+Modes are paired by their shapes, not by their order: the modal assurance criterion (MAC) of the
+pin-sampled shapes (V and U of every free span at the multibody's static pin positions, the
+continuum evaluated at the same fractions of each span) is maximised by an assignment
+(Hungarian algorithm) and a pair is accepted when MAC >= ``MAC_MIN``.  Modes without a partner
+(e.g. the longitudinal mode of the upper run, which the quasi-static model does not have) are
+listed as unmatched rows, never forced into pairs.
+
+A third continuum column is the continuum fed with the multibody's own realised geometry (static
+span chords and inclinations, plus the rotary inertia of the track wrapped on the wheels, which
+eq (14) omits): its error against the multibody is the modelling error proper, the difference to
+the nominal continuum is the geometry/inertia mismatch.  In the full (non-quick) report a pitch
+refinement (pitch halved and quartered on the same geometry) shows the multibody converging to
+the continuum of the same layout.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+KEY = "circuit"
+TITLE = "Circuit modes: continuum vs multibody (below 20 Hz)"
+FMAX_HZ = 20.0
+MAC_MIN = 0.6
+
+
+def mac_matrix(a, b) -> np.ndarray:
+    """MAC_jk = |a_j . b_k|^2 / (|a_j|^2 |b_k|^2) for shape columns of ``a`` (n, p) and ``b`` (n, q)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    num = (a.T @ b) ** 2
+    den = np.outer(np.sum(a * a, axis=0), np.sum(b * b, axis=0))
+    return num / den
+
+
+def pair_modes(mac: np.ndarray, mac_min: float = MAC_MIN) -> list:
+    """Pairs (i, j) maximising the total MAC, keeping only pairs with MAC >= ``mac_min``."""
+    from scipy.optimize import linear_sum_assignment
+    rows, cols = linear_sum_assignment(-mac)
+    return [(int(i), int(j)) for i, j in zip(rows, cols) if mac[i, j] >= mac_min]
+
+
+def continuum_pin_shapes(cmodes, pin_shapes) -> np.ndarray:
+    """Continuum shapes [V; U] at the multibody pins (same fraction of each span): (n_pins_total*2, k)."""
+    blocks_v, blocks_u = [], []
+    for span in range(1, 6):
+        s_mb = np.asarray(pin_shapes[span][0])
+        frac = s_mb / s_mb[-1]
+        s = frac * cmodes.chain.spans[span - 1].length_m
+        v = np.empty((len(s), cmodes.n_modes))
+        u = np.empty_like(v)
+        for m in range(cmodes.n_modes):
+            u[:, m], v[:, m], _ = cmodes.fields(m, span, s)
+        blocks_v.append(v)
+        blocks_u.append(u)
+    return np.vstack(blocks_v + blocks_u)
+
+
+def multibody_pin_shapes(mmodes) -> np.ndarray:
+    """Multibody shapes [V; U] at the pins of the free spans: (n_pins_total*2, k)."""
+    v = [np.asarray(mmodes.pin_shapes[s][2]) for s in range(1, 6)]
+    u = [np.asarray(mmodes.pin_shapes[s][1]) for s in range(1, 6)]
+    return np.vstack(v + u)
+
+
+def subspace_mac(a, b) -> float:
+    """Mean squared cosine of the principal angles between the column spaces of ``a`` and ``b``.
+
+    For one column each it is the MAC; for clusters of near-double modes (whose individual shapes
+    mix differently in two models) it measures whether the two models span the same subspace.
+    """
+    qa, _ = np.linalg.qr(np.asarray(a, dtype=float))
+    qb, _ = np.linalg.qr(np.asarray(b, dtype=float))
+    sv = np.linalg.svd(qa.T @ qb, compute_uv=False)
+    return float(np.mean(sv ** 2))
+
+
+def _clusters(freqs, members, rel_gap):
+    """Groups of ``members`` (indices into freqs) whose neighbouring frequencies differ < rel_gap."""
+    out = []
+    for j in sorted(members, key=lambda k: freqs[k]):
+        if out and freqs[j] / freqs[out[-1][-1]] - 1.0 < rel_gap:
+            out[-1].append(j)
+        else:
+            out.append([j])
+    return out
+
+
+def compare(cmodes, mmodes, cluster_gap: float = 0.03, window: float = 0.05) -> tuple:
+    """Pair one continuum mode set with the multibody modes by shape.
+
+    Returns ``(pairs, mac, how)``: pairs (i_continuum, j_multibody), the MAC matrix, and per pair
+    ``"mac"`` (individual shapes, MAC >= MAC_MIN) or ``"subspace"`` (a cluster of near-double
+    modes, within ``cluster_gap`` of each other, spanning the same subspace as the same number of
+    unpaired continuum modes within ``window`` in frequency: subspace MAC >= MAC_MIN; paired in
+    frequency order, the pair's MAC entry is the cluster's subspace MAC).
+    """
+    xc = continuum_pin_shapes(cmodes, mmodes.pin_shapes)
+    xm = multibody_pin_shapes(mmodes)
+    mac = mac_matrix(xc, xm)
+    pairs = pair_modes(mac)
+    how = {p: "mac" for p in pairs}
+    fc, fm = np.asarray(cmodes.frequencies_hz), np.asarray(mmodes.frequencies_hz)
+    free_c = set(range(len(fc))) - {i for i, _ in pairs}
+    free_m = set(range(len(fm))) - {j for _, j in pairs}
+    for cluster in _clusters(fm, free_m, cluster_gap):
+        lo, hi = fm[cluster[0]] * (1 - window), fm[cluster[-1]] * (1 + window)
+        cand = sorted((i for i in free_c if lo <= fc[i] <= hi), key=lambda i: fc[i])
+        if len(cand) != len(cluster) or len(cluster) < 2:
+            continue
+        value = subspace_mac(xc[:, cand], xm[:, cluster])
+        if value >= MAC_MIN:
+            for i, j in zip(cand, cluster):
+                pairs.append((i, j))
+                how[(i, j)] = "subspace"
+                mac[i, j] = value
+            free_c -= set(cand)
+    return pairs, mac, how
+
+
+def comparison_table(cm_sets: dict, mmodes):
+    """One row per multibody mode (+ unmatched continuum modes) with every continuum variant."""
+    import pandas as pd
+    rows = [{"multibody_hz": float(f), "kind": k, "dominant_span": int(d)}
+            for f, k, d in zip(mmodes.frequencies_hz, mmodes.kinds, mmodes.dominant_span)]
+    extra = []
+    for label, cm in cm_sets.items():
+        pairs, mac, how = compare(cm, mmodes)
+        matched = {j: i for i, j in pairs}
+        for j, row in enumerate(rows):
+            i = matched.get(j)
+            row[f"{label}_hz"] = float(cm.frequencies_hz[i]) if i is not None else math.nan
+            row[f"{label}_error"] = (float(cm.frequencies_hz[i] / row["multibody_hz"] - 1.0)
+                                     if i is not None else math.nan)
+            row[f"{label}_mac"] = float(mac[i, j]) if i is not None else math.nan
+            row[f"{label}_pairing"] = how[(i, j)] if i is not None else "unmatched"
+            if i is None:  # say how close the nearest-shape candidate came
+                row[f"{label}_best_mac"] = float(mac[:, j].max()) if mac.shape[0] else math.nan
+            if i is not None and label == "continuum":
+                row["continuum_kind"] = cm.kind[i]
+                row["continuum_dominant_span"] = int(cm.dominant_span[i])
+        for i in sorted(set(range(cm.n_modes)) - set(matched.values())):
+            extra.append({"multibody_hz": math.nan, "kind": cm.kind[i], "dominant_span": int(cm.dominant_span[i]),
+                          "unmatched_model": label, f"{label}_hz": float(cm.frequencies_hz[i])})
+    df = pd.DataFrame(rows + extra)
+    return df
+
+
+def _refinement_case(pitches):
+    """Module-level (picklable) worker: multibody circuit frequencies for one pitch count."""
+    from multibody import circuit as mc
+    m = mc.circuit_modes(mc.CircuitOptions(pitches=pitches), fmax_hz=12.0)
+    return [float(f) for f in m.frequencies_hz]
+
+
+def run(ctx):
+    from comparisons.report import StudyResult
+    try:
+        from multibody import circuit as mc
+    except ImportError as exc:
+        return StudyResult.unavailable(KEY, TITLE, f"multibody circuit not available ({exc})")
+    from comparisons import cases
+    from comparisons.sweep import run_cases
+    from continuum.modes import circuit_modes
+
+    model = mc.build_circuit()
+    static = mc.solve_static(model)
+    mmodes = mc.modes(model, FMAX_HZ)
+    nominal = cases.circuit()
+    equivalent = mc.equivalent_circuit_parameters(model, geometry="static")
+    cm_sets = {
+        "continuum": circuit_modes(nominal, FMAX_HZ, "quasi-static"),
+        "continuum_dynamic": circuit_modes(nominal, FMAX_HZ, "dynamic"),
+        "continuum_equivalent": circuit_modes(equivalent, FMAX_HZ, "quasi-static"),
+        "continuum_equivalent_dynamic": circuit_modes(equivalent, FMAX_HZ, "dynamic"),
+    }
+    df = comparison_table(cm_sets, mmodes)
+    tables = {"modes": df, "static": static.to_frame()}
+    figures = {"frequencies": _figure(df)}
+
+    matched = df[np.isfinite(df["multibody_hz"]) & np.isfinite(df["continuum_hz"])]
+    unmatched = df[~np.isfinite(df["multibody_hz"]) | ~np.isfinite(df["continuum_hz"])]
+    max_err = float(np.nanmax(np.abs(matched["continuum_error"]))) if len(matched) else math.nan
+    max_err_eq = float(np.nanmax(np.abs(df["continuum_equivalent_error"])))
+    findings = (
+        f"The multibody circuit ({mmodes.pitches} pitches, static tension "
+        f"{min(static.mean_tension_n):.0f}–{max(static.mean_tension_n):.0f} N over the spans) has "
+        f"{len(mmodes.frequencies_hz)} modes below {FMAX_HZ:g} Hz; the quasi-static continuum has "
+        f"{cm_sets['continuum'].n_modes}, the dynamic-stretching continuum {cm_sets['continuum_dynamic'].n_modes}. "
+        f"Fundamental: continuum {cm_sets['continuum'].frequencies_hz[0]:.3f} Hz (span "
+        f"{cm_sets['continuum'].dominant_span[0]}), multibody {mmodes.frequencies_hz[0]:.3f} Hz (span "
+        f"{mmodes.dominant_span[0]}). {len(matched)} multibody modes pair by shape with a quasi-static continuum mode (MAC >= {MAC_MIN}, near-double clusters by subspace MAC); the largest "
+        f"|error| of a paired quasi-static continuum mode is {100 * max_err:.1f} %, and "
+        f"{100 * max_err_eq:.1f} % for the continuum fed with the multibody's realised geometry and the "
+        f"wrapped-track inertia. Longitudinal mode of the upper run: multibody "
+        f"{_first_longitudinal(mmodes.frequencies_hz, mmodes.kinds)}, dynamic-stretching continuum "
+        f"{_first_longitudinal(cm_sets['continuum_dynamic'].frequencies_hz, cm_sets['continuum_dynamic'].kind)} "
+        f"(with the wrapped-track inertia and realised geometry "
+        f"{_first_longitudinal(cm_sets['continuum_equivalent_dynamic'].frequencies_hz, cm_sets['continuum_equivalent_dynamic'].kind)}); "
+        f"the quasi-static model has none. Unmatched modes: {_describe_unmatched(unmatched)}."
+    )
+    rows = [dict(_json_row(r), continuum_hz=_finite(r.get("continuum_hz")), mac=_finite(r.get("continuum_mac")))
+            for r in df.to_dict("records")]
+    results = {"circuit": rows,
+               "circuit_static_tension_n": [float(t) for t in static.mean_tension_n],
+               "circuit_static_sag_m": [float(s) for s in static.midspan_sag_m]}
+
+    if not ctx.quick:
+        pitch_counts = [mmodes.pitches, 2 * mmodes.pitches, 4 * mmodes.pitches]
+        freqs = run_cases(_refinement_case, pitch_counts, ctx.sweeper, desc="circuit refinement")
+        layout = circuit_modes(mc.equivalent_circuit_parameters(geometry="layout"), 12.0)
+        ref_df = _refinement_table(pitch_counts, freqs, layout.frequencies_hz)
+        tables["refinement"] = ref_df
+        results["circuit_refinement"] = [_json_row(r) for r in ref_df.to_dict("records")]
+        findings += (" Pitch refinement (pitch halved and quartered on the same layout): observed order of "
+                     "convergence towards the continuum of that layout, per mode: "
+                     + ", ".join(f"{o:.2f}" for o in ref_df["observed_order"] if np.isfinite(o)) + ".")
+    return StudyResult(KEY, TITLE, findings=findings, tables=tables, figures=figures, results=results)
+
+
+def _first_longitudinal(freqs, kinds) -> str:
+    f = [float(x) for x, k in zip(freqs, kinds) if k == "longitudinal"]
+    return f"{f[0]:.2f} Hz" if f else "none below the band edge"
+
+
+def _describe_unmatched(df) -> str:
+    parts = []
+    for r in df.to_dict("records"):
+        if np.isfinite(r["multibody_hz"]):
+            parts.append(f"{r['kind']} {r['multibody_hz']:.2f} Hz (multibody only)")
+        else:
+            label = r["unmatched_model"]
+            parts.append(f"{r['kind']} {r[label + '_hz']:.2f} Hz (only in {label})")
+    return ", ".join(parts) or "none"
+
+
+def _refinement_table(pitch_counts, freqs, continuum_hz):
+    import pandas as pd
+    n = min(min(len(f) for f in freqs), len(continuum_hz))
+    rows = []
+    for m in range(n):
+        errs = [f[m] / continuum_hz[m] - 1.0 for f in freqs]
+        order = (math.log2(abs(errs[1] - errs[0]) / abs(errs[2] - errs[1]))
+                 if abs(errs[2] - errs[1]) > 0 and abs(errs[1] - errs[0]) > 0 else math.nan)
+        row = {"mode": m + 1, "continuum_layout_hz": float(continuum_hz[m])}
+        for p, f, e in zip(pitch_counts, freqs, errs):
+            row[f"multibody_{p}_hz"] = f[m]
+            row[f"error_{p}"] = e
+        row["observed_order"] = order
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _finite(v):
+    return float(v) if v is not None and np.isfinite(v) else None
+
+
+def _json_row(r: dict) -> dict:
+    out = {}
+    for k, v in r.items():
+        if isinstance(v, float) and not math.isfinite(v):
+            v = None
+        elif isinstance(v, (np.floating, np.integer)):
+            v = v.item()
+        out[k] = v
+    return out
+
+
+def _figure(df):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    mb = df["multibody_hz"]
+    for label, marker in (("continuum", "o"), ("continuum_dynamic", "s"), ("continuum_equivalent", "^"),
+                          ("continuum_equivalent_dynamic", "v")):
+        a1.plot(mb, df[f"{label}_hz"], marker, label=label, alpha=0.8)
+        a2.plot(mb, 100 * df[f"{label}_error"], marker, label=label, alpha=0.8)
+    lim = [0, FMAX_HZ]
+    a1.plot(lim, lim, "k:", lw=1)
+    a1.set_xlabel("multibody frequency, Hz")
+    a1.set_ylabel("continuum frequency, Hz")
+    a1.legend()
+    a2.axhline(0, color="k", lw=0.8)
+    a2.set_xlabel("multibody frequency, Hz")
+    a2.set_ylabel("error e = f_c/f_mb - 1, %")
+    a2.set_title("paired modes (MAC >= %.1f)" % MAC_MIN)
+    fig.tight_layout()
+    return fig
