@@ -94,6 +94,31 @@ def test_natural_frequencies_match_hand_calculation(vehicle):
     assert freqs[2] == pytest.approx(hop_hz, rel=0.01)
 
 
+def test_free_vibration_reproduces_the_linearised_frequencies(vehicle):
+    """Time integration vs eigenvalues (two independent exudyn paths): undamped vehicle released
+    from a 1 cm hull offset along each hand-calculated mode shape; the frequency from the zero
+    crossings of bounce / pitch over 12 s matches the linearised one within 0.5 % (amplitude
+    effects of the 1 cm offset, crossing-count resolution, wheel-hop ripple from the rigid start)."""
+    import scipy.linalg
+
+    from multibody.vehicle import build_vehicle, hand_hull_matrices, simulate
+
+    undamped = dataclasses.replace(vehicle, damper_rates_nm_s_per_rad=(0.0,) * vehicle.station_count,
+                                   contact_damping_n_s_per_m=0.0)
+    freqs = np.sort(natural_frequencies_hz(undamped, count=2))
+    stiff, mass = hand_hull_matrices(undamped)
+    _, vecs = scipy.linalg.eigh(stiff, mass)  # ascending: pitch-dominated, then bounce-dominated
+    for j, expected in enumerate(freqs):
+        shape = vecs[:, j] / np.max(np.abs(vecs[:, j] * [1.0, 2.5]))  # 1 cm at the hull ends
+        hist = simulate(build_vehicle(undamped, None, hull_start_offset=tuple(0.01 * shape)), 12.0, 1000.0)
+        y = hist.hull_pitch_rad if j == 0 else hist.hull_bounce_m
+        y = y - y.mean()
+        i = np.nonzero(np.diff(np.sign(y)))[0]
+        crossings = hist.time_s[i] - y[i] * (hist.time_s[i + 1] - hist.time_s[i]) / (y[i + 1] - y[i])
+        measured = (crossings.size - 1) / (2.0 * (crossings[-1] - crossings[0]))
+        assert measured == pytest.approx(expected, rel=5e-3)
+
+
 # ----------------------------------------------------------------------------- histories
 def test_short_run_over_one_obstacle_is_physical(short_run, vehicle):
     course = load_bump_course()
