@@ -1,0 +1,138 @@
+"""``--model multibody --case circuit`` for ``trackvib modes`` and ``trackvib frf``.
+
+Dispatched from :mod:`comparisons.commands.modes_multibody` / ``frf_multibody``: ``modes(args)``
+builds the closed exudyn circuit (:mod:`multibody.circuit`), tensions it to P0, and lists its
+linearised modes below ``--fmax`` (default 20 Hz); ``frf(args)`` returns the harmonic response to
+roadwheel motion (:mod:`multibody.circuit_response`, default Fig 8: front roadwheel,
+longitudinal, 3.05 cm, 0-14 Hz, 1401 points, 5 % modal damping on all multibody modes).
+``modes_table``, ``frf_table`` and ``frf_plot`` render the results.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from continuum.errors import TrackvibError, check_band, check_int, check_nonnegative, check_positive, check_range
+
+CIRCUIT_FMAX_HZ = 20.0  # contract default (shared/notes/cli.md)
+
+
+def _options(args):
+    from multibody.circuit import CircuitOptions
+
+    if getattr(args, "span_length", None) is not None:
+        raise TrackvibError("--span-length applies to the test span only (the circuit's spans come from data/geometry.toml)")
+    kw = {}
+    if getattr(args, "pitches", None) is not None:
+        kw["pitches"] = check_int("--pitches", args.pitches, 20, 5000)
+    if getattr(args, "bending_stiffness", None) is not None:
+        kw["bending_stiffness_nm_per_rad"] = check_nonnegative("--bending-stiffness", args.bending_stiffness, "N m/rad")
+    if getattr(args, "tension", None) is not None:
+        kw["static_tension_n"] = check_positive("--tension", args.tension, "N")
+    return CircuitOptions(**kw)
+
+
+def _static(model) -> dict:
+    st = model.static
+    return {
+        "static_tension_n": [float(t) for t in st.mean_tension_n],
+        "static_tension_min_n": [float(t) for t in st.min_tension_n],
+        "static_tension_max_n": [float(t) for t in st.max_tension_n],
+        "static_midspan_sag_m": [float(s) for s in st.midspan_sag_m],
+        "tensioner_offset_m": float(st.tensioner_offset_m),
+        "pitches": int(model.pitch_count),
+        "bending_stiffness_nm_per_rad": float(model.chains[0].bushing.bending_stiffness_nm_per_rad),
+    }
+
+
+def modes(args) -> dict:
+    """JSON result of ``trackvib modes --model multibody --case circuit``."""
+    from multibody import circuit as cc
+
+    fmax = CIRCUIT_FMAX_HZ if getattr(args, "fmax", None) is None else check_positive("--fmax", args.fmax, "Hz")
+    model = cc.build_circuit(_options(args))
+    cc.solve_static(model)
+    m = cc.modes(model, fmax)
+    out = {"model": "multibody", "case": "circuit", "fmax_hz": float(fmax),
+           "frequencies_hz": [float(f) for f in m.frequencies_hz], "kind": list(m.kinds),
+           "dominant_span": [int(s) for s in m.dominant_span],
+           "longitudinal_fraction": [float(x) for x in m.longitudinal_fraction]}
+    out.update(_static(model))
+    return out
+
+
+def modes_table(result: dict) -> str:
+    lines = [f"multibody circuit: {result['pitches']} pitches, k_t = {result['bending_stiffness_nm_per_rad']:g} N m/rad, "
+             f"tensioner offset {result['tensioner_offset_m'] * 1e3:+.3f} mm",
+             "span  static_tension_n  midspan_sag_mm"]
+    for s, (t, sag) in enumerate(zip(result["static_tension_n"], result["static_midspan_sag_m"]), 1):
+        lines.append(f"{s:>4d}  {t:>16.1f}  {sag * 1e3:>14.3f}")
+    lines.append(f"{'mode':>4s} {'frequency_hz':>13s} {'kind':>13s} {'span':>5s}")
+    for i, (f, k, s) in enumerate(zip(result["frequencies_hz"], result["kind"], result["dominant_span"]), 1):
+        lines.append(f"{i:>4d} {f:>13.4f} {k:>13s} {s:>5d}")
+    return "\n".join(lines)
+
+
+def frf(args) -> dict:
+    """JSON result of ``trackvib frf --model multibody --case circuit``."""
+    from continuum.params import load_fig8
+    from multibody import circuit as cc
+    from multibody import circuit_response as cr
+
+    fig8 = load_fig8()
+    inp = "front-roadwheel" if getattr(args, "input", None) is None else args.input
+    if inp not in cr.INPUTS:
+        raise TrackvibError(f"--input {inp!r} is not an input of the circuit; valid: {', '.join(cr.INPUTS)}")
+    direction = getattr(args, "direction", "longitudinal") or "longitudinal"
+    amplitude = check_positive("--amplitude", getattr(args, "amplitude", fig8.amplitude_m), "m")
+    fmax = fig8.frequency_max_hz if getattr(args, "fmax", None) is None else args.fmax
+    fmin, fmax = check_band(getattr(args, "fmin", 0.0), fmax, "--fmin", "--fmax")
+    points = check_int("--points", getattr(args, "points", 1401), 2, 100000)
+    zeta = check_range("--damping", getattr(args, "damping", 0.05), 0.0, 1.0)
+    model = cc.build_circuit(_options(args))
+    cc.solve_static(model)
+    freq = np.linspace(fmin, fmax, points)
+    r = cr.harmonic_response(model, freq, amplitude_m=amplitude, damping_ratio=zeta, input=inp, direction=direction)
+    v, t = r.midspan_transverse_amplitude_m, r.dynamic_tension_amplitude_n
+    if not all(np.all(np.isfinite(v[s])) and np.all(np.isfinite(t[s])) for s in cc.SPANS):
+        raise TrackvibError("harmonic response is unbounded (undamped resonance on the grid); use --damping > 0")
+    out = {"model": "multibody", "case": "circuit", "input": inp, "direction": direction,
+           "amplitude_m": float(amplitude), "damping": float(zeta), "modes": "all",
+           "frequency_hz": [float(x) for x in freq],
+           "midspan_transverse_amplitude_m": {str(s): [float(x) for x in v[s]] for s in cc.SPANS},
+           "dynamic_tension_amplitude_n": {str(s): [float(x) for x in t[s]] for s in cc.SPANS}}
+    out.update(_static(model))
+    return out
+
+
+def frf_table(result: dict) -> str:
+    f = np.asarray(result["frequency_hz"])
+    lines = [f"multibody circuit FRF: {result['input']} {result['direction']}, amplitude {result['amplitude_m']:g} m, "
+             f"damping {result['damping']:g} (modal, all modes), {result['pitches']} pitches",
+             "span  peak_midspan_m  at_hz  peak_dyn_tension_n  at_hz"]
+    for s in "12345":
+        a = np.asarray(result["midspan_transverse_amplitude_m"][s])
+        t = np.asarray(result["dynamic_tension_amplitude_n"][s])
+        lines.append(f"{s:>4s}  {a.max():>14.5g}  {f[a.argmax()]:>5.2f}  {t.max():>18.6g}  {f[t.argmax()]:>5.2f}")
+    return "\n".join(lines)
+
+
+def frf_plot(result: dict, args=None):
+    """Mid-span transverse amplitude and dynamic tension vs frequency (Fig 8 analogue)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 6.5))
+    ax1, ax2 = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2, sharex=None)
+    f = result["frequency_hz"]
+    for s in "12345":
+        ax1.semilogy(f, result["midspan_transverse_amplitude_m"][s], label=f"span {s}")
+        ax2.semilogy(f, result["dynamic_tension_amplitude_n"][s], label=f"span {s}")
+    ax1.set_ylabel("mid-span transverse amplitude (m)")
+    ax2.set_ylabel("dynamic tension amplitude (N)")
+    ax2.set_xlabel("frequency (Hz)")
+    ax1.set_title(f"multibody circuit ({result['pitches']} pitches): {result['input']} {result['direction']} "
+                  f"{result['amplitude_m']:g} m, zeta = {result['damping']:g}", fontsize=9)
+    for ax in (ax1, ax2):
+        ax.grid(True, which="both", lw=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
