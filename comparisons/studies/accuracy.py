@@ -100,19 +100,58 @@ def span_errors(case: dict) -> dict:
             "error": (f_c / f_mb - 1.0).tolist(), "node_counts": [c for _, c in tr]}
 
 
-def sweep(families: dict, pitch_counts, sweeper=None) -> dict:
-    """Run every (family, N) span; returns family -> list of :func:`span_errors` results.
+def span_errors_batch(cases: list) -> list:
+    """:func:`span_errors` over a batch of cases (one sweeper task: amortises the per-task overhead)."""
+    return [span_errors(c) for c in cases]
+
+
+def _cost(case) -> float:
+    """Relative cost estimate of a span case (build + statics + banded eigen-solve ~ N^1.2)."""
+    return 1.0 + case["pitches"] ** 1.2
+
+
+def batches(cases: list, n_batches: int) -> list:
+    """Split ``cases`` into ``n_batches`` batches of nearly equal estimated cost (longest-first greedy).
+
+    Returns a list of lists of indices into ``cases`` (every index exactly once).
+    """
+    n_batches = max(1, min(int(n_batches), len(cases)))
+    order = sorted(range(len(cases)), key=lambda i: -_cost(cases[i]))
+    load = [0.0] * n_batches
+    out = [[] for _ in range(n_batches)]
+    for i in order:
+        j = min(range(n_batches), key=load.__getitem__)
+        out[j].append(i)
+        load[j] += _cost(cases[i])
+    return [sorted(b) for b in out if b]
+
+
+def sweep(families: dict, pitch_counts, sweeper=None, tasks_per_worker: int = 4) -> dict:
+    """Run every (family, N) span; returns family -> list of :func:`span_errors` results (in N order).
 
     Parameters
     ----------
     families : dict name -> {"pitch_m": float, "bending_stiffness_nm_per_rad": float}
     pitch_counts : sequence of int (>= 2)
+    sweeper : comparisons.sweep.Sweeper, optional
+        Serial when None or serial; on Dask the spans go out in ``tasks_per_worker`` x workers
+        cost-balanced batches (one span takes 5-70 ms, comparable to the per-task overhead).
     """
     from comparisons.sweep import run_cases
 
     cases = [span_case(n, f["pitch_m"], f["bending_stiffness_nm_per_rad"], f.get("tension_n"), name)
              for name, f in families.items() for n in pitch_counts]
-    out = run_cases(span_errors, cases, sweeper, desc="accuracy: spans")
+    if sweeper is None or getattr(sweeper, "mode", "serial") == "serial":
+        out = run_cases(span_errors, cases, sweeper, desc="accuracy: spans")
+    else:
+        workers = sweeper.workers or len(sweeper.client().scheduler_info()["workers"]) or 1
+        groups = batches(cases, tasks_per_worker * workers)
+        parts = run_cases(span_errors_batch, [[cases[i] for i in g] for g in groups], sweeper,
+                          desc="accuracy: span batches")
+        out = [None] * len(cases)
+        for g, part in zip(groups, parts):
+            for i, r in zip(g, part):
+                out[i] = r
     by_family = {name: [] for name in families}
     for r in out:
         by_family[r["family"]].append(r)

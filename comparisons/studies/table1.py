@@ -51,7 +51,7 @@ def load_identification_settings() -> dict:
     -------
     dict
         ``transverse_sigma_hz``, ``longitudinal_sigma_hz`` (Hz), ``initial_bending_stiffness_nm_per_rad``,
-        ``span_length_min_m``, ``span_length_max_m``, ``confidence_level``, ``profile_span_length_min_m``,
+        ``longitudinal_sigma_tight_hz``, ``span_length_min_m``, ``span_length_max_m``, ``confidence_level``, ``profile_span_length_min_m``,
         ``profile_span_length_max_m``, ``profile_points``, ``profile_points_quick``.
     """
     t = params.read_toml("identification.toml")
@@ -60,7 +60,7 @@ def load_identification_settings() -> dict:
         if table not in t:
             raise TrackvibError(f"data file identification.toml: missing table [{table}]")
         out.update({k: v for k, v in t[table].items() if not k.endswith("_source")})
-    for k in ("transverse_sigma_hz", "longitudinal_sigma_hz", "span_length_min_m", "span_length_max_m",
+    for k in ("transverse_sigma_hz", "longitudinal_sigma_hz", "longitudinal_sigma_tight_hz", "span_length_min_m", "span_length_max_m",
               "profile_span_length_min_m", "profile_span_length_max_m"):
         if k not in out:
             raise TrackvibError(f"data file identification.toml: missing key {k!r}")
@@ -185,6 +185,8 @@ class Identification:
         Model frequencies at the optimum and model - measured, Hz (fit order).
     evaluations : int
         Model evaluations of the optimiser.
+    correlation : float
+        Correlation coefficient of the L and k_t estimates (nan unless both are fitted).
     """
 
     span_length_m: float
@@ -199,6 +201,7 @@ class Identification:
     model_hz: np.ndarray = None
     residual_hz: np.ndarray = None
     evaluations: int = 0
+    correlation: float = float("nan")
 
     @property
     def reduced_chi2(self) -> float:
@@ -211,7 +214,8 @@ class Identification:
                 "ci": {k: [float(a), float(b)] for k, (a, b) in self.ci.items()},
                 "confidence_level": self.confidence_level, "chi2": self.chi2, "dof": self.dof,
                 "reduced_chi2": self.reduced_chi2, "model_hz": [float(v) for v in self.model_hz],
-                "residual_hz": [float(v) for v in self.residual_hz], "evaluations": self.evaluations}
+                "residual_hz": [float(v) for v in self.residual_hz], "evaluations": self.evaluations,
+                "correlation_length_kt": self.correlation}
 
 
 _NAMES = ("span_length_m", "bending_stiffness_nm_per_rad")
@@ -291,11 +295,12 @@ def identify(measured_hz, sigma_hz, *, fit_length: bool = True, fit_bending: boo
         if n == "bending_stiffness_nm_per_rad":
             low = max(low, 0.0)  # physical bound
         ci[n] = (low, values[n] + tq * sd)
+    corr = float(cov[0, 1] / math.sqrt(cov[0, 0] * cov[1, 1])) if mask.all() else float("nan")
     f = frequencies(x)
     return Identification(span_length_m=length, bending_stiffness_nm_per_rad=kt, fitted=tuple(names),
                           std_assumed=dict(zip(names, map(float, std_a))), std_scaled=dict(zip(names, map(float, std_s))),
                           ci=ci, chi2=chi2, dof=dof, confidence_level=level, model_hz=f, residual_hz=f - meas,
-                          evaluations=count[0])
+                          evaluations=count[0], correlation=corr)
 
 
 def _central_jacobian(fun, x, lower, steps):
@@ -404,6 +409,9 @@ def run(ctx):
     full = identify(meas, sig, settings=s)
     kt_only = identify(meas, sig, fit_length=False, span_length_m=base.span_length_m, settings=s)
     length_only = identify(meas, sig, fit_bending=False, bending_stiffness_nm_per_rad=0.0, settings=s)
+    sig_tight = sig.copy()
+    sig_tight[N_TRANSVERSE] = s["longitudinal_sigma_tight_hz"]
+    tight = identify(meas, sig_tight, settings=s)
     mb_id = full.model_hz
     cont_id, _ = continuum_table1_hz(full.span_length_m)
 
@@ -425,7 +433,8 @@ def run(ctx):
     prof_df = pd.DataFrame(profile)
 
     fits = []
-    for name, f in (("L and k_t", full), ("k_t at inferred L", kt_only), ("L with k_t = 0", length_only)):
+    for name, f in (("L and k_t", full), ("k_t at inferred L", kt_only), ("L with k_t = 0", length_only),
+                    (f"L and k_t, longitudinal sigma {sig_tight[N_TRANSVERSE]:g} Hz", tight)):
         fits.append({"fit": name, "span_length_m": f.span_length_m,
                      "span_length_ci_low": f.ci.get("span_length_m", (np.nan, np.nan))[0],
                      "span_length_ci_high": f.ci.get("span_length_m", (np.nan, np.nan))[1],
@@ -451,13 +460,16 @@ def run(ctx):
         f"measured {meas[4]:.0f} Hz. Fitting span length and bushing bending stiffness together (weighted least squares "
         f"on the multibody model; assumed sigma {sig[0]:g} Hz transverse, {sig[4]:g} Hz longitudinal) gives "
         f"L = {full.span_length_m:.4f} m ({100 * full.confidence_level:.0f} % CI {ci_l[0]:.3f}-{ci_l[1]:.3f} m; pitch "
-        f"{pitch_id:.4f} m) and k_t = {full.bending_stiffness_nm_per_rad:.0f} N m/rad (CI {ci_k[0]:.0f}-{ci_k[1]:.0f}); "
+        f"{pitch_id:.4f} m) and k_t = {full.bending_stiffness_nm_per_rad:.0f} N m/rad (CI {ci_k[0]:.0f}-{ci_k[1]:.0f}; "
+        f"the two estimates are correlated, r = {full.correlation:.2f}); "
         f"intervals from the Jacobian scaled by the residual variance (chi2 = {full.chi2:.1f} on {full.dof} dof, "
         f"reduced {full.reduced_chi2:.1f}: the model cannot meet the assumed accuracy). Residuals (model - measured): "
         f"{', '.join(f'{v:+.2f}' for v in full.residual_hz)} Hz. The 110 Hz longitudinal mode and the transverse set "
         f"disagree on the length: the rod value sqrt(EA/rho)/(2L) = 110 Hz needs L = "
         f"{math.sqrt(base.track.ea_n / base.track.density_kg_per_m) / (2 * meas[4]):.3f} m, the transverse modes "
-        f"{full.span_length_m:.2f} m; with the assumed sigmas the transverse modes win. The identified k_t grows with the "
+        f"{full.span_length_m:.2f} m; with the assumed sigmas the transverse modes win (weighting the longitudinal mode "
+        f"with sigma {sig_tight[N_TRANSVERSE]:g} Hz gives L = {tight.span_length_m:.3f} m, k_t = "
+        f"{tight.bending_stiffness_nm_per_rad:.0f} N m/rad, chi2 = {tight.chi2:.0f}). The identified k_t grows with the "
         f"assumed length (from {prof_df['bending_stiffness_nm_per_rad'].iloc[0]:.0f} N m/rad at {lengths[0]:.3f} m to "
         f"{prof_df['bending_stiffness_nm_per_rad'].iloc[-1]:.0f} at {lengths[-1]:.3f} m), so k_t is only as well known as "
         f"the length. Anomalies recomputed: measured f1/(f2/2) = {anom[0]['measured']:.3f}, theory "
@@ -466,7 +478,7 @@ def run(ctx):
         f"{100 * anom[2]['measured']:.1f} % of measured or {100 * anom[2]['paper_theory']:.1f} % of theory, not the stated "
         f"{anom[2]['quantity'].split('states ')[1].rstrip(')')}.")
 
-    figures = {"frequencies": _figure_frequencies(table), "kt_vs_length": _figure_profile(prof_df, full, base)}
+    figures = {"frequencies": _figure_frequencies(table, base.static_tension_n), "kt_vs_length": _figure_profile(prof_df, full, base)}
     results = {
         "table1": _records(table[["mode", "kind", "measured_hz", "paper_theory_hz", "continuum_hz", "multibody_hz",
                                   "multibody_identified_hz", "continuum_identified_length_hz"]]),
@@ -477,7 +489,8 @@ def run(ctx):
                       "covariance (J^T J)^-1 from the central-difference Jacobian of the weighted residuals, "
                       "scaled by chi2/dof; Student-t intervals",
             "assumed_sigma_hz": [float(v) for v in sig], "longitudinal_source": lsource,
-            "fit": full.to_dict(), "kt_at_inferred_length": kt_only.to_dict(), "length_with_kt0": length_only.to_dict()},
+            "fit": full.to_dict(), "kt_at_inferred_length": kt_only.to_dict(), "length_with_kt0": length_only.to_dict(),
+            "tight_longitudinal_sigma": tight.to_dict()},
         "table1_kt_vs_length": _records(prof_df),
         "table1_anomalies": _records(anom_df),
     }
@@ -494,7 +507,7 @@ def _records(df) -> list:
     return out
 
 
-def _figure_frequencies(table):
+def _figure_frequencies(table, tension_n):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -510,7 +523,7 @@ def _figure_frequencies(table):
     ax.set_xticks(x)
     ax.set_xlabel("transverse mode n")
     ax.set_ylabel("frequency / measured")
-    ax.set_title("Test span, Table 1 (15 000 lbf)")
+    ax.set_title(f"Test span, Table 1 ({tension_n / 1000:.1f} kN static tension)")
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig

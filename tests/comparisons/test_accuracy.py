@@ -118,3 +118,14 @@ def test_dask_sweep_identical_to_serial():
     with Sweeper("dask", workers=2) as s:
         parallel = accuracy.sweep(fams, (3, 5, 8), s)
     assert parallel == serial
+
+
+def test_batches_cover_every_case_once_and_balance_the_cost():
+    cases = [accuracy.span_case(n, 0.2, 0.0) for n in range(3, 61)] * 2
+    groups = accuracy.batches(cases, 8)
+    flat = sorted(i for g in groups for i in g)
+    assert flat == list(range(len(cases)))
+    loads = [sum(accuracy._cost(cases[i]) for i in g) for g in groups]
+    # longest-first greedy: imbalance below the largest single case
+    assert max(loads) - min(loads) <= max(accuracy._cost(c) for c in cases)
+    assert sorted(accuracy.batches(cases[:3], 8)) == [[0], [1], [2]]   # never more batches than cases
