@@ -281,17 +281,20 @@ def time_domain_check(frequency_hz: float, amplitude_m: float = 1.0e-3, *, zeta_
     import exudyn.itemInterface as ei
     mbs = model.mbs
     static_state = mbs.systemData.GetSystemState(exu.ConfigurationType.Current)
+    mid_pins = {}
+    for s in cc.SPANS:
+        chain_ = model.span_chain(s)
+        pin = max(1, min(chain_.n_pitches - 1, int(round(chain_.n_pitches / 2))))
+        mid_pins[s] = (pin, float(np.linalg.norm(cc._force(mbs, chain_.bushings[pin]))))
     sensors = {}
     for s in cc.SPANS:
         k, j, local, nv = _midspan_point(model, s)
         chain_ = model.chains[k]
-        n = chain_.n_pitches
-        pin = max(1, min(n - 1, int(round(n / 2))))
+        pin, static_force = mid_pins[s]
         sn = mbs.AddSensor(ei.SensorNode(nodeNumber=chain_.nodes[j], storeInternal=True, writeToFile=False,
                                          outputVariableType=exu.OutputVariableType.Coordinates))
         sb = mbs.AddSensor(ei.SensorObject(objectNumber=chain_.bushings[pin], storeInternal=True, writeToFile=False,
                                            outputVariableType=exu.OutputVariableType.Force))
-        static_force = np.linalg.norm(cc._force(mbs, chain_.bushings[pin]))
         sensors[s] = (sn, sb, chain_.reference_poses[j], local, nv, static_force)
     name = "front_roadwheel" if input == "front-roadwheel" else "rear_roadwheel"
     wheel = model.wheels[name]
@@ -341,3 +344,30 @@ def time_domain_check(frequency_hz: float, amplitude_m: float = 1.0e-3, *, zeta_
                            time_tension_amplitude_n=t_time,
                            linear_tension_amplitude_n={sp: float(np.abs(t_lin[sp][0])) for sp in cc.SPANS},
                            time_mean_shift_m=shift, duration_s=duration, step_s=step)
+
+
+def linearity_study(frequencies_hz=(2.0, 3.71, 7.4), amplitudes_m=(1.0e-3, 0.0305), **kwargs):
+    """Time-domain vs linear response for several drive frequencies and amplitudes (a DataFrame).
+
+    One row per (frequency, amplitude, span): time-domain and linear mid-span amplitudes and
+    mid-span tension amplitudes and their relative differences.  With the paper's 3.05 cm input
+    the dynamic tension is about half of P0, so the response departs strongly from linear
+    (sag stiffening/softening, harmonics, parametric excitation of span 3 when driven near twice
+    its natural frequency).  ``kwargs`` go to :func:`time_domain_check`.
+    """
+    import pandas as pd
+    rows = []
+    for f in frequencies_hz:
+        for a in amplitudes_m:
+            r = time_domain_check(f, a, **kwargs)
+            dv, dt = r.relative_difference("midspan"), r.relative_difference("tension")
+            for s in cc.SPANS:
+                rows.append({"frequency_hz": f, "amplitude_m": a, "span": s,
+                             "time_midspan_amplitude_m": r.time_midspan_amplitude_m[s],
+                             "linear_midspan_amplitude_m": r.linear_midspan_amplitude_m[s],
+                             "midspan_relative_difference": dv[s],
+                             "time_tension_amplitude_n": r.time_tension_amplitude_n[s],
+                             "linear_tension_amplitude_n": r.linear_tension_amplitude_n[s],
+                             "tension_relative_difference": dt[s],
+                             "time_mean_shift_m": r.time_mean_shift_m[s]})
+    return pd.DataFrame(rows)

@@ -214,9 +214,10 @@ def test_pitch_refinement_second_order_with_and_without_gravity():
             assert np.all(e[0] / e[1] > 2.5) and np.all(e[1] / e[2] > 2.5), e
             assert np.all(e[2] < 0.0015)
         else:
-            single = [0, 1, 2, 3, 4, 7]   # modes dominated by one span (the correction applies)
-            assert np.all(e[2][single] < 0.003), e
-            assert np.all(e[2][single] < e[0][single]), e
+            # modes 0-4 are each dominated by one span (the tension correction applies); modes
+            # 5-7 form a cluster (10.9-11.1 Hz) whose pairing by index is not reliable
+            assert np.all(e[2][:5] < 0.003), e
+            assert np.all(e[2] < e[0]), e
 
 
 def test_zero_tension_transverse_stiffness_vanishes():
@@ -228,6 +229,12 @@ def test_zero_tension_transverse_stiffness_vanishes():
     expected = sum(mdl.span_chain(s).n_pitches - 1 for s in cc.SPANS)
     scale = m.omega2.max()
     assert np.sum(np.abs(m.omega2) < 1e-9 * scale) == expected
+    # a bending stiffness k_t removes the mechanisms (bushing bending carries transverse load)
+    bent = cc.build_circuit(cc.CircuitOptions(static_tension_n=0.0, gravity_m_s2=0.0, tensioner=False,
+                                              bending_stiffness_nm_per_rad=500.0))
+    cc.solve_static(bent)
+    mb = li.linear_modes(cc.linearize(bent))
+    assert np.sum(np.abs(mb.omega2) < 1e-9 * scale) == 0
     # tension restores them: frequencies scale with sqrt(P) (gravity off, transverse decoupled)
     f = []
     for p in (62364.0, 62364.0 / 4):
@@ -322,3 +329,24 @@ def test_cli_modes_and_frf(cli_json, cli):
     assert code == 2 and "front-roadwheel" in err
     code, _, err = cli("modes", "--model", "multibody", "--case", "circuit", "--pitches", "3")
     assert code == 2 and "--pitches" in err
+
+
+def test_time_integration_confirms_the_linear_response_at_resonance():
+    # 1 mm at the span-3 resonance, mass-proportional damping (5 % at the drive) in both the
+    # time integration and the linear direct solve: the resonant span and every span's tension
+    # agree within 1 % (residual transients of the lighter-damped higher modes, a few per mille)
+    r = cr.time_domain_check(3.71, 1.0e-3, steps_per_period=100)
+    dv, dt = r.relative_difference("midspan"), r.relative_difference("tension")
+    assert abs(dv[3]) < 0.01, dv
+    assert all(abs(dt[s]) < 0.01 for s in cc.SPANS), dt
+    assert r.linear_midspan_amplitude_m[3] > 10 * max(r.linear_midspan_amplitude_m[s] for s in (1, 5))
+
+
+@pytest.mark.slow
+def test_time_integration_small_amplitude_at_several_frequencies():
+    for f in (2.0, 5.5, 10.6):
+        r = cr.time_domain_check(f, 1.0e-3, steps_per_period=100)
+        dv, dt = r.relative_difference("midspan"), r.relative_difference("tension")
+        big = max(cc.SPANS, key=lambda s: r.linear_midspan_amplitude_m[s])
+        assert abs(dv[big]) < 0.01, (f, dv)
+        assert all(abs(dt[s]) < 0.01 for s in cc.SPANS), (f, dt)
