@@ -152,14 +152,16 @@ def direct_frequency_response(params, frequency_hz, loss_factor: float = 0.0,
 
 
 def direct_harmonic_response(params, frequency_hz, input: str = "front-roadwheel",
-                             direction: str = "longitudinal", amplitude_m: float = 0.0305,
-                             loss_factor: float = 0.1) -> HarmonicResponse:
-    """Harmonic roadwheel input through the direct solve (hysteretic damping ``loss_factor``)."""
-    from .forcing import check_amplitude
+                             direction: str = "longitudinal", amplitude_m: float | None = None,
+                             loss_factor: float | None = None) -> HarmonicResponse:
+    """Harmonic roadwheel input through the direct solve (hysteretic damping ``loss_factor``,
+    default ``2 * params.modal_damping_ratio``, equal to modal damping at resonance)."""
+    from .forcing import default_amplitude
 
     b = harmonic_input_index(input, direction)
-    amp = check_amplitude(amplitude_m)
-    h = direct_frequency_response(params, frequency_hz, loss_factor)[:, :, b] * amp
+    amp = default_amplitude(amplitude_m)
+    eta = 2 * params.modal_damping_ratio if loss_factor is None else loss_factor
+    h = direct_frequency_response(params, frequency_hz, eta)[:, :, b] * amp
     return HarmonicResponse(np.atleast_1d(np.asarray(frequency_hz, float)), h[:, :5], h[:, 5:],
                             method="direct", modes=None, input=input, direction=direction, amplitude_m=amp)
 

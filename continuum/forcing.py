@@ -659,7 +659,7 @@ class ModalForcedModel:
         return np.einsum("fob,fb->fo", h, q)
 
 
-def build_forced_model(basis: ModalBasis, params, damping_ratio: float = 0.05,
+def build_forced_model(basis: ModalBasis, params, damping_ratio: float | None = None,
                        static_correction: bool = True, residual_inertia: bool = True) -> ModalForcedModel:
     """Assemble the modal forced-response model from a modal basis and the circuit parameters.
 
@@ -667,8 +667,8 @@ def build_forced_model(basis: ModalBasis, params, damping_ratio: float = 0.05,
     ----------
     basis : ModalBasis
     params : CircuitParameters
-    damping_ratio : float
-        Modal damping ratio zeta in [0, 1).
+    damping_ratio : float, optional
+        Modal damping ratio zeta in [0, 1); default ``params.modal_damping_ratio`` (5 %, sec 4.3).
     static_correction : bool
         True: static lifting (exact quasi-static response, the residual-flexibility correction
         of the App. A stiffness forcing). False: the paper's uncorrected App. A form.
@@ -676,7 +676,7 @@ def build_forced_model(basis: ModalBasis, params, damping_ratio: float = 0.05,
         With the static correction, also the second mode-acceleration term ``R q''``
         (quasi-static stretching only).
     """
-    zeta = check_range("damping", damping_ratio, 0.0, 1.0)
+    zeta = check_damping(params.modal_damping_ratio if damping_ratio is None else damping_ratio)
     if not static_correction and basis.stretching != "quasi-static":
         raise TrackvibError("the uncorrected App. A form (static_correction=False) needs quasi-static stretching")
     lifting = static_lifting(params) if static_correction else interpolation_lifting(params)
@@ -720,6 +720,14 @@ def check_speed_range(vmin_mph, vmax_mph, points) -> np.ndarray:
         raise TrackvibError(f"vmin-mph must be < vmax-mph (0 < vmin-mph < vmax-mph), got {lo:g} >= {hi:g}")
     n = check_int("points", points, 2)
     return np.linspace(lo, hi, n)
+
+
+def default_amplitude(value=None) -> float:
+    """Validated amplitude (m); None gives the Fig 8 amplitude of ``data/excitations.toml``."""
+    if value is None:
+        from .params import load_fig8
+        value = load_fig8().amplitude_m
+    return check_amplitude(value)
 
 
 def check_damping(value) -> float:
@@ -770,16 +778,17 @@ class HarmonicResponse:
 
 
 # ----------------------------------------------------------------------------- user-level API
-def model_for(params, modes: int = 8, damping: float = 0.05, static_correction: bool = True,
+def model_for(params, modes: int = 8, damping: float | None = None, static_correction: bool = True,
               residual_inertia: bool = True, stretching: str = "quasi-static") -> ModalForcedModel:
-    """The N-mode forced-response model of a circuit (modes from :func:`circuit_basis`)."""
-    zeta = check_damping(damping)
+    """The N-mode forced-response model of a circuit (modes from :func:`circuit_basis`);
+    ``damping`` defaults to ``params.modal_damping_ratio``."""
+    zeta = check_damping(params.modal_damping_ratio if damping is None else damping)
     basis = circuit_basis(params, modes, stretching)
     return build_forced_model(basis, params, zeta, static_correction, residual_inertia)
 
 
 def harmonic_response(params, frequency_hz, input: str = "front-roadwheel", direction: str = "longitudinal",
-                      amplitude_m: float = 0.0305, modes: int = 8, damping: float = 0.05,
+                      amplitude_m: float | None = None, modes: int = 8, damping: float | None = None,
                       damping_model: str = "viscous", static_correction: bool = True,
                       residual_inertia: bool = True) -> HarmonicResponse:
     """Steady-state response to a harmonic roadwheel displacement (paper sec 4.4.1, Fig 8).
@@ -792,18 +801,18 @@ def harmonic_response(params, frequency_hz, input: str = "front-roadwheel", dire
     input : {"front-roadwheel", "rear-roadwheel"}
     direction : {"longitudinal", "transverse"}
         Along the end span's tangent (U_1 / U_5) or normal (V_1 / V_5).
-    amplitude_m : float
-        Displacement amplitude, m (>= 0; Fig 8: 0.0305).
+    amplitude_m : float, optional
+        Displacement amplitude, m (>= 0); default the Fig 8 amplitude of ``data/excitations.toml``.
     modes : int
         Retained modes N (>= 1).
-    damping : float
-        Modal damping ratio zeta in [0, 1).
+    damping : float, optional
+        Modal damping ratio zeta in [0, 1); default ``params.modal_damping_ratio``.
     damping_model : {"viscous", "hysteretic"}
     static_correction, residual_inertia : bool
         See :func:`build_forced_model`.
     """
     b = harmonic_input_index(input, direction)
-    amp = check_amplitude(amplitude_m)
+    amp = default_amplitude(amplitude_m)
     model = model_for(params, modes, damping, static_correction, residual_inertia)
     h = model.frequency_response(frequency_hz, damping_model)[:, :, b] * amp
     return HarmonicResponse(np.atleast_1d(np.asarray(frequency_hz, float)), h[:, :5], h[:, 5:],
@@ -812,7 +821,7 @@ def harmonic_response(params, frequency_hz, input: str = "front-roadwheel", dire
 
 
 def mode_count_convergence(params, frequency_hz, mode_counts=(1, 2, 3, 4, 5, 6, 7, 8), input="front-roadwheel",
-                           direction="longitudinal", amplitude_m=0.0305, damping=0.05, reference=None):
+                           direction="longitudinal", amplitude_m=None, damping=None, reference=None):
     """Peak mid-span amplitude and peak dynamic tension per span for 1, 2, 3, ... retained modes.
 
     Parameters
@@ -895,7 +904,7 @@ class PolygonalResponse:
     modes: int
 
 
-def polygonal_response(params, speed_m_s, modes: int = 8, damping: float = 0.05, sites: PolygonalSites | None = None,
+def polygonal_response(params, speed_m_s, modes: int = 8, damping: float | None = None, sites: PolygonalSites | None = None,
                        pitch_band_fraction: float = 0.02, band_samples: int = 21) -> PolygonalResponse:
     """Mid-span amplitude of every span under polygonal action at each vehicle speed.
 
@@ -949,7 +958,7 @@ class RoadarmResponse:
 
 def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed_m_s=None,
                           alpha_front_accel_rad_s2=None, alpha_rear_accel_rad_s2=None, modes: int = 8,
-                          damping: float = 0.05, geometry=None, model: ModalForcedModel | None = None,
+                          damping: float | None = None, geometry=None, model: ModalForcedModel | None = None,
                           sites: PolygonalSites | None = None) -> RoadarmResponse:
     """Response of the N-mode model to roadarm histories alpha_1(t), alpha_5(t) (eqs 17-18) with
     the polygonal action of the vehicle speed superposed (eqs 19-23).

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import TrackvibError, check_range
-from .forcing import HarmonicResponse, check_amplitude, harmonic_input_index, static_lifting
+from .forcing import HarmonicResponse, default_amplitude, harmonic_input_index, static_lifting
 
 
 def massless_frequency_response(params, frequency_hz) -> np.ndarray:
@@ -27,10 +27,10 @@ def massless_frequency_response(params, frequency_hz) -> np.ndarray:
 
 
 def massless_harmonic_response(params, frequency_hz, input: str = "front-roadwheel",
-                               direction: str = "longitudinal", amplitude_m: float = 0.0305) -> HarmonicResponse:
+                               direction: str = "longitudinal", amplitude_m: float | None = None) -> HarmonicResponse:
     """Harmonic roadwheel input through the massless track."""
     b = harmonic_input_index(input, direction)
-    amp = check_amplitude(amplitude_m)
+    amp = default_amplitude(amplitude_m)
     h = massless_frequency_response(params, frequency_hz)[:, :, b] * amp
     return HarmonicResponse(np.atleast_1d(np.asarray(frequency_hz, float)), h[:, :5], h[:, 5:],
                             method="massless", modes=0, input=input, direction=direction, amplitude_m=amp)

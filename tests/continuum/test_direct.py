@@ -98,3 +98,44 @@ def test_modal_expansion_converges_to_the_direct_solve(circuit):
     uncorrected = worst(forcing.build_forced_model(basis, circuit, 0.05, static_correction=False))
     assert uncorrected[1] > 1.0                # the App. A tension trap of paper-notes
     assert uncorrected[0] < 1e-2               # ... while its displacements do converge
+
+
+def test_modal_model_is_reciprocal(circuit):
+    # the same Maxwell-Betti identity for the N-mode model (any N, with the corrections)
+    f = np.linspace(0.3, 14, 30)
+    for n in (3, 8):
+        h = forcing.model_for(circuit, n).frequency_response(f)
+        np.testing.assert_allclose(h[:, 9, 0], -h[:, 5, 4], rtol=1e-10)
+
+
+def test_dynamic_stretching_modal_converges_to_direct(circuit):
+    # dynamic stretching (longitudinal inertia kept): undamped direct solve through
+    # circuit_matrix(..., "dynamic") vs the 20-mode expansion at frequencies between resonances.
+    # Measured here: worst mid-span error 1.5e-2 of the peak with 20 modes, 0.19 with 8;
+    # tensions converge slowly (0.17 at 20 modes, 0.06 at 40) -- the longitudinal run modes
+    # above the band carry them, and the inertia residual term exists for quasi-static
+    # stretching only.
+    f = np.array([1.0, 2.5, 4.5, 6.5, 9.0, 12.5])
+    h = direct.direct_frequency_response(circuit, f, 0.0, "dynamic")
+    basis = forcing.circuit_basis(circuit, 20, "dynamic")
+    assert basis.longitudinal_at_nodes is not None
+    np.testing.assert_allclose(basis.mass_matrix(), np.eye(20), atol=1e-9)
+
+    def worst_v(n):
+        hm = forcing.build_forced_model(basis.truncate(n), circuit, 0.0).frequency_response(f)
+        return (np.abs(hm - h).max(axis=0) / np.abs(h).max(axis=0))[:5].max()
+    assert worst_v(20) < 0.03 and worst_v(20) < worst_v(8) / 5
+
+
+def test_mode_count_convergence_table(circuit):
+    f = np.linspace(0.5, 14, 28)
+    ref = direct.direct_harmonic_response(circuit, f, loss_factor=0.1)
+    table = forcing.mode_count_convergence(circuit, f, (1, 2, 4, 8), reference=ref)
+    assert list(table.modes) == [1, 2, 4, 8]
+    err3 = table["midspan_error_span3"].to_numpy()
+    # the fundamental (span 3) is mode 1: span 3 is right to 6 % of its peak with 1 mode (the
+    # rest is the other modes' share there); measured errors per span drop when the mode
+    # localised in that span joins (span 4: mode 2, span 2: mode 4, spans 1, 5: modes 5-8)
+    assert err3.max() < 0.07 and err3[-1] < 2e-3
+    worst = table[[c for c in table if c.startswith("midspan_error")]].max(axis=1).to_numpy()
+    assert worst[0] > 0.9 and worst[-1] < 0.01
