@@ -20,9 +20,9 @@ Two independent counts are implemented:
   closed-form Irvine count; roots refined on the pole-free determinant det K * prod_i D_i cos x_i,
   or at the exact antisymmetric string value of a span when that is the isolated root.
 * subdivision (both variants; the only one for ``dynamic``): each span is cut into pieces so
-  short that no piece has a clamped frequency below f_max (J0 = 0), the pieces' exact end
-  stiffnesses (:func:`continuum.span.end_stiffness`) are assembled, the count is s{K}, and the
-  roots are refined on the crossing eigenvalue of the Jacobi-scaled K.
+  short that no piece has a clamped frequency below 2 f_max (J0 = 0), the pieces' exact end
+  stiffnesses (:func:`continuum.span.end_stiffness`) are assembled (block tridiagonal), the count
+  is s{K} from a block LDL^T sweep, and the roots are refined on det K (pole-free in the band).
 
 Mode shapes come from the null space of R(w) (:func:`chain_matrix`).
 """
@@ -34,8 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import TrackvibError, check_positive
-from .span import (SpanElement, check_stretching, clamped_mode_count, end_stiffness, particular_coefficient,
-                   quasi_static_axial_factor, quasi_static_fields, transfer_matrix, wavenumber)
+from .span import (SpanElement, axial_factor_from_x, check_stretching, clamped_count_from_x, end_stiffness,
+                   particular_coefficient, quasi_static_fields, transfer_matrix, wavenumber)
 
 #: Unknown names per span, by stretching variant (see :func:`circuit_matrix`).
 UNKNOWNS = {"quasi-static": ("A", "B", "F", "G"), "dynamic": ("U0", "eps0", "V0", "dV0")}
@@ -264,14 +264,22 @@ def wheel_rotations(chain: SpanChain, omega_rad_s: float, coefficients,
 
 
 # ----------------------------------------------------------------------------- exact counts
+def _span_x(chain: SpanChain, w):
+    """x_i = a_i L_i / 2 of every span, (..., n), and the spans' lambda_I^2, (n,)."""
+    half = np.array([0.5 * s.length_m / s.transverse_wave_speed_m_s for s in chain.spans])
+    lam2 = np.array([s.irvine_lambda_sq for s in chain.spans])
+    return np.asarray(w)[..., None] * half, lam2
+
+
 def _quasi_static_wheel_stiffness(chain: SpanChain, w):
     """Tridiagonal wheel stiffness (diag (..., n-1), off (..., n-2)) and span axial factors."""
-    d_fac, p_fac = zip(*(quasi_static_axial_factor(s, w) for s in chain.spans))
-    k = np.stack([s.ea_n / (s.length_m * d) for s, d in zip(chain.spans, d_fac)], -1)  # (..., n)
+    x, lam2 = _span_x(chain, w)
+    d_fac, p_fac = axial_factor_from_x(x, lam2)
+    k = np.array([s.ea_n / s.length_m for s in chain.spans]) / d_fac  # (..., n)
     masses = chain.wheel_masses_kg
     diag = k[..., :-1] + k[..., 1:] - (w * w)[..., None] * masses
     off = -k[..., 1:-1]
-    return diag, off, np.stack(p_fac, -1)
+    return diag, off, p_fac
 
 
 def _sturm(diag, off):
@@ -287,12 +295,9 @@ def _sturm(diag, off):
 
 def _quasi_static_count(chain: SpanChain, w):
     """Exact number of quasi-static natural frequencies below w, plus the antisymmetric count."""
-    antisym = np.zeros(w.shape, dtype=int)
-    sym = np.zeros(w.shape, dtype=int)
-    for s in chain.spans:
-        a_c, s_c = clamped_mode_count(s, w)
-        antisym += a_c
-        sym += s_c
+    x, lam2 = _span_x(chain, w)
+    a_c, s_c = clamped_count_from_x(x, lam2)
+    antisym, sym = a_c.sum(axis=-1), s_c.sum(axis=-1)
     diag, off, _ = _quasi_static_wheel_stiffness(chain, w)
     negative = np.sum(_sturm(diag, off) < 0, axis=-1)
     return antisym + sym + negative, antisym
@@ -306,62 +311,105 @@ def _quasi_static_determinant(chain: SpanChain, w):
 
 
 class _Subdivision:
-    """Assembled dynamic stiffness of the chain with each span cut into short pieces."""
+    """Dynamic stiffness of the chain with each span cut into short pieces (block tridiagonal).
+
+    Nodes run along the chain: the interior nodes of each span (DOFs u, v) and the wheel nodes
+    (u only; their v is fixed and carried as a decoupled unit entry).  Each piece joins two
+    consecutive nodes, so the assembled matrix is block tridiagonal with 2x2 blocks; its inertia
+    (Sylvester count) and determinant come from a block LDL^T sweep.  Every DOF is scaled by
+    sqrt(h / EA) or sqrt(h / P0) (a fixed congruence: inertia and root positions unchanged).
+    """
 
     def __init__(self, chain: SpanChain, omega_max: float, stretching: str):
         self.chain, self.stretching = chain, stretching
-        self.pieces, self.dofs = [], []  # per span: piece element, list of (u0, v0, u1, v1) dof indices
-        self.wheel_dof = []
-        n_dof = 0
+        self.span_pieces = []      # per span: the piece element
+        self.pieces = []           # (span index, node a or None, node b or None)
+        self.node_scale = []       # per node (s_u, s_v)
+        self.node_mass = []        # per node: wheel mass I/r^2 (0 for interior nodes)
+        self.node_is_wheel = []
+        h_min = min(s.length_m for s in chain.spans)
+        a = None
         for j, s in enumerate(chain.spans):
             # no clamped piece frequency below 2 omega_max: pi c_t / h >= 2 omega_max
             h_max = math.pi * s.transverse_wave_speed_m_s / (2.0 * omega_max)
             m = max(1, math.ceil(s.length_m / h_max))
             piece = SpanElement(s.length_m / m, s.tension_n, s.ea_n, s.density_kg_per_m, s.curvature_per_m)
-            start_u = -1 if j == 0 else self.wheel_dof[-1]
-            nodes = [(start_u, -1)]
-            for _ in range(m - 1):
-                nodes.append((n_dof, n_dof + 1))
-                n_dof += 2
-            if j < chain.n_spans - 1:
-                self.wheel_dof.append(n_dof)
-                nodes.append((n_dof, -1))
-                n_dof += 1
-            else:
-                nodes.append((-1, -1))
-            self.pieces.append(piece)
-            self.dofs.append([nodes[p] + nodes[p + 1] for p in range(m)])
-        self.n_dof = n_dof
-        scale = np.ones(n_dof)
-        for piece, dofs in zip(self.pieces, self.dofs):
-            for d in dofs:
-                for idx, stiff in zip(d, (piece.ea_n, piece.tension_n, piece.ea_n, piece.tension_n)):
-                    if idx >= 0:
-                        scale[idx] = max(scale[idx], stiff / piece.length_m)
-        self.scale = 1.0 / np.sqrt(scale)
+            h_min = min(h_min, piece.length_m)
+            self.span_pieces.append(piece)
+            for p in range(m):
+                if p < m - 1:
+                    b = self._add_node((math.sqrt(piece.length_m / s.ea_n), math.sqrt(piece.length_m / s.tension_n)),
+                                       0.0, False)
+                elif j < chain.n_spans - 1:
+                    b = self._add_node(None, chain.wheel_masses_kg[j], True)
+                else:
+                    b = None
+                self.pieces.append((j, a, b))
+                a = b
+        wheel_scale = (math.sqrt(h_min / chain.ea_n), 1.0)
+        self.node_scale = [wheel_scale if sc is None else sc for sc in self.node_scale]
+        self.n_nodes = len(self.node_scale)
 
-    def matrix(self, w):
-        k = np.zeros(w.shape + (self.n_dof, self.n_dof))
-        for piece, dofs in zip(self.pieces, self.dofs):
-            ke = end_stiffness(piece, w, self.stretching)
-            for d in dofs:
-                for a, ia in enumerate(d):
-                    if ia < 0:
-                        continue
-                    for b, ib in enumerate(d):
-                        if ib >= 0:
-                            k[..., ia, ib] += ke[..., a, b]
-        for idx, mass in zip(self.wheel_dof, self.chain.wheel_masses_kg):
-            k[..., idx, idx] -= w * w * mass
-        return k * self.scale[:, None] * self.scale[None, :]
+    def _add_node(self, scale, mass, is_wheel):
+        self.node_scale.append(scale)
+        self.node_mass.append(mass)
+        self.node_is_wheel.append(is_wheel)
+        return len(self.node_scale) - 1
 
-    def eigenvalues(self, w):
-        return np.linalg.eigvalsh(self.matrix(w))
+    def blocks(self, w):
+        """Diagonal blocks (n_nodes, ..., 2, 2) and off-diagonal blocks (n_nodes - 1, ..., 2, 2)."""
+        ke = [end_stiffness(p, w, self.stretching) for p in self.span_pieces]
+        diag = np.zeros((self.n_nodes,) + w.shape + (2, 2))
+        off = np.zeros((max(self.n_nodes - 1, 0),) + w.shape + (2, 2))
+        sc = np.array(self.node_scale)
+        for j, a, b in self.pieces:
+            k = ke[j]
+            if a is not None:
+                diag[a] += k[..., :2, :2] * np.outer(sc[a], sc[a])
+            if b is not None:
+                diag[b] += k[..., 2:, 2:] * np.outer(sc[b], sc[b])
+            if a is not None and b is not None:
+                off[a] = k[..., :2, 2:] * np.outer(sc[a], sc[b])
+        for n, (wheel, mass) in enumerate(zip(self.node_is_wheel, self.node_mass)):
+            if wheel:  # v fixed at the wheel: decouple it as a unit entry
+                diag[n][..., 0, 0] -= w * w * mass * sc[n, 0] ** 2
+                diag[n][..., 1, :] = 0.0
+                diag[n][..., :, 1] = 0.0
+                diag[n][..., 1, 1] = 1.0
+                if n > 0:
+                    off[n - 1][..., :, 1] = 0.0
+                if n < self.n_nodes - 1:
+                    off[n][..., 1, :] = 0.0
+        return diag, off
+
+    def inertia_and_det(self, w):
+        """(number of negative eigenvalues, determinant) of the scaled stiffness, per w."""
+        diag, off = self.blocks(w)
+        neg = np.zeros(w.shape, dtype=int)
+        det = np.ones(w.shape)
+        if self.n_nodes == 0:
+            return neg, det
+        p = diag[0]
+        for n in range(self.n_nodes):
+            d = p[..., 0, 0] * p[..., 1, 1] - p[..., 0, 1] * p[..., 1, 0]
+            tr = p[..., 0, 0] + p[..., 1, 1]
+            neg += (d < 0).astype(int) + 2 * ((d > 0) & (tr < 0)).astype(int)
+            det = det * d
+            if n < self.n_nodes - 1:
+                inv = np.empty_like(p)
+                inv[..., 0, 0] = p[..., 1, 1] / d
+                inv[..., 1, 1] = p[..., 0, 0] / d
+                inv[..., 0, 1] = -p[..., 0, 1] / d
+                inv[..., 1, 0] = -p[..., 1, 0] / d
+                b = off[n]
+                p = diag[n + 1] - np.swapaxes(b, -1, -2) @ inv @ b
+        return neg, det
 
     def count(self, w):
-        if self.n_dof == 0:
-            return np.zeros(w.shape, dtype=int)
-        return np.sum(self.eigenvalues(w) < 0, axis=-1)
+        return self.inertia_and_det(w)[0]
+
+    def determinant(self, w):
+        return self.inertia_and_det(w)[1]
 
 
 def eigenvalue_count(chain: SpanChain, omega_rad_s, stretching: str = "quasi-static",
@@ -521,25 +569,30 @@ def _refine_quasi_static(chain, lo, hi, rtol):
 
 
 def _refine_subdivision(sub, lo, hi, nlo, rtol):
-    rows = np.arange(lo.size)
-
-    def f(w):
-        return sub.eigenvalues(w)[rows, nlo]
-    return list(_illinois(f, lo, hi, f(lo), f(hi), rtol))
+    # det of the pole-free assembled stiffness changes sign exactly once in an isolating bracket
+    return list(_illinois(sub.determinant, lo, hi, sub.determinant(lo), sub.determinant(hi), rtol))
 
 
 # ----------------------------------------------------------------------------- null vectors
-def null_vectors(chain: SpanChain, omega_rad_s: float, multiplicity: int = 1,
-                 stretching: str = "quasi-static"):
-    """Coefficient vector(s) a with R(w) a = 0 at a natural frequency, shape (4n, multiplicity).
+def null_vectors(chain: SpanChain, omega_rad_s, multiplicity: int = 1,
+                 stretching: str = "quasi-static", all_vectors: bool = False):
+    """Coefficient vector(s) a with R(w) a = 0 at a natural frequency.
 
     Taken from the smallest right singular vectors of R with its columns scaled to unit norm
     at this one frequency (scaling the columns for the null vector is harmless; it is only the
     *determinant* of a column-normalised R that loses the antisymmetric roots).
+
+    Returns
+    -------
+    (vectors (4n, multiplicity), singular values (4n,)) for a scalar ``omega_rad_s``; with
+    ``all_vectors`` (any shape of w) the array (..., 4n, 4n) of all right singular vectors as
+    columns, in descending singular value (the null vectors last).
     """
     r = chain_matrix(chain, omega_rad_s, stretching)
-    col = np.linalg.norm(r, axis=0)
+    col = np.linalg.norm(r, axis=-2, keepdims=True)
     col[col == 0] = 1.0
     _, sv, vt = np.linalg.svd(r / col)
-    vecs = (vt[-multiplicity:].T) / col[:, None]
-    return vecs, sv
+    v = np.swapaxes(vt, -1, -2) / np.swapaxes(col, -1, -2)
+    if all_vectors:
+        return v
+    return v[:, -multiplicity:], sv

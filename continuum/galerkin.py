@@ -28,7 +28,11 @@ from .span import check_stretching
 
 
 def terms_for_band(chain, fmax_hz: float, extra: int = 16) -> tuple:
-    """Sine terms per span: the string modes below 2 fmax plus ``extra`` (frequencies to ~1e-6 or better)."""
+    """Sine terms per span: the string modes below 2 fmax plus ``extra``.
+
+    With ``extra`` = 6 (quasi-static) / 16 (dynamic) the Ritz frequencies in the band are within
+    ~1e-7 / ~1e-6 of the roots for the paper's circuit (tests/continuum/test_galerkin.py).
+    """
     out = []
     for s in chain.spans:
         n_band = math.ceil(2.0 * s.length_m * 2.0 * fmax_hz / s.transverse_wave_speed_m_s)
@@ -108,6 +112,12 @@ def galerkin_matrices(chain, n_terms, stretching: str = "quasi-static"):
 def galerkin_frequencies(chain, n_terms, stretching: str = "quasi-static", fmax_hz: float | None = None):
     """Ritz natural frequencies, rad/s, ascending (only those below ``fmax_hz`` if given)."""
     k_mat, m_mat = galerkin_matrices(chain, n_terms, stretching)
+    if stretching == "quasi-static":  # M is diagonal: a standard symmetric problem is cheaper
+        d = 1.0 / np.sqrt(np.diag(m_mat))
+        lam = np.linalg.eigvalsh(k_mat * d[:, None] * d[None, :])
+        if fmax_hz is not None:
+            lam = lam[lam <= (2 * math.pi * fmax_hz) ** 2]
+        return np.sqrt(np.maximum(lam, 0.0))
     if fmax_hz is None:
         lam = eigh(k_mat, m_mat, eigvals_only=True)
     else:
@@ -129,11 +139,29 @@ def certify_roots(chain, roots_rad_s, fmax_hz: float, stretching: str = "quasi-s
     ndarray : the Ritz frequencies matched to the roots, rad/s.
     """
     roots = np.asarray(roots_rad_s, dtype=float)
-    n_terms = terms_for_band(chain, fmax_hz) if n_terms is None else n_terms
+    extra = 6 if stretching == "quasi-static" else 16
+    base = np.array(terms_for_band(chain, fmax_hz, extra) if n_terms is None else
+                    np.broadcast_to(n_terms, (chain.n_spans,)), dtype=int)
+    for factor in (1, 2, 4):  # a Ritz list that is merely unconverged is refined before giving up
+        problems, unconverged, wg = _compare(chain, roots, fmax_hz, stretching, base * factor, rtol)
+        if not problems or not unconverged:
+            break
+    if problems:
+        raise TrackvibError("completeness of the natural frequencies below "
+                            f"{fmax_hz:g} Hz could not be certified ({stretching} stretching): "
+                            + "; ".join(problems)
+                            + "; try a slightly different --fmax, or more Ritz terms (n_terms)")
+    return wg[: roots.size]
+
+
+def _compare(chain, roots, fmax_hz, stretching, n_terms, rtol):
+    """Problems found comparing roots with the Ritz list; whether more terms could cure them."""
     w_max = 2.0 * math.pi * fmax_hz
-    wg = galerkin_frequencies(chain, n_terms, stretching, fmax_hz * (1.0 + 2.0 * rtol) + 1e-9)
+    wg = galerkin_frequencies(chain, tuple(int(t) for t in n_terms), stretching,
+                              fmax_hz * (1.0 + 2.0 * rtol) + 1e-9)
     n = roots.size
     problems = []
+    unconverged = False
     if np.sum(wg < w_max * (1.0 - 1e-9)) > n:
         problems.append(f"the Ritz model has {np.sum(wg < w_max)} frequencies below {fmax_hz:g} Hz, "
                         f"the root finder {n}")
@@ -148,11 +176,8 @@ def certify_roots(chain, roots_rad_s, fmax_hz: float, stretching: str = "quasi-s
                             f"{j + 1} ({roots[j] / 2 / math.pi:.6g} Hz): a root is missing")
         if np.any(rel > rtol):
             j = int(np.argmax(rel))
-            problems.append(f"Ritz frequency {j + 1} exceeds root {j + 1} by {rel[j]:.2g} (> {rtol:g}): "
-                            f"a root is duplicated or the Ritz model is not converged")
-    if problems:
-        raise TrackvibError("completeness of the natural frequencies below "
-                            f"{fmax_hz:g} Hz could not be certified ({stretching} stretching): "
-                            + "; ".join(problems)
-                            + "; try a slightly different --fmax, or more Ritz terms (n_terms)")
-    return wg[:n]
+            problems.append(f"Ritz frequency {j + 1} exceeds root {j + 1} by {rel[j]:.2g} (> {rtol:g}) with "
+                            f"up to {int(max(n_terms))} terms per span: a root is duplicated or the Ritz model "
+                            "is not converged")
+            unconverged = not np.any(rel < -1e-9)
+    return problems, unconverged, wg

@@ -201,18 +201,24 @@ def chain_modes(chain: SpanChain, fmax_hz: float, stretching: str = "quasi-stati
     ritz = certify_roots(chain, omegas, fmax_hz, stretching) if certify else None
     n = omegas.size
     coeffs = np.zeros((4 * chain.n_spans, n))
+    groups = []  # (first, last + 1) of repeated roots (multiplicity from the exact count)
     j = 0
-    while j < n:  # group repeated roots (multiplicity from the exact count)
+    while j < n:
         k = j + 1
         while k < n and omegas[k] - omegas[j] <= 1e-11 * omegas[j]:
             k += 1
-        vecs, _ = null_vectors(chain, float(omegas[j]), k - j, stretching)
-        if k - j > 1:  # make the repeated-root shapes mass-orthogonal
-            m = _mass_matrix(chain, omegas[j:k], vecs, stretching)
-            _, q = np.linalg.eigh(m)
-            vecs = vecs @ q
-        coeffs[:, j:k] = vecs
+        groups.append((j, k))
         j = k
+    if groups:
+        firsts = np.array([g[0] for g in groups])
+        vt = null_vectors(chain, omegas[firsts], 1, stretching, all_vectors=True)
+        for (j, k), v in zip(groups, vt):
+            vecs = v[:, -(k - j):]
+            if k - j > 1:  # make the repeated-root shapes mass-orthogonal
+                m = _mass_matrix(chain, omegas[j:k], vecs, stretching)
+                _, q = np.linalg.eigh(m)
+                vecs = vecs @ q
+            coeffs[:, j:k] = vecs
     # normalise: peak |U| or |V| over the sampled circuit = 1, positive there
     positions = tuple(np.linspace(0.0, sp.length_m, n_points) for sp in chain.spans)
     sampled = [_fields(chain, i, omegas, coeffs, positions[i], stretching) for i in range(chain.n_spans)]

@@ -318,16 +318,21 @@ def clamped_mode_count(span: SpanElement, omega_rad_s):
     Returns (antisymmetric_count, symmetric_count) as integer arrays.
     """
     x = np.asarray(wavenumber(span, omega_rad_s)) * span.length_m / 2.0
-    lam2 = span.irvine_lambda_sq
+    return clamped_count_from_x(x, span.irvine_lambda_sq)
+
+
+def clamped_count_from_x(x, lam2):
+    """:func:`clamped_mode_count` in terms of x = a L / 2 and lambda_I^2 (arrays broadcast)."""
+    x = np.asarray(x, dtype=float)
+    lam2 = np.asarray(lam2, dtype=float)
     antisym = np.floor(x / math.pi - 1e-15).astype(int)
     antisym = np.maximum(antisym, 0)
     branch = np.floor(x / math.pi + 0.5).astype(int)  # x in ((branch-1/2)pi, (branch+1/2)pi)
-    if lam2 == 0.0:
-        past = x > (branch - 0.5) * math.pi
-    else:
-        # root of this branch lies below x iff g(x) = tan x - x + 4x^3/lam2 > 0 (g increasing)
-        g = np.tan(x) - x + 4.0 * x ** 3 / lam2
-        past = g > 0.0
+    # root of this branch lies below x iff g(x) = tan x - x + 4x^3/lam2 > 0 (g increasing);
+    # for lam2 = 0 the root is the branch start (n - 1/2) pi itself
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = np.tan(x) - x + 4.0 * x ** 3 / np.where(lam2 > 0, lam2, 1.0)
+    past = np.where(lam2 > 0, g > 0.0, x > (branch - 0.5) * math.pi)
     sym = np.where(branch >= 1, branch - 1 + past.astype(int), 0)
     return antisym, sym
 
@@ -340,7 +345,12 @@ def quasi_static_axial_factor(span: SpanElement, omega_rad_s):
     (the sag-reduced static stiffness), D = 0 at the symmetric Irvine frequencies.
     """
     x = np.asarray(wavenumber(span, omega_rad_s)) * span.length_m / 2.0
-    lam2 = span.irvine_lambda_sq
+    return axial_factor_from_x(x, span.irvine_lambda_sq)
+
+
+def axial_factor_from_x(x, lam2):
+    """:func:`quasi_static_axial_factor` in terms of x = a L / 2 and lambda_I^2 (arrays broadcast)."""
+    x = np.asarray(x, dtype=float)
     cos, sin = np.cos(x), np.sin(x)
     x2 = x * x
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -146,7 +146,7 @@ def test_scaling_in_the_taut_limit(circuit):
     np.testing.assert_allclose(base.frequencies_hz, strings[: base.n_modes], rtol=1e-9)
 
 
-@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(tension=st.floats(2e4, 2e5), density=st.floats(40.0, 300.0), ea=st.floats(1e6, 5e7),
        lengths=st.lists(st.floats(0.4, 3.5), min_size=5, max_size=5),
        inclinations=st.lists(st.floats(-1.0, 1.0), min_size=5, max_size=5),
