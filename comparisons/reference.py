@@ -12,8 +12,8 @@ compare exactly, numbers by ``|a - b| <= atol + rtol |b|`` elementwise with equa
 timestamps or revisions: rewriting unchanged models leaves the files byte-identical.
 
 Sets (see :data:`SETS`): ``continuum_test_span``, ``continuum_circuit``, ``continuum_forced``
-(Fig 8 and Fig 9 peaks of the 8-mode continuum), ``multibody_test_span``; ``multibody_circuit``
-when :mod:`multibody.circuit` is present.
+(Fig 8 and Fig 9 peaks of the 8-mode continuum), ``multibody_test_span``, ``multibody_circuit``
+(statics, modes and Fig 8 peaks of the exudyn circuit).
 """
 from __future__ import annotations
 
@@ -180,8 +180,41 @@ def multibody_test_span() -> tuple:
                         "at k_t = 0 and 2000 N m/rad"
 
 
+def multibody_circuit() -> tuple:
+    """The exudyn circuit (multibody.circuit): statics, modes < 20 Hz, Fig 8 harmonic-response peaks."""
+    from multibody import circuit as cc
+    from multibody import circuit_response as cr
+
+    model = cc.build_circuit()
+    static = cc.solve_static(model)
+    modes = cc.modes(model, 20.0)
+    h = cr.harmonic_response(model)
+    values = {"pitches": int(model.pitch_count),
+              "mean_tension_n": _floats(static.mean_tension_n), "midspan_sag_m": _floats(static.midspan_sag_m),
+              "frequencies_hz": _floats(modes.frequencies_hz), "kinds": list(modes.kinds),
+              "dominant_span": [int(v) for v in modes.dominant_span]}
+    for name, data, unit in (("fig8_midspan", h.midspan_transverse_amplitude_m, "m"),
+                             ("fig8_tension", h.dynamic_tension_amplitude_n, "n")):
+        peaks = [_peak(h.frequency_hz, data[s]) for s in cc.SPANS]
+        values[f"{name}_peak_frequency_hz"] = [p[0] for p in peaks]
+        values[f"{name}_peak_amplitude_{unit}"] = [p[1] for p in peaks]
+    state = Tolerance(1e-6, 0.0, "exudyn static state (Newton residual 1e-8 relative, tensioner secant to the target "
+                                 "mean tension) and sparse shift-invert eigen-solve (tol 1e-12): 1e-6 covers "
+                                 "solver-path differences")
+    peak = Tolerance(1e-5, 0.0, "modal superposition over all modes, 5 % damping, 1401 frequencies to 14 Hz; peak "
+                                "refined by a log-parabola: 1e-5 (inherits the 1e-6 of the modes, amplified near the "
+                                "peak)")
+    tol = {"pitches": EXACT, "mean_tension_n": state, "midspan_sag_m": state, "frequencies_hz": state,
+           "kinds": EXACT, "dominant_span": EXACT}
+    tol.update({k: peak for k in values if k.startswith("fig8_")})
+    return values, tol, "Multibody circuit (multibody.circuit on data/geometry.toml, data/circuit_multibody.toml): " \
+                        "pitch count, mean static tension and mid-span sag per span, modes < 20 Hz (kind, dominant " \
+                        "span), Fig 8 peaks per span (3.05 cm longitudinal front-roadwheel input, 5 % modal damping)"
+
+
 SETS = {"continuum_test_span": continuum_test_span, "continuum_circuit": continuum_circuit,
-        "continuum_forced": continuum_forced, "multibody_test_span": multibody_test_span}
+        "continuum_forced": continuum_forced, "multibody_test_span": multibody_test_span,
+        "multibody_circuit": multibody_circuit}
 
 
 # ----------------------------------------------------------------------------- read / write / compare
