@@ -5,7 +5,7 @@ builds the closed exudyn circuit (:mod:`multibody.circuit`), tensions it to P0, 
 linearised modes below ``--fmax`` (default 20 Hz); ``frf(args)`` returns the harmonic response to
 roadwheel motion (:mod:`multibody.circuit_response`, default Fig 8: front roadwheel,
 longitudinal, 3.05 cm, 0-14 Hz, 1401 points, 5 % modal damping on all multibody modes).
-``modes_table``, ``frf_table`` and ``frf_plot`` render the results.
+``modes_table``, ``frf_table``, ``plot_modes`` and ``plot_frf`` render the results.
 """
 from __future__ import annotations
 
@@ -57,6 +57,13 @@ def modes(args) -> dict:
            "dominant_span": [int(s) for s in m.dominant_span],
            "longitudinal_fraction": [float(x) for x in m.longitudinal_fraction]}
     out.update(_static(model))
+    # shapes at the pins (for plots and MAC): static pin positions and the displacement along
+    # each span's upward normal, per mode (mass-normalised, m per sqrt(kg))
+    out["static_pin_positions_m"] = {str(s): [[float(x), float(y)] for x, y in model.static.pin_positions_m[s]]
+                                     for s in cc.SPANS}
+    out["span_normals"] = {str(s): [float(v) for v in cc._span_axes(model, s)[2]] for s in cc.SPANS}
+    out["shape_transverse"] = [{str(s): [float(v) for v in m.pin_shapes[s][2][:, j]] for s in cc.SPANS}
+                               for j in range(len(m.frequencies_hz))]
     return out
 
 
@@ -116,7 +123,38 @@ def frf_table(result: dict) -> str:
     return "\n".join(lines)
 
 
-def frf_plot(result: dict, args=None):
+def plot_modes(result: dict, args=None, max_modes: int = 8):
+    """Fig 7 analogue: the first modes drawn on the static upper run (transverse pin motion)."""
+    from matplotlib.figure import Figure
+
+    n = min(max_modes, len(result["frequencies_hz"]))
+    fig = Figure(figsize=(10, 1.3 + 1.25 * max(n, 1)))
+    pins = {s: np.asarray(p) for s, p in result["static_pin_positions_m"].items()}
+    normals = {s: np.asarray(v) for s, v in result["span_normals"].items()}
+    for j in range(max(n, 1)):
+        ax = fig.add_subplot(max(n, 1), 1, j + 1)
+        for s, p in pins.items():
+            ax.plot(p[:, 0], p[:, 1], color="0.7", lw=1)
+        if j < n:
+            shape = result["shape_transverse"][j]
+            peak = max(max(abs(v) for v in vals) for vals in shape.values()) or 1.0
+            scale = 0.15 / peak
+            for s, p in pins.items():
+                v = np.asarray(shape[s]) * scale
+                q = p + np.outer(v, normals[s])
+                ax.plot(q[:, 0], q[:, 1], "o-", ms=2, lw=1.2)
+            ax.set_ylabel(f"{result['frequencies_hz'][j]:.2f} Hz\nspan {result['dominant_span'][j]}", fontsize=7)
+        ax.set_aspect("equal")
+        ax.set_yticks([])
+        ax.tick_params(labelsize=7)
+    fig.axes[0].set_title(f"multibody circuit modes ({result['pitches']} pitches): transverse pin motion on the "
+                          "static upper run (scaled)", fontsize=9)
+    fig.axes[-1].set_xlabel("x forward (m)")
+    fig.tight_layout()
+    return fig
+
+
+def plot_frf(result: dict, args=None):
     """Mid-span transverse amplitude and dynamic tension vs frequency (Fig 8 analogue)."""
     from matplotlib.figure import Figure
 
@@ -136,3 +174,6 @@ def frf_plot(result: dict, args=None):
         ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+frf_plot = plot_frf  # alias

@@ -350,3 +350,12 @@ def test_time_integration_small_amplitude_at_several_frequencies():
         big = max(cc.SPANS, key=lambda s: r.linear_midspan_amplitude_m[s])
         assert abs(dv[big]) < 0.01, (f, dv)
         assert all(abs(dt[s]) < 0.01 for s in cc.SPANS), (f, dt)
+
+
+def test_cli_plots(cli, tmp_path):
+    for cmd in (("modes", "--model", "multibody", "--case", "circuit", "--fmax", "8"),
+                ("frf", "--model", "multibody", "--points", "9")):
+        path = tmp_path / f"{cmd[0]}.png"
+        code, _, err = cli(*cmd, "--plot", path)
+        assert code == 0, err
+        assert path.stat().st_size > 10000
