@@ -159,6 +159,7 @@ class VehicleParameters:
     # -------------------------------------------------------------- derived static quantities
     @property
     def station_count(self) -> int:
+        """Number of roadwheel stations (per side)."""
         return len(self.roadwheel_centres_m)
 
     @property
@@ -672,6 +673,7 @@ class RoadarmHistories:
 
     @property
     def sample_rate_hz(self) -> float:
+        """Output sampling rate, Hz."""
         return float(1.0 / (self.time_s[1] - self.time_s[0])) if self.time_s.size > 1 else float("nan")
 
     def to_frame(self):
