@@ -1,0 +1,806 @@
+"""Study "Forced response": Fig 8 (harmonic roadwheel), Fig 9 (polygonal action), Fig 11 (bump course).
+
+Both models on the same axes at matched damping (5 % modal damping, ``data/track.toml``):
+
+* **Fig 8** (paper sec 4.4.1): longitudinal harmonic motion of the front roadwheel along the span-1
+  tangent, 0-14 Hz.  Continuum: :func:`continuum.forcing.harmonic_response` (8 modes, static
+  correction, viscous modal damping).  Multibody: the linearised exudyn circuit
+  (:mod:`multibody.circuit`, :mod:`multibody.circuit_response`) with 5 % modal damping on *all*
+  of its own modes, complex outputs from its public pieces (``input_vector``,
+  ``modal_displacement``, ``midspan_transverse``, ``midspan_dynamic_tension``).  Both linear: the
+  response per metre of input is scaled to the paper's 3.05 cm (amplitude effects are another
+  study, see paper-notes).  Peak frequency and amplitude per span (parabolic refinement of the
+  grid maximum) and the peak dynamic tension; e = continuum / multibody - 1.
+* **Massless-track baseline** (paper: valid "below about 3 Hz"): the frequency where the
+  quasi-static (massless) response departs by more than 10 % (complex relative error
+  ``|H_massless - H| / |H|``) from the dynamic response, per span and output, three ways:
+  (a) the continuum's massless track (:func:`continuum.massless.massless_frequency_response`, the
+  exact static solution of the sagged circuit) against the multibody -- this mixes the track
+  inertia with any *static* mismatch of the two models; (b) the multibody's own quasi-static
+  response (its 0 Hz FRF, i.e. a massless model with the reference's statics) against the
+  multibody: the track-inertia effect alone, the paper's notion; (c) the continuum's massless
+  track against the continuum.  ``massless_bandwidth_hz`` is (b) when the multibody is available
+  (lowest over spans and both outputs), else (c), and ``massless_bandwidth`` says which.
+* **Fig 9** (sec 4.4.2): polygonal action 0.5-7 mph, continuum
+  (:func:`continuum.forcing.polygonal_response`, band for +-2 % pitch) against the running
+  multibody track (:mod:`multibody.running`: polygonal action *emerging* from pitch-wheel
+  engagement), simulated at the speeds where the pitch passing hits each span's lowest multibody
+  transverse mode (the running model's ``span_fundamental_hz``); the steady amplitude is the
+  first-harmonic (pitch-passing) amplitude fitted by least squares over whole pitch periods after
+  the settling time of ``data/running.toml``.  The running track costs minutes per speed, so it
+  runs only in the full report.
+* **Fig 11** (sec 4.4.3): the bump course; roadarm histories alpha_1(t), alpha_5(t) from the
+  pitch-plane vehicle (:func:`multibody.vehicle.roadarm_histories`), driving the continuum
+  (eqs 17-18, polygonal action at the course speed superposed) for the whole course, and, in the
+  full report, the running multibody track with the same prescribed roadarm angles over the first
+  ``BUMP_MULTIBODY_WINDOW_S`` of the course, started after a steady-running lead-in; both compared
+  on that window (multibody fluctuation about its pre-bump running mean).
+
+Shared, cached computations (the multibody FRFs, the running cases, the vehicle histories) are
+also used by the ``modecount`` and ``sensitivity`` studies: each is computed once per process.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from continuum import params
+from continuum.errors import TrackvibError
+
+KEY = "forced"
+TITLE = "Forced response: Fig 8 harmonic, Fig 9 polygonal, Fig 11 bump course (continuum vs multibody)"
+
+#: Relative error defining the massless-track bandwidth (paper: "< 3 Hz").
+MASSLESS_TOLERANCE = 0.10
+#: Paper's bound on the massless-track bandwidth, Hz (sec 5: massless models "below about 3 Hz").
+PAPER_MASSLESS_BANDWIDTH_HZ = 3.0
+#: Retained continuum modes of this study (the paper's 8 modes up to ~12 Hz; the CLI default).
+CONTINUUM_MODES = 8
+FIG8_POINTS = {True: 281, False: 1401}
+FIG9_POINTS = {True: 131, False: 651}
+FIG9_SPEED_MIN_MPH = 0.5
+BAND_SAMPLES = {True: 9, False: 21}
+#: Bump-course duration of the continuum run, s (quick: a shorter course, same obstacles).
+BUMP_DURATION_S = {True: 20.0, False: None}
+#: Vehicle / continuum time-response sampling, Hz.
+BUMP_RATE_HZ = 1000.0
+#: Multibody running-track bump window (seconds of the course) and steady lead-in.
+BUMP_MULTIBODY_WINDOW_S = 8.0
+SPANS = (1, 2, 3, 4, 5)
+
+
+# ============================================================================= small numerics
+def refined_peak(x, y):
+    """Location and height of the maximum of samples y(x), refined by a parabola through the
+    three samples around the grid maximum (the grid value at the ends).  Returns (x_peak, y_peak)."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    k = int(np.argmax(y))
+    if 0 < k < len(y) - 1:
+        y0, y1, y2 = y[k - 1], y[k], y[k + 1]
+        den = y0 - 2 * y1 + y2
+        if den < 0:
+            d = 0.5 * (y0 - y2) / den
+            h = 0.5 * (x[k + 1] - x[k - 1])
+            return float(x[k] + d * h), float(y1 - 0.25 * (y0 - y2) * d)
+    return float(x[k]), float(y[k])
+
+
+def first_harmonic_amplitude(time_s, signal, frequency_hz, start_s):
+    """Amplitude of the ``frequency_hz`` component of ``signal`` by least squares on
+    [cos, sin, 1] over the whole periods after ``start_s`` (steady state)."""
+    t = np.asarray(time_s, float)
+    x = np.asarray(signal, float)
+    period = 1.0 / frequency_hz
+    n_per = math.floor((t[-1] - start_s) / period)
+    if n_per < 1:
+        raise TrackvibError(f"steady window after {start_s:g} s holds no whole pitch period ({period:.4g} s)")
+    m = (t >= t[-1] - n_per * period - 1e-12)
+    w = 2 * np.pi * frequency_hz * t[m]
+    a = np.column_stack([np.cos(w), np.sin(w), np.ones_like(w)])
+    c, *_ = np.linalg.lstsq(a, x[m], rcond=None)
+    return float(np.hypot(c[0], c[1]))
+
+
+def relative_error(value, reference):
+    """value / reference - 1 (nan when the reference is 0 or missing)."""
+    if value is None or reference is None or not np.isfinite(reference) or reference == 0:
+        return float("nan")
+    return float(value / reference - 1.0)
+
+
+def _fmt(x, digits=3):
+    return "n/a" if x is None or not np.isfinite(x) else f"{x:.{digits}g}"
+
+
+# ============================================================================= multibody circuit FRF (cached)
+_MB_FRF_CACHE: dict = {}
+
+
+def multibody_frf_case(case: dict) -> dict:
+    """Linear multibody circuit response per metre of roadwheel input (module-level, picklable).
+
+    Parameters
+    ----------
+    case : dict
+        ``input`` ("front-roadwheel"/"rear-roadwheel"), ``direction`` ("longitudinal"/"transverse"),
+        ``frequencies_hz`` (list, Hz), ``damping`` (modal ratio on every multibody mode),
+        ``bending_stiffness_nm_per_rad`` (None: data/ default).
+
+    Returns
+    -------
+    dict
+        ``frequency_hz`` (F,), ``midspan_transverse_m``, ``dynamic_tension_n`` (complex (F, 5), per m
+        of input), ``modes_hz``, ``kinds``, ``dominant_span`` (modes below 20 Hz),
+        ``static_tension_n`` (5,), ``pitches``.  On failure ``{"error": message}``.
+    """
+    try:
+        from multibody import circuit as cc
+        from multibody import circuit_response as cr
+        from multibody import linear as li
+    except ImportError as exc:
+        return {"error": f"multibody circuit not available ({exc})"}
+    try:
+        f = np.asarray(case["frequencies_hz"], float)
+        model = cc.build_circuit(cc.CircuitOptions(bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad")))
+        cc.solve_static(model)
+        system = cc.linearize(model)
+        modes = li.linear_modes(system)
+        u = cr.input_vector(model, system, case["input"], case["direction"], 1.0)
+        disp = cr.modal_displacement(system, modes, f, u, float(case["damping"]))
+        shapes = disp.T
+        v = np.stack([np.asarray(cc.midspan_transverse(model, s, shapes)) for s in cc.SPANS], axis=1)
+        t = np.stack([np.asarray(cc.midspan_dynamic_tension(model, s, shapes)) for s in cc.SPANS], axis=1)
+        low = cc.modes(model, 20.0, system)
+    except TrackvibError as exc:
+        return {"error": f"multibody circuit failed: {exc}"}
+    return {"frequency_hz": f, "midspan_transverse_m": v, "dynamic_tension_n": t,
+            "modes_hz": np.asarray(low.frequencies_hz, float), "kinds": tuple(low.kinds),
+            "dominant_span": tuple(low.dominant_span), "static_tension_n": tuple(model.static.mean_tension_n),
+            "pitches": int(model.pitch_count)}
+
+
+def _key(case: dict):
+    return tuple(sorted((k, tuple(v) if isinstance(v, (list, tuple, np.ndarray)) else v) for k, v in case.items()))
+
+
+def multibody_frf_case_spec(frequencies_hz, input="front-roadwheel", direction="longitudinal", damping=0.05,
+                            bending_stiffness_nm_per_rad=None) -> dict:
+    """Picklable description of one multibody FRF case (see :func:`multibody_frf_case`)."""
+    return {"input": input, "direction": direction, "frequencies_hz": [float(x) for x in frequencies_hz],
+            "damping": float(damping), "bending_stiffness_nm_per_rad": bending_stiffness_nm_per_rad}
+
+
+def cached_map(fn, cases, sweeper=None, desc=None, cache=None) -> list:
+    """``[fn(c) for c in cases]`` through the sweeper, memoised per case description in ``cache``."""
+    from comparisons.sweep import run_cases
+
+    cache = _MB_FRF_CACHE if cache is None else cache
+    keys = [(fn.__name__, _key(c)) for c in cases]
+    todo = [c for c, k in zip(cases, keys) if k not in cache]
+    todo_keys = [k for c, k in zip(cases, keys) if k not in cache]
+    if todo:
+        # deduplicate
+        uniq = {}
+        for c, k in zip(todo, todo_keys):
+            uniq.setdefault(k, c)
+        out = run_cases(fn, list(uniq.values()), sweeper, desc=desc)
+        for k, r in zip(uniq.keys(), out):
+            cache[k] = r
+    return [cache[k] for k in keys]
+
+
+def multibody_frfs(specs, sweeper=None) -> list:
+    """Cached multibody FRFs for a list of :func:`multibody_frf_case_spec` descriptions."""
+    return cached_map(multibody_frf_case, specs, sweeper, desc="multibody circuit FRF")
+
+
+# ============================================================================= running track (cached)
+_RUNNING_CACHE: dict = {}
+
+
+def running_available() -> str | None:
+    """None if the running multibody track can be used, else the reason."""
+    try:
+        from multibody import running  # noqa: F401
+    except ImportError as exc:
+        return f"multibody running track not available ({exc})"
+    if not hasattr(running, "simulate") or not hasattr(running, "build_running_track"):
+        return "multibody running track not available (multibody.running has no simulate/build_running_track)"
+    return None
+
+
+def running_case(case: dict) -> dict:
+    """One running-track simulation (module-level, picklable; exudyn built in the worker).
+
+    Parameters
+    ----------
+    case : dict
+        ``kind``: ``"polygonal"`` (steady running; ``span`` s: the speed at which the pitch passing
+        equals the span's lowest multibody transverse mode, or ``speed_mph``) or ``"bump"``
+        (``speed_mph``, roadarm samples ``time_s``, ``alpha_front_rad``, ``alpha_rear_rad``,
+        started after ``lead_in_s`` of steady running).
+
+    Returns
+    -------
+    dict
+        polygonal: ``speed_mph``, ``pitch_passing_hz``, ``amplitude_m`` (5,), ``tension_amplitude_n``
+        (5,), ``span``, ``span_fundamental_hz``; bump: ``time_s`` (from the bump start),
+        ``midspan_transverse_m`` (5, T) and ``tension_n`` (5, T) about the pre-bump running means;
+        both ``wall_time_s``.  On failure ``{"error": message}``.
+    """
+    from multibody import running as rn
+
+    try:
+        p = rn.load_running_parameters()
+        track = rn.build_running_track()
+        pitch = track.running_pitch_m
+        if case["kind"] == "polygonal":
+            if case.get("span") is not None:
+                f_res = float(track.span_fundamental_hz[case["span"] - 1])
+                speed = f_res * pitch
+            else:
+                speed = float(case["speed_mph"]) * params.MPH
+                f_res = float("nan")
+            window = max(p.window_min_s, 4.0 * pitch / speed)
+            duration = p.settle_time_s + window
+            res = rn.simulate(track, speed, duration)
+            f_pp = res.pitch_passing_hz
+            amp = [first_harmonic_amplitude(res.time_s, res.midspan_transverse_m[:, i], f_pp, p.settle_time_s)
+                   for i in range(5)]
+            ten = [first_harmonic_amplitude(res.time_s, res.station_tension_n[:, i], f_pp, p.settle_time_s)
+                   for i in range(5)]
+            return {"kind": "polygonal", "span": case.get("span"), "speed_mph": speed / params.MPH,
+                    "pitch_passing_hz": f_pp, "span_fundamental_hz": f_res, "amplitude_m": amp,
+                    "tension_amplitude_n": ten, "wall_time_s": res.wall_time_s, "simulated_s": duration}
+        # bump course with prescribed roadarm angles
+        speed = float(case["speed_mph"]) * params.MPH
+        t_h = np.asarray(case["time_s"], float)
+        af = np.asarray(case["alpha_front_rad"], float)
+        ar = np.asarray(case["alpha_rear_rad"], float)
+        lead = float(case["lead_in_s"])
+
+        def front(t):
+            return float(np.interp(t - lead, t_h, af, left=0.0, right=af[-1]))
+
+        def rear(t):
+            return float(np.interp(t - lead, t_h, ar, left=0.0, right=ar[-1]))
+
+        res = rn.simulate(track, speed, lead + float(t_h[-1]), roadarm_front=front, roadarm_rear=rear)
+        pre = (res.time_s >= lead - 1.0) & (res.time_s < lead)
+        after = res.time_s >= lead
+        v = res.midspan_transverse_m - res.midspan_transverse_m[pre].mean(axis=0)
+        tn = res.station_tension_n - res.station_tension_n[pre].mean(axis=0)
+        return {"kind": "bump", "speed_mph": speed / params.MPH, "time_s": res.time_s[after] - lead,
+                "midspan_transverse_m": v[after].T, "tension_n": tn[after].T, "wall_time_s": res.wall_time_s,
+                "simulated_s": lead + float(t_h[-1])}
+    except TrackvibError as exc:
+        return {"error": f"running track failed: {exc}"}
+
+
+def running_results(cases, sweeper=None) -> list:
+    """Cached :func:`running_case` results."""
+    return cached_map(running_case, cases, sweeper, desc="multibody running track", cache=_RUNNING_CACHE)
+
+
+def cached_running_polygonal() -> list:
+    """Polygonal running results already computed in this process (never triggers a run)."""
+    return [r for r in _RUNNING_CACHE.values() if r.get("kind") == "polygonal"]
+
+
+def cached_running_bump() -> dict | None:
+    """The bump running result already computed in this process, if any."""
+    for r in _RUNNING_CACHE.values():
+        if r.get("kind") == "bump":
+            return r
+    return None
+
+
+# ============================================================================= bump histories (cached)
+_HIST_CACHE: dict = {}
+
+
+def bump_histories(duration_s=None, speed_mph=None):
+    """Vehicle roadarm histories of the bump course (cached per duration and speed).
+
+    Returns :class:`multibody.vehicle.RoadarmHistories` sampled at ``BUMP_RATE_HZ``; raises
+    TrackvibError when the vehicle model is not available.
+    """
+    import dataclasses
+    try:
+        from multibody.vehicle import roadarm_histories
+    except ImportError as exc:
+        raise TrackvibError(f"bump-course vehicle model not available ({exc})") from None
+    course = params.load_bump_course()
+    if speed_mph is not None:
+        course = dataclasses.replace(course, speed_mph=float(speed_mph))
+    dur = course.duration_s if duration_s is None else float(duration_s)
+    key = (dur, course.speed_mph)
+    if key not in _HIST_CACHE:
+        _HIST_CACHE[key] = roadarm_histories(course, duration_s=dur, sample_rate_hz=BUMP_RATE_HZ, progress=False)
+    return _HIST_CACHE[key]
+
+
+def continuum_bump(circuit, hist, modes=CONTINUUM_MODES, damping=0.05, sites=None, model=None):
+    """Continuum response to roadarm histories (+ polygonal action at the course speed)."""
+    from continuum import forcing
+    return forcing.roadarm_time_response(
+        circuit, hist.time_s, hist.alpha_front_rad, hist.alpha_rear_rad, speed_m_s=hist.speed_m_s,
+        alpha_front_accel_rad_s2=hist.alpha_front_accel_rad_s2, alpha_rear_accel_rad_s2=hist.alpha_rear_accel_rad_s2,
+        modes=modes, damping=damping, sites=sites, model=model)
+
+
+def truncated_histories(hist, duration_s):
+    """The first ``duration_s`` of a RoadarmHistories (same class, fewer samples)."""
+    import dataclasses
+    m = hist.time_s <= duration_s + 1e-9
+    changes = {name: getattr(hist, name)[m] for name in (
+        "time_s", "alpha_front_rad", "alpha_rear_rad", "alpha_front_rate_rad_s", "alpha_rear_rate_rad_s",
+        "alpha_front_accel_rad_s2", "alpha_rear_accel_rad_s2", "hull_bounce_m", "hull_pitch_rad",
+        "station_alpha_rad")}
+    return dataclasses.replace(hist, **changes)
+
+
+# ============================================================================= the study
+def fig8_frequencies(quick: bool) -> np.ndarray:
+    fig8 = params.load_fig8()
+    return np.linspace(fig8.frequency_min_hz, fig8.frequency_max_hz, FIG8_POINTS[bool(quick)])
+
+
+def _fig8(ctx, circuit, zeta):
+    """Fig 8 data: continuum, massless and (if available) multibody complex responses."""
+    from continuum import forcing, massless
+
+    fig8 = params.load_fig8()
+    f = fig8_frequencies(ctx.quick)
+    amp = fig8.amplitude_m
+    cont = forcing.harmonic_response(circuit, f, "front-roadwheel", "longitudinal", amp, CONTINUUM_MODES, zeta)
+    ml = massless.massless_harmonic_response(circuit, f, "front-roadwheel", "longitudinal", amp)
+    mb = multibody_frfs([multibody_frf_case_spec(f, damping=zeta)], ctx.sweeper)[0]
+    if "error" in mb:
+        return f, cont, ml, None, mb["error"]
+    mb = dict(mb)
+    mb["midspan_transverse_m"] = mb["midspan_transverse_m"] * amp
+    mb["dynamic_tension_n"] = mb["dynamic_tension_n"] * amp
+    return f, cont, ml, mb, None
+
+
+def _fig8_rows(f, cont, mb, fundamental_hz):
+    """Peak rows per span and quantity; ``*_at_fundamental`` are the amplitudes at the circuit
+    fundamental (the span-3 resonance, where the paper's Fig 8 peaks), interpolated on the grid."""
+    rows = []
+    for i, s in enumerate(SPANS):
+        for q, cq, mq, unit in (("midspan_transverse", cont.midspan_transverse_m, None, "m"),
+                                ("dynamic_tension", cont.dynamic_tension_n, None, "n")):
+            fc, ac = refined_peak(f, np.abs(cq[:, i]))
+            row = {"case": "fig8", "span": s, "quantity": f"{q}_{unit}", "continuum_at": fc, "at_unit": "Hz",
+                   "continuum_peak": ac, "fundamental_hz": fundamental_hz,
+                   "continuum_at_fundamental": float(np.interp(fundamental_hz, f, np.abs(cq[:, i])))}
+            if mb is not None:
+                key = "midspan_transverse_m" if q == "midspan_transverse" else "dynamic_tension_n"
+                fm, am = refined_peak(f, np.abs(mb[key][:, i]))
+                a1 = float(np.interp(fundamental_hz, f, np.abs(mb[key][:, i])))
+                row.update(multibody_at=fm, multibody_peak=am, at_error=relative_error(fc, fm),
+                           peak_error=relative_error(ac, am), multibody_at_fundamental=a1,
+                           at_fundamental_error=relative_error(row["continuum_at_fundamental"], a1))
+            else:
+                row.update(multibody_at=float("nan"), multibody_peak=float("nan"), at_error=float("nan"),
+                           peak_error=float("nan"), multibody_at_fundamental=float("nan"),
+                           at_fundamental_error=float("nan"))
+            rows.append(row)
+    return rows
+
+
+def bandwidth_table(f, reference_v, reference_t, candidate_v, candidate_t, label, tol=MASSLESS_TOLERANCE):
+    """Per-span bandwidths of a quasi-static candidate against a dynamic reference (complex, (F, 5))."""
+    from continuum.massless import first_exceedance_hz
+
+    rows = []
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for i, s in enumerate(SPANS):
+            out = {"comparison": label, "span": s}
+            for name, ref, cand in (("midspan_transverse", reference_v, candidate_v),
+                                    ("dynamic_tension", reference_t, candidate_t)):
+                e = np.abs(cand[:, i] - ref[:, i]) / np.abs(ref[:, i])
+                out[f"{name}_static_error"] = float(np.nan_to_num(e[0], nan=np.inf))
+                out[f"{name}_bandwidth_hz"] = first_exceedance_hz(f, np.nan_to_num(e, nan=np.inf), tol)
+            rows.append(out)
+    return rows
+
+
+def _massless(f, cont, ml, mb):
+    """Bandwidth rows (three comparisons) and the headline value with its definition."""
+    rows = bandwidth_table(f, cont.midspan_transverse_m, cont.dynamic_tension_n, ml.midspan_transverse_m,
+                           ml.dynamic_tension_n, "continuum massless vs continuum")
+    if mb is not None:
+        rows += bandwidth_table(f, mb["midspan_transverse_m"], mb["dynamic_tension_n"], ml.midspan_transverse_m,
+                                ml.dynamic_tension_n, "continuum massless vs multibody")
+        k0 = int(np.argmin(np.abs(f)))
+        qs_v = np.broadcast_to(mb["midspan_transverse_m"][k0], mb["midspan_transverse_m"].shape)
+        qs_t = np.broadcast_to(mb["dynamic_tension_n"][k0], mb["dynamic_tension_n"].shape)
+        rows += bandwidth_table(f, mb["midspan_transverse_m"], mb["dynamic_tension_n"], qs_v, qs_t,
+                                "multibody quasi-static vs multibody")
+    import pandas as pd
+    df = pd.DataFrame(rows)
+
+    def lowest(label):
+        d = df[df["comparison"] == label]
+        vals = np.concatenate([d["midspan_transverse_bandwidth_hz"].to_numpy(), d["dynamic_tension_bandwidth_hz"].to_numpy()])
+        return float(np.min(vals))
+
+    summary = {lab: lowest(lab) for lab in df["comparison"].unique()}
+    if mb is not None:
+        head = summary["multibody quasi-static vs multibody"]
+        definition = ("lowest frequency (over spans 1-5, mid-span transverse and dynamic tension) where the "
+                      "quasi-static response departs by > 10 % (complex) from the multibody FRF, the quasi-static "
+                      "response being the multibody's own 0 Hz response (track inertia only)")
+        reference = "multibody"
+    else:
+        head = summary["continuum massless vs continuum"]
+        definition = ("multibody FRF missing: lowest frequency where the continuum massless track departs by "
+                      "> 10 % (complex) from the continuum FRF")
+        reference = "continuum"
+    return df, head, {"definition": definition, "reference": reference, "tolerance": MASSLESS_TOLERANCE,
+                      "lowest_by_comparison_hz": summary, "paper_bound_hz": PAPER_MASSLESS_BANDWIDTH_HZ}
+
+
+def _fig9(ctx, circuit, zeta):
+    from continuum import forcing
+
+    fig9 = params.load_fig9()
+    v_mph = np.linspace(max(FIG9_SPEED_MIN_MPH, fig9.speed_min_mph), fig9.speed_max_mph, FIG9_POINTS[bool(ctx.quick)])
+    pr = forcing.polygonal_response(circuit, v_mph * params.MPH, CONTINUUM_MODES, zeta,
+                                    band_samples=BAND_SAMPLES[bool(ctx.quick)])
+    return v_mph, pr
+
+
+def _fig9_rows(circuit, zeta, v_mph, pr, running):
+    from continuum import forcing
+
+    rows = []
+    by_span = {r["span"]: r for r in running if r.get("span") is not None and "error" not in r}
+    model = forcing.model_for(circuit, CONTINUUM_MODES, zeta)
+    sites = forcing.polygonal_sites_from_geometry()
+    for i, s in enumerate(SPANS):
+        vc, ac = refined_peak(v_mph, np.abs(pr.midspan_transverse_m[:, i]))
+        row = {"case": "fig9", "span": s, "quantity": "midspan_transverse_m", "continuum_at": vc, "at_unit": "mph",
+               "continuum_peak": ac, "multibody_at": float("nan"), "multibody_peak": float("nan"),
+               "at_error": float("nan"), "peak_error": float("nan"), "continuum_at_multibody_speed": float("nan"),
+               "same_speed_error": float("nan")}
+        r = by_span.get(s)
+        if r is not None:
+            am = float(r["amplitude_m"][i])
+            v = r["speed_mph"] * params.MPH
+            ac_same = float(np.abs(model.harmonic_amplitudes(v / sites.pitch_length_m, forcing.polygonal_phasors(sites))[0, i]))
+            row.update(multibody_at=r["speed_mph"], multibody_peak=am, at_error=relative_error(vc, r["speed_mph"]),
+                       peak_error=relative_error(ac, am), continuum_at_multibody_speed=ac_same,
+                       same_speed_error=relative_error(ac_same, am))
+        rows.append(row)
+    return rows
+
+
+def _bump(ctx, circuit, zeta):
+    hist = bump_histories(BUMP_DURATION_S[bool(ctx.quick)])
+    cont = continuum_bump(circuit, hist, CONTINUUM_MODES, zeta)
+    return hist, cont
+
+
+def _bump_rows(hist, cont, mb_bump):
+    rows = []
+    window = None
+    if mb_bump is not None:
+        window = hist.time_s <= float(mb_bump["time_s"][-1]) + 1e-9
+    for i, s in enumerate(SPANS):
+        v = cont.midspan_transverse_m[i]
+        tn = cont.dynamic_tension_n[i]
+        row = {"case": "bump", "span": s, "duration_s": float(hist.time_s[-1]), "continuum_peak_m": float(np.abs(v).max()),
+               "continuum_rms_m": float(np.sqrt(np.mean(v ** 2))),
+               "continuum_tension_peak_n": float(np.abs(tn).max())}
+        if mb_bump is not None:
+            vw, tw = v[window], tn[window]
+            mv, mt = np.asarray(mb_bump["midspan_transverse_m"][i]), np.asarray(mb_bump["tension_n"][i])
+            row.update(window_s=float(mb_bump["time_s"][-1]),
+                       continuum_window_peak_m=float(np.abs(vw).max()),
+                       multibody_window_peak_m=float(np.abs(mv).max()),
+                       peak_error=relative_error(float(np.abs(vw).max()), float(np.abs(mv).max())),
+                       continuum_window_rms_m=float(np.sqrt(np.mean(vw ** 2))),
+                       multibody_window_rms_m=float(np.sqrt(np.mean(mv ** 2))),
+                       rms_error=relative_error(float(np.sqrt(np.mean(vw ** 2))), float(np.sqrt(np.mean(mv ** 2)))),
+                       continuum_window_tension_peak_n=float(np.abs(tw).max()),
+                       multibody_window_tension_peak_n=float(np.abs(mt).max()),
+                       tension_peak_error=relative_error(float(np.abs(tw).max()), float(np.abs(mt).max())))
+        rows.append(row)
+    return rows
+
+
+def psd(time_s, signal, segment_s=10.0):
+    """Welch PSD (Hann, 50 % overlap) of a uniformly sampled signal: (f_hz, psd m^2/Hz)."""
+    from scipy.signal import welch
+    t = np.asarray(time_s, float)
+    fs = 1.0 / (t[1] - t[0])
+    nper = int(min(t.size, max(16, round(segment_s * fs))))
+    return welch(np.asarray(signal, float), fs=fs, nperseg=nper)
+
+
+def run(ctx):
+    import pandas as pd
+
+    from comparisons.report import StudyResult
+
+    circuit = params.load_circuit()
+    zeta = circuit.modal_damping_ratio
+    notes = []
+    # ---------------------------------------------------------------- Fig 8 + massless
+    f, cont8, ml8, mb8, mb8_missing = _fig8(ctx, circuit, zeta)
+    if mb8_missing:
+        notes.append(f"Fig 8 multibody: {mb8_missing}.")
+    if mb8 is not None:
+        fundamental = float(mb8["modes_hz"][0])
+    else:
+        from continuum import forcing
+        fundamental = float(forcing.circuit_basis(circuit, 1).frequencies_rad_s[0] / (2 * np.pi))
+    rows8 = _fig8_rows(f, cont8, mb8, fundamental)
+    bw_df, bw_head, bw_info = _massless(f, cont8, ml8, mb8)
+    # ---------------------------------------------------------------- running track (full report only)
+    run_missing = running_available()
+    running = []
+    mb_bump = None
+    hist, cont_b = None, None
+    bump_missing = None
+    try:
+        hist, cont_b = _bump(ctx, circuit, zeta)
+    except TrackvibError as exc:
+        bump_missing = str(exc)
+        notes.append(f"Bump course: {exc}.")
+    if run_missing is None and ctx.quick:
+        run_missing = ("multibody running track skipped in --quick (minutes of simulation per speed); "
+                       "run the full report")
+    if run_missing is None:
+        cases = [{"kind": "polygonal", "span": s} for s in SPANS]
+        if hist is not None:
+            short = truncated_histories(hist, BUMP_MULTIBODY_WINDOW_S)
+            cases.append({"kind": "bump", "speed_mph": hist.speed_m_s / params.MPH,
+                          "time_s": short.time_s[::4].tolist(), "alpha_front_rad": short.alpha_front_rad[::4].tolist(),
+                          "alpha_rear_rad": short.alpha_rear_rad[::4].tolist(),
+                          "lead_in_s": float(params_running_settle())})
+        out = running_results(cases, ctx.sweeper)
+        errs = [r["error"] for r in out if "error" in r]
+        if errs:
+            notes.append("Running track: " + "; ".join(sorted(set(errs))) + ".")
+        running = [r for r in out if r.get("kind") == "polygonal"]
+        mb_bump = next((r for r in out if r.get("kind") == "bump"), None)
+    else:
+        notes.append(f"Fig 9 / Fig 11 multibody: {run_missing}.")
+    # ---------------------------------------------------------------- Fig 9
+    v_mph, pr = _fig9(ctx, circuit, zeta)
+    rows9 = _fig9_rows(circuit, zeta, v_mph, pr, running)
+    rows_b = _bump_rows(hist, cont_b, mb_bump) if cont_b is not None else []
+
+    df8 = pd.DataFrame(rows8)
+    df9 = pd.DataFrame(rows9)
+    dfb = pd.DataFrame(rows_b)
+    peaks = rows8 + rows9 + [{"case": "bump", "span": r["span"], "quantity": "midspan_transverse_m",
+                              "continuum_peak": r["continuum_peak_m"], "continuum_rms": r["continuum_rms_m"],
+                              "multibody_peak": r.get("multibody_window_peak_m", float("nan")),
+                              "peak_error": r.get("peak_error", float("nan")),
+                              "rms_error": r.get("rms_error", float("nan"))} for r in rows_b]
+    findings = _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, hist, notes, ctx)
+    figures = {"fig8": _figure_fig8(f, cont8, ml8, mb8), "fig9": _figure_fig9(v_mph, pr, running)}
+    if cont_b is not None:
+        figures["bump"] = _figure_bump(hist, cont_b, mb_bump)
+        figures["bump_psd"] = _figure_bump_psd(hist, cont_b, mb_bump)
+    tables = {"fig8_peaks": df8, "massless_bandwidth": bw_df, "fig9_peaks": df9}
+    if len(dfb):
+        tables["bump_peaks"] = dfb
+    results = {
+        "massless_bandwidth_hz": float(bw_head),
+        "forced_peaks": _clean(peaks),
+        "forced": {
+            "continuum_modes": CONTINUUM_MODES, "damping_ratio": zeta,
+            "fig8_amplitude_m": params.load_fig8().amplitude_m, "fig8_points": len(f),
+            "massless_bandwidth": bw_info,
+            "multibody_fig8": None if mb8 is None else {"pitches": mb8["pitches"],
+                                                        "static_tension_n": list(mb8["static_tension_n"]),
+                                                        "modes_hz": list(mb8["modes_hz"])},
+            "multibody_fig8_missing": mb8_missing,
+            "multibody_running_missing": run_missing,
+            "running_polygonal": _clean([{k: r[k] for k in ("span", "speed_mph", "pitch_passing_hz",
+                                                           "span_fundamental_hz", "amplitude_m",
+                                                           "tension_amplitude_n", "wall_time_s")} for r in running]),
+            "bump_missing": bump_missing,
+            "bump_duration_s": None if hist is None else float(hist.time_s[-1]),
+            "bump_multibody_window_s": None if mb_bump is None else float(mb_bump["time_s"][-1]),
+            "notes": notes,
+        },
+    }
+    return StudyResult(KEY, TITLE, findings=findings, tables=tables, figures=figures, results=results)
+
+
+def params_running_settle() -> float:
+    """Steady-running lead-in of the bump run: the running model's settle time (data/running.toml)."""
+    from multibody import running as rn
+    return float(rn.load_running_parameters().settle_time_s)
+
+
+def _clean(obj):
+    """nan/inf -> None, numpy scalars/arrays -> plain Python (JSON)."""
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple, np.ndarray)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        x = float(obj)
+        return x if math.isfinite(x) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def _longitudinal_note(mb) -> str:
+    lon = [f for f, k in zip(mb["modes_hz"], mb["kinds"]) if k == "longitudinal"]
+    if lon:
+        return (f"the multibody has a longitudinal mode at {lon[0]:.1f} Hz, which the quasi-static continuum "
+                "lacks, and its tension rises towards it")
+    return "no longitudinal multibody mode below 20 Hz"
+
+
+def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, hist, notes, ctx):
+    parts = []
+    d = df8[df8["quantity"] == "midspan_transverse_m"].set_index("span")
+    t = df8[df8["quantity"] == "dynamic_tension_n"].set_index("span")
+    if mb8 is not None:
+        parts.append(
+            "Fig 8 (3.05 cm longitudinal at the front roadwheel, linear models, 5 % modal damping each on its own "
+            "modes): mid-span peak frequency errors per span 1-5 "
+            + ", ".join(f"{100 * d.loc[s, 'at_error']:+.1f} %" for s in SPANS)
+            + "; peak amplitude errors " + ", ".join(f"{100 * d.loc[s, 'peak_error']:+.0f} %" for s in SPANS)
+            + f" (span 3: continuum {100 * d.loc[3, 'continuum_peak']:.1f} cm at {d.loc[3, 'continuum_at']:.2f} Hz, "
+              f"multibody {100 * d.loc[3, 'multibody_peak']:.1f} cm at {d.loc[3, 'multibody_at']:.2f} Hz); "
+              "peak dynamic tension errors " + ", ".join(f"{100 * t.loc[s, 'peak_error']:+.0f} %" for s in SPANS)
+            + " (multibody tension peaks at " + ", ".join(f"{t.loc[s, 'multibody_at']:.1f}" for s in SPANS) + " Hz: "
+            + _longitudinal_note(mb8)
+            + "; the quasi-static continuum has one uniform dynamic tension); at the fundamental "
+              f"{d.loc[3, 'fundamental_hz']:.2f} Hz the dynamic tension errors are "
+            + ", ".join(f"{100 * t.loc[s, 'at_fundamental_error']:+.0f} %" for s in SPANS) + ".")
+    else:
+        parts.append(f"Fig 8: continuum only (span 3 peak {100 * d.loc[3, 'continuum_peak']:.1f} cm at "
+                     f"{d.loc[3, 'continuum_at']:.2f} Hz); multibody FRF not available.")
+    summ = bw_info["lowest_by_comparison_hz"]
+    txt = (f"Massless-track baseline (10 % complex departure): {bw_head:.2f} Hz "
+           f"({'track inertia alone, multibody quasi-static vs multibody' if bw_info['reference'] == 'multibody' else 'vs the continuum, multibody missing'}) "
+           f"against the paper's < {PAPER_MASSLESS_BANDWIDTH_HZ:g} Hz; continuum massless vs continuum "
+           f"{summ['continuum massless vs continuum']:.2f} Hz")
+    if "continuum massless vs multibody" in summ:
+        cm = bw_df[bw_df["comparison"] == "continuum massless vs multibody"]
+        txt += (f"; the continuum's massless track against the multibody departs from {summ['continuum massless vs multibody']:.2f} Hz "
+                f"because the two models' static responses already differ by up to "
+                f"{100 * max(cm['midspan_transverse_static_error'].max(), cm['dynamic_tension_static_error'].max()):.0f} % at 0 Hz")
+    parts.append(txt + ".")
+    d9 = df9.set_index("span")
+    peak_span = int(d9["continuum_peak"].idxmax())
+    low_span = int(d9["continuum_peak"].idxmin())
+    f9 = params.load_fig9()
+    p9 = (f"Fig 9 (polygonal action {FIG9_SPEED_MIN_MPH:g}-{f9.speed_max_mph:g} mph): continuum resonant amplitudes "
+          + ", ".join(f"span {s} {100 * d9.loc[s, 'continuum_peak']:.1f} cm at {d9.loc[s, 'continuum_at']:.2f} mph" for s in SPANS)
+          + f" (largest span {peak_span}, smallest span {low_span}; paper: "
+          f"{100 * f9.resonant_amplitude_min_m:.1f}-{100 * f9.resonant_amplitude_max_m:.1f} cm, span 5 largest, span 3 small)")
+    ok = [r for r in running if "error" not in r]
+    if ok:
+        p9 += ("; multibody running track at each span's resonance speed: "
+               + ", ".join(f"span {s} {100 * d9.loc[s, 'multibody_peak']:.1f} cm at {d9.loc[s, 'multibody_at']:.2f} mph "
+                           f"(e {100 * d9.loc[s, 'peak_error']:+.0f} %, same-speed e {100 * d9.loc[s, 'same_speed_error']:+.0f} %)"
+                           for s in SPANS if np.isfinite(d9.loc[s, 'multibody_peak'])))
+    else:
+        p9 += "; multibody running track not available in this run"
+    parts.append(p9 + ".")
+    if len(dfb):
+        db = dfb.set_index("span")
+        pb = (f"Bump course ({db.loc[3, 'duration_s']:.0f} s at {hist.speed_m_s / params.MPH:.1f} mph, vehicle roadarm "
+              f"histories): continuum span 3 peak {100 * db.loc[3, 'continuum_peak_m']:.1f} cm, RMS "
+              f"{100 * db.loc[3, 'continuum_rms_m']:.1f} cm (paper: peak ≈ "
+              f"{100 * params.load_bump_course().span3_peak_m:.1f} cm)")
+        if mb_bump is not None and "multibody_window_peak_m" in db:
+            pb += (f"; over the first {db.loc[3, 'window_s']:.0f} s the multibody running track gives span 3 peak "
+                   f"{100 * db.loc[3, 'multibody_window_peak_m']:.1f} cm vs continuum "
+                   f"{100 * db.loc[3, 'continuum_window_peak_m']:.1f} cm (e {100 * db.loc[3, 'peak_error']:+.0f} %, "
+                   f"RMS e {100 * db.loc[3, 'rms_error']:+.0f} %)")
+        else:
+            pb += "; multibody running track over the bump course not available in this run"
+        parts.append(pb + ".")
+    if notes:
+        parts.append("Not available / notes: " + " ".join(notes))
+    return " ".join(parts)
+
+
+# ============================================================================= figures
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _figure_fig8(f, cont, ml, mb):
+    plt = _plt()
+    fig, axes = plt.subplots(5, 2, figsize=(10, 11), sharex=True)
+    for i, s in enumerate(SPANS):
+        ax, axt = axes[i]
+        ax.plot(f, 100 * np.abs(cont.midspan_transverse_m[:, i]), "C0", lw=1.2, label=f"continuum ({CONTINUUM_MODES} modes)")
+        axt.plot(f, np.abs(cont.dynamic_tension_n[:, i]) / 1e3, "C0", lw=1.2)
+        if mb is not None:
+            ax.plot(f, 100 * np.abs(mb["midspan_transverse_m"][:, i]), "C3", lw=1.0, label="multibody (linearised)")
+            axt.plot(f, np.abs(mb["dynamic_tension_n"][:, i]) / 1e3, "C3", lw=1.0)
+        ax.plot(f, 100 * np.abs(ml.midspan_transverse_m[:, i]), "k--", lw=0.8, label="massless track")
+        axt.plot(f, np.abs(ml.dynamic_tension_n[:, i]) / 1e3, "k--", lw=0.8)
+        ax.set_ylabel(f"span {s}\nmid-span (cm)")
+        axt.set_ylabel("dyn. tension (kN)")
+        ax.set_yscale("log")
+        axt.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+        axt.grid(True, which="both", alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    axes[-1, 0].set_xlabel("frequency (Hz)")
+    axes[-1, 1].set_xlabel("frequency (Hz)")
+    fig.suptitle("Fig 8: 3.05 cm longitudinal harmonic input at the front roadwheel, 5 % modal damping")
+    fig.tight_layout()
+    return fig
+
+
+def _figure_fig9(v_mph, pr, running):
+    plt = _plt()
+    fig, axes = plt.subplots(5, 1, figsize=(8, 11), sharex=True)
+    ok = [r for r in running if "error" not in r]
+    for i, s in enumerate(SPANS):
+        ax = axes[i]
+        ax.fill_between(v_mph, 100 * pr.band_min_m[:, i], 100 * pr.band_max_m[:, i], color="C0", alpha=0.2,
+                        label=f"continuum, pitch ±{100 * pr.pitch_band_fraction:g} %")
+        ax.plot(v_mph, 100 * np.abs(pr.midspan_transverse_m[:, i]), "C0", lw=1.2, label="continuum")
+        if ok:
+            ax.plot([r["speed_mph"] for r in ok], [100 * r["amplitude_m"][i] for r in ok], "C3o", ms=5,
+                    label="multibody running track")
+        ax.set_ylabel(f"span {s}\namplitude (cm)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7)
+    axes[-1].set_xlabel("vehicle speed (mph)")
+    fig.suptitle("Fig 9: polygonal action, steady mid-span amplitude, 5 % damping")
+    fig.tight_layout()
+    return fig
+
+
+def _figure_bump(hist, cont, mb_bump):
+    plt = _plt()
+    fig, axes = plt.subplots(5, 1, figsize=(10, 11), sharex=True)
+    for i, s in enumerate(SPANS):
+        ax = axes[i]
+        ax.plot(cont.time_s, 100 * cont.midspan_transverse_m[i], "C0", lw=0.5, label=f"continuum ({CONTINUUM_MODES} modes)")
+        if mb_bump is not None:
+            ax.plot(mb_bump["time_s"], 100 * np.asarray(mb_bump["midspan_transverse_m"][i]), "C3", lw=0.5,
+                    label="multibody running track")
+        ax.set_ylabel(f"span {s}\nmid-span (cm)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("time (s)")
+    fig.suptitle(f"Fig 11: bump course at {hist.speed_m_s / params.MPH:.1f} mph, mid-span transverse displacement")
+    fig.tight_layout()
+    return fig
+
+
+def _figure_bump_psd(hist, cont, mb_bump):
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    fc, pc = psd(cont.time_s, cont.midspan_transverse_m[2])
+    ax.semilogy(fc, pc, "C0", lw=1, label="continuum, whole course")
+    if mb_bump is not None:
+        fm, pm = psd(mb_bump["time_s"], np.asarray(mb_bump["midspan_transverse_m"][2]), segment_s=4.0)
+        ax.semilogy(fm, pm, "C3", lw=1, label="multibody running track, window")
+    ax.set_xlim(0, 40)
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("PSD of span-3 mid-span displacement (m²/Hz)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Fig 11 analog: span 3 spectrum (fundamental ≈ 3.7 Hz, pitch passing ≈ 25 Hz)")
+    fig.tight_layout()
+    return fig

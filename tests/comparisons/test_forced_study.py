@@ -1,0 +1,83 @@
+"""Checks of the forced-response study (comparisons/studies/forced.py), quick settings.
+
+References: exact parabola/sinusoid recoveries for the numerical helpers; the single-mode
+(SDOF) estimate of the massless-track bandwidth of span 3 (its mid-span response is dominated by
+the circuit fundamental); the continuum fundamental for the Fig 8 span-3 peak; JSON keys.
+"""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from comparisons.report import ReportContext
+from comparisons.studies import forced
+from continuum import forcing, params
+
+
+@pytest.fixture(scope="module")
+def quick_result():
+    return forced.run(ReportContext(quick=True, progress=False))
+
+
+def test_refined_peak_recovers_a_parabola_vertex():
+    x = np.linspace(0.0, 1.0, 11)
+    y = 3.0 - (x - 0.537) ** 2
+    xp, yp = forced.refined_peak(x, y)
+    assert xp == pytest.approx(0.537, abs=1e-12)
+    assert yp == pytest.approx(3.0, abs=1e-12)
+    # at the edge of the grid: the grid value
+    assert forced.refined_peak(x, x) == (1.0, 1.0)
+
+
+def test_first_harmonic_amplitude_of_a_synthetic_signal():
+    t = np.arange(0.0, 3.0, 1e-3)
+    sig = 0.2 + 0.03 * np.cos(2 * np.pi * 7.0 * t + 0.4) + 0.01 * np.sin(2 * np.pi * 21.0 * t) + 0.5 * np.exp(-5 * t)
+    # transient 0.5 e^-5t is < 1e-4 after 1.8 s; the 21 Hz harmonic is orthogonal over whole 7 Hz periods
+    assert forced.first_harmonic_amplitude(t, sig, 7.0, 1.8) == pytest.approx(0.03, rel=5e-3)
+
+
+def test_json_keys_and_types(quick_result):
+    res = json.loads(json.dumps(quick_result.results, allow_nan=False))
+    bw = res["massless_bandwidth_hz"]
+    assert isinstance(bw, float) and 0.2 < bw < 10.0
+    rows = res["forced_peaks"]
+    assert {r["case"] for r in rows} >= {"fig8", "fig9"}
+    assert all(r["span"] in (1, 2, 3, 4, 5) for r in rows)
+    assert res["forced"]["massless_bandwidth"]["reference"] in ("multibody", "continuum")
+
+
+def test_fig8_span3_peak_at_the_continuum_fundamental(quick_result):
+    circuit = params.load_circuit()
+    f1 = forcing.circuit_basis(circuit, 1).frequencies_rad_s[0] / (2 * np.pi)
+    df = quick_result.tables["fig8_peaks"]
+    row = df[(df["span"] == 3) & (df["quantity"] == "midspan_transverse_m")].iloc[0]
+    # 5 % damping moves a displacement resonance by f1 (sqrt(1 - 2 zeta^2) - 1) = -0.25 %;
+    # neighbouring modes a little more: 1 %
+    assert row["continuum_at"] == pytest.approx(f1, rel=0.01)
+    assert row["continuum_peak"] > 0.05      # span 3 is the resonant span of Fig 8 (paper: ~15 cm)
+    if np.isfinite(row["multibody_at"]):
+        # both models' fundamentals agree to < 1 % (circuit study): the peaks to 3 %
+        assert abs(row["at_error"]) < 0.03
+
+
+def test_massless_bandwidth_of_span3_matches_the_single_mode_estimate(quick_result):
+    # span-3 mid-span response ~ H_s / (1 - r^2 + 2 i zeta r): the static approximation has the
+    # complex error |r^2 - 2 i zeta r| = r sqrt(r^2 + 4 zeta^2) = 0.10 at r = f / f1
+    zeta = params.load_circuit().modal_damping_ratio
+    r = float(np.sqrt((-4 * zeta ** 2 + math.sqrt(16 * zeta ** 4 + 4 * 0.1 ** 2)) / 2))
+    f1 = forcing.circuit_basis(params.load_circuit(), 1).frequencies_rad_s[0] / (2 * np.pi)
+    df = quick_result.tables["massless_bandwidth"]
+    row = df[(df["comparison"] == "continuum massless vs continuum") & (df["span"] == 3)].iloc[0]
+    # other modes add ~ (f / f_j)^2 of static content: 15 %
+    assert row["midspan_transverse_bandwidth_hz"] == pytest.approx(r * f1, rel=0.15)
+    assert row["midspan_transverse_static_error"] == pytest.approx(0.0, abs=1e-9)   # exact static solution
+
+
+def test_bump_rows_are_sane(quick_result):
+    df = quick_result.tables.get("bump_peaks")
+    if df is None:
+        pytest.skip("vehicle model not available")
+    assert np.all(df["continuum_peak_m"] > df["continuum_rms_m"])
+    assert np.all(df["continuum_rms_m"] > 0)
+    assert np.all(np.isfinite(df["continuum_tension_peak_n"]))
