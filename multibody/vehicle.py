@@ -340,8 +340,10 @@ class RoadTable:
 
     The envelope (:meth:`TerrainProfile.filtered_height_and_slope`, exact) is tabulated every
     ``step_m``; lookups interpolate linearly.  Interpolation error of the height is at most
-    step^2 / (8 R) on the circular arcs (0.4 um for 1 mm and R = 0.32 m); the slope is smeared
-    over one grid step at the envelope's corners.
+    step^2 / (8 R) on the circular arcs (0.4 um for 1 mm and R = 0.32 m) and at most
+    step * (slope jump) / 4 within one grid step of the envelope's corners (the concave ramp feet:
+    0.13 mm for 1 mm and the 6 in / 0.3 m ramp, over 0.2 ms of travel at 11 mph); the slope is
+    smeared over that one grid step.
     """
 
     def __init__(self, profile: TerrainProfile, radius_m: float, x_min_m: float, x_max_m: float,

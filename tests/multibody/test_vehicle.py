@@ -47,6 +47,32 @@ def test_parameters_are_consistent_with_the_geometry(vehicle):
     assert np.all(suspension_rates_n_per_m(vehicle) > 0)
 
 
+def test_road_table_matches_the_exact_filter():
+    """The per-step lookup table vs the exact envelope.  Heights: within step^2 c''/8 on the arcs
+    (c'' <= (1 + m^2)^1.5 / R with m the steepest ramp) and within step x (slope jump)/4 within
+    one grid step of the envelope's corners (concave ramp feet); slopes: within step x c'' away
+    from the corners, which occupy a tiny fraction of the road."""
+    from multibody.terrain import bump_course_profile
+    from multibody.vehicle import RoadTable
+
+    course = load_bump_course()
+    prof = bump_course_profile(course, length_m=30.0, first_obstacle_m=2.0)
+    radius, step = 0.32, 1e-3
+    table = RoadTable(prof, radius, -1.0, 30.0, step_m=step)
+    x = np.random.default_rng(3).uniform(0.0, 29.0, 20000)
+    h_exact, s_exact = prof.filtered_height_and_slope(x, radius)
+    h, s = table.lookup(x)
+    ramp = max(course.obstacle_heights_m) / course.obstacle_ramp_length_m
+    curvature = (1 + ramp ** 2) ** 1.5 / radius
+    smooth = np.abs(s - s_exact) < step * curvature
+    assert smooth.mean() > 0.995
+    assert np.max(np.abs(h - h_exact)[smooth]) < step ** 2 * curvature / 8 + 1e-12
+    assert np.max(np.abs(h - h_exact)) < step * ramp / 4 + 1e-12
+    hc, sc = table.lookup_complex(x)
+    np.testing.assert_array_equal(hc, h)
+    np.testing.assert_allclose(sc, s, atol=1e-14)
+
+
 # ----------------------------------------------------------------------------- statics
 def test_static_equilibrium_is_the_geometry(vehicle):
     """The preloads make the geometry the static state: zero motion, equal wheel loads that
