@@ -46,7 +46,8 @@ Public API
 ``wrapped_track_inertias_kg_m2(model)``, ``continuous_wrapped_inertias_kg_m2(geometry=None)``,
 ``layout_span_chords(geometry=None)``, ``equivalent_circuit_parameters(model=None, geometry="layout",
 ...)`` (the continuum parameters of the geometry the multibody realises, for comparisons);
-``CircuitModel.roadwheel_offset(side, alpha_rad)`` (roadarm angle -> roadwheel centre offset).
+``CircuitModel.roadwheel_offset(side, alpha_rad)`` (roadarm angle -> roadwheel centre offset),
+``set_roadarm_angle(model, side, alpha_rad)``, ``prescribe_roadarm(model, side, alpha_of_t)``.
 
 Units: SI throughout (m, N, kg, kg m^2, rad, Hz).
 """
@@ -322,6 +323,36 @@ class CircuitModel:
         arm = centre - pivot
         c, s = math.cos(-alpha_rad), math.sin(-alpha_rad)
         return pivot + np.array([c * arm[0] - s * arm[1], s * arm[0] + c * arm[1]]) - centre
+
+
+def set_roadarm_angle(model: CircuitModel, side: str, alpha_rad: float) -> None:
+    """Hold the front/rear roadwheel at the position of roadarm angle ``alpha_rad`` (static offset).
+
+    Call :func:`multibody.linear.solve_statics` (or a time integration) afterwards.  The wheel
+    translates along the arc about the roadarm pivot; its rotation stays held (the lower run
+    does not move).
+    """
+    name = {"front": "front_roadwheel", "rear": "rear_roadwheel"}.get(side)
+    if name is None:
+        raise TrackvibError(f"unknown roadarm side {side!r}; valid: front, rear")
+    offset = model.roadwheel_offset(side, float(alpha_rad))
+    for con, d in zip(model.wheels[name].constraints[:2], offset):
+        model.mbs.SetObjectParameter(con, "offset", float(d))
+
+
+def prescribe_roadarm(model: CircuitModel, side: str, alpha_of_t) -> None:
+    """Prescribe a roadarm angle history alpha(t) (callable, s -> rad) for a time integration.
+
+    Sets the roadwheel constraints' ``offsetUserFunction`` (exact arc about the pivot); call
+    ``model.mbs.Assemble()`` afterwards and restore the static state as the initial state.
+    """
+    name = {"front": "front_roadwheel", "rear": "rear_roadwheel"}.get(side)
+    if name is None:
+        raise TrackvibError(f"unknown roadarm side {side!r}; valid: front, rear")
+    for k, con in enumerate(model.wheels[name].constraints[:2]):
+        model.mbs.SetObjectParameter(
+            con, "offsetUserFunction",
+            lambda mbs_, t, item, off, k=k: float(model.roadwheel_offset(side, float(alpha_of_t(t)))[k]))
 
 
 def _hidden():

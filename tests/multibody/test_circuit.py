@@ -359,3 +359,31 @@ def test_cli_plots(cli, tmp_path):
         code, _, err = cli(*cmd, "--plot", path)
         assert code == 0, err
         assert path.stat().st_size > 10000
+
+
+def test_roadarm_motion_uses_the_geometry_constants(model):
+    # d(offset)/d(alpha) at alpha = 0 projected on span 1 (5) tangent / upward normal = k_u, k_v
+    g = model.geometry
+    d = 1e-6
+    for side, span, ku, kv in (("front", 0, g.k_u1, g.k_v1), ("rear", 4, g.k_u5, g.k_v5)):
+        rate = (model.roadwheel_offset(side, d) - model.roadwheel_offset(side, -d)) / (2 * d)
+        assert rate @ np.array(g.span_tangents[span]) == pytest.approx(ku, abs=1e-8)
+        assert rate @ np.array(g.span_normals[span]) == pytest.approx(kv, abs=1e-8)
+    # a small static roadarm rotation = superposition of the tangent and normal input responses
+    system = cc.linearize(model)
+    modes = li.linear_modes(system)
+    lon = cr.modal_displacement(system, modes, [0.0], cr.input_vector(model, system, direction="longitudinal"), 0.05)[0]
+    tra = cr.modal_displacement(system, modes, [0.0], cr.input_vector(model, system, direction="transverse"), 0.05)[0]
+    expected = {s: g.k_u1 * cc.midspan_dynamic_tension(model, s, lon) + g.k_v1 * cc.midspan_dynamic_tension(model, s, tra)
+                for s in cc.SPANS}
+    other = cc.build_circuit()
+    cc.solve_static(other)
+    base = {s: other.static.tension_n[s].copy() for s in cc.SPANS}
+    alpha = 1e-5
+    cc.set_roadarm_angle(other, "front", alpha)
+    li.solve_statics(other.mbs, relative_tolerance=1e-10, settings=cc._sparse_settings())
+    for s in cc.SPANS:
+        _, t = cc.span_pins_and_tension(other, s)
+        chain = other.span_chain(s)
+        mid = max(1, min(chain.n_pitches - 1, int(round(chain.n_pitches / 2))))
+        assert (t[mid] - base[s][mid]) / alpha == pytest.approx(expected[s], rel=2e-3)
