@@ -54,6 +54,16 @@ every N.  (The two forms differ only in which coordinates the modal damping acts
 quasi-static motion is undamped.)  :class:`ModalForcedModel` implements both; ``static_correction
 =False`` is the uncorrected paper form, kept so the trap can be measured.
 
+Second mode-acceleration term: the unretained modes j > N still respond, quasi-statically, to
+the inertia load of the quasi-static motion: ``b_j ~ -G_j q'' / w_j^2``.  Summed over all of them
+this is ``-(K^-1 M Phi_s - sum_{j<=N} psi_j G_j / w_j^2) q''`` (:func:`inertia_residual_lifting`,
+closed form: a static solve with the polynomial span load rho Phi_s and the wheel forces
+(I/r^2) u_s).  It matters for the tensions under longitudinal input: the wheel inertia drives
+wheel/stretch modes near 400 Hz, and without the term the N-mode tensions keep a ~4 % error at
+14 Hz whatever N (measured against :mod:`continuum.direct`); with it they converge (4e-4 at
+N = 30).  In the time domain it needs q'' (the alpha'' of the App. A transformation), supplied
+or differentiated robustly; the proper state-space export carries it as ``D_acceleration``.
+
 Static lifting, closed form: in statics the wheels carry no torque, so every span has the same
 dynamic strain ``eps``; ``P0 V'' = -EA K_i eps`` makes each span a parabola through its end
 values, and the total stretch compatibility ``sum(eps L_i + K_i int V_i) = U_5(L_5) - U_1(0)``
@@ -65,6 +75,8 @@ Modal expansion: modes ``psi_j`` are mass-normalised in the kinetic-energy inner
 printed eq 28).  The modal coordinates obey
 ``b_j'' + 2 zeta w_j b_j' + w_j^2 b_j = -G_j q'' - P_j q`` with ``G_j = M(psi_j, Phi)`` and
 ``P_j = K(psi_j, Phi) = sum_i EA L_i eps_i(psi_j) eps_i(Phi)`` (zero for the static lifting).
+With dynamic stretching the inner product also carries ``rho int U^x U^y`` (the static
+lifting's U field enters G); the inertia residual term is quasi-static-stretching only.
 """
 from __future__ import annotations
 

@@ -81,16 +81,22 @@ def plot(result, args):
     import matplotlib.pyplot as plt
 
     t = np.array(result["time_s"])
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    v3 = np.array(result["midspan_transverse_m"]["3"])
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8))
     axes[0].plot(t, result["roadarm_front_rad"], label="front roadarm")
     axes[0].plot(t, result["roadarm_rear_rad"], label="rear roadarm")
     axes[0].set_ylabel("roadarm angle (rad)")
-    axes[0].legend()
+    axes[0].legend(fontsize=8)
     for s in "12345":
-        axes[1].plot(t, np.array(result["midspan_transverse_m"][s]) * 100, lw=0.7, label=f"span {s}")
+        axes[1].plot(t, np.array(result["midspan_transverse_m"][s]) * 100, lw=0.6, label=f"span {s}")
     axes[1].set_ylabel("mid-span transverse (cm)")
-    axes[1].set_xlabel("time (s)")
     axes[1].legend(ncol=5, fontsize=8)
-    axes[0].set_title(f"continuum bump course ({result['modes']} modes; cf. Figs 10-11)")
+    k = int(np.abs(v3).argmax())            # zoom on the span-3 peak (cf. Fig 11b)
+    window = (t >= t[k] - 1.0) & (t <= t[k] + 1.0)
+    axes[2].plot(t[window], v3[window] * 100, color="C2", lw=0.9)
+    axes[2].set_ylabel("span 3 (cm), zoom")
+    axes[2].set_xlabel("time (s)")
+    axes[0].set_title(f"continuum bump course ({result['modes']} modes; cf. Figs 10-11); "
+                      f"polygonal action {result['polygonal_frequency_hz']:.3g} Hz")
     fig.tight_layout()
     return fig
