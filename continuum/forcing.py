@@ -889,6 +889,25 @@ def roadarm_matrix_from_geometry(geometry=None) -> np.ndarray:
     return roadarm_input_matrix(geometry.k_u1, geometry.k_v1, geometry.k_u5, geometry.k_v5)
 
 
+#: Inputs of the "vehicle" view of the model: roadarm angles and the four polygonal sites.
+VEHICLE_INPUTS = ("roadarm_front_rad", "roadarm_rear_rad", "polygonal_front_roadwheel_m", "polygonal_idler_m",
+                  "polygonal_sprocket_m", "polygonal_rear_roadwheel_m")
+
+
+def vehicle_input_matrix(geometry=None) -> np.ndarray:
+    """Map the :data:`VEHICLE_INPUTS` (alpha_1, alpha_5 in rad; the four polygonal-site
+    displacements in m) onto the six boundary inputs: ``q = T @ u``, shape (6, 6).
+
+    The polygonal displacement at a roadwheel adds to that roadwheel's transverse input
+    (eqs 17-22 prescribe V_1(0) = k_v1 alpha_1 + k_pfr cos(...)).
+    """
+    t = np.zeros((N_INPUTS, len(VEHICLE_INPUTS)))
+    t[:, :2] = roadarm_matrix_from_geometry(geometry)
+    for k, site in enumerate(POLYGONAL_SITES):
+        t[POLYGONAL_INPUT[site], 2 + k] = 1.0
+    return t
+
+
 @dataclass(frozen=True)
 class PolygonalResponse:
     """Steady-state response to polygonal action versus vehicle speed (paper sec 4.4.2, Fig 9).

@@ -2,8 +2,11 @@
 
 Writes (atomically, :func:`comparisons.output.atomic_path`) the arrays ``A``, ``B``, ``C``, ``D``,
 ``input_names``, ``output_names``, ``frequencies_hz``, ``damping_ratio``, ``D_acceleration``
-(:func:`continuum.statespace.npz_arrays`) and ``roadarm_input_matrix`` (6 x 2: boundary inputs
-per roadarm angle [alpha_front, alpha_rear], m/rad) of the circuit with the paper's 5 % damping.
+(:func:`continuum.statespace.npz_arrays`) of the circuit with the paper's 5 % damping, plus
+``roadarm_input_matrix`` (6 x 2: boundary inputs per roadarm angle [alpha_front, alpha_rear],
+m/rad) and ``vehicle_input_matrix`` / ``vehicle_input_names`` (6 x 6: boundary inputs per
+[alpha_front, alpha_rear, polygonal front roadwheel, idler, sprocket, rear roadwheel]; a vehicle
+model uses ``B @ vehicle_input_matrix`` and ``D @ vehicle_input_matrix``).
 """
 from __future__ import annotations
 
@@ -23,9 +26,11 @@ def run(args) -> dict:
     circuit = params.load_circuit()
     model = forcing.model_for(circuit, modes, circuit.modal_damping_ratio)
     roadarm = forcing.roadarm_matrix_from_geometry()
+    extra = {"roadarm_input_matrix": roadarm, "vehicle_input_matrix": forcing.vehicle_input_matrix(),
+             "vehicle_input_names": list(forcing.VEHICLE_INPUTS)}
     with atomic_path(out) as tmp:
         with open(tmp, "wb") as fh:
-            statespace.save_npz(model, fh, extra={"roadarm_input_matrix": roadarm})
+            statespace.save_npz(model, fh, extra=extra)
     a, b, c, d = statespace.state_space_matrices(model)
     return {
         "out": str(out),
@@ -34,6 +39,7 @@ def run(args) -> dict:
         "damping_ratio": float(model.damping_ratio),
         "input_names": list(model.input_names),
         "output_names": list(model.output_names),
+        "vehicle_input_names": list(forcing.VEHICLE_INPUTS),
         "frequencies_hz": [float(x) for x in model.frequencies_rad_s / (2 * 3.141592653589793)],
     }
 

@@ -91,9 +91,17 @@ def test_export_round_trip(cli_json, tmp_path):
     assert out["modes"] == 3 and out["states"] == 6
     sys = statespace.load_npz(path)
     with np.load(path) as z:
-        for key in ("A", "B", "C", "D", "input_names", "output_names", "frequencies_hz", "roadarm_input_matrix"):
+        for key in ("A", "B", "C", "D", "input_names", "output_names", "frequencies_hz", "roadarm_input_matrix",
+                    "vehicle_input_matrix", "vehicle_input_names"):
             assert key in z.files
         np.testing.assert_allclose(z["frequencies_hz"], out["frequencies_hz"], rtol=1e-14)
+        # vehicle view: a unit front roadarm angle moves U_1(0) by k_u1 and V_1(0) by k_v1;
+        # a unit idler polygonal displacement is the idler transverse input
+        from continuum.geometry import load_geometry
+        g = load_geometry()
+        tv = z["vehicle_input_matrix"]
+        np.testing.assert_allclose(tv[:, 0], [g.k_u1, g.k_v1, 0, 0, 0, 0])
+        np.testing.assert_allclose(tv[:, 3], [0, 0, 1, 0, 0, 0])
     # the exported system reproduces the API's 3-mode FRF (without the R q'' term)
     model = forcing.model_for(params.load_circuit(), 3)
     f = np.linspace(0.1, 14, 50)
