@@ -139,3 +139,24 @@ def test_mode_count_convergence_table(circuit):
     assert err3.max() < 0.07 and err3[-1] < 2e-3
     worst = table[[c for c in table if c.startswith("midspan_error")]].max(axis=1).to_numpy()
     assert worst[0] > 0.9 and worst[-1] < 0.01
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=12, deadline=None)
+@given(tension=st.floats(2e4, 2e5), ea=st.floats(2e6, 5e7), theta1=st.floats(0.0, 1.2),
+       theta5=st.floats(-1.2, 0.0), f_hz=st.floats(0.2, 25.0))
+def test_property_static_limit_and_reciprocity_on_random_circuits(tension, ea, theta1, theta5, f_hz):
+    # for any valid circuit: (a) the closed-form static lifting is the w -> 0 limit of the
+    # BVP (difference O((w/w1)^2), ~1e-7 at 1 mHz); (b) Maxwell-Betti T_5/U_1(0) = -T_1/U_5(L_5)
+    # holds at an arbitrary frequency (1e-8: R is well conditioned off resonance; the
+    # hysteretic damping keeps it so at a resonance)
+    import dataclasses
+    base = params.load_circuit()
+    incl = (theta1,) + tuple(base.span_inclinations_rad[1:4]) + (theta5,)
+    c = dataclasses.replace(base, static_tension_n=tension, span_inclinations_rad=incl,
+                            track=dataclasses.replace(base.track, ea_n=ea))
+    h = direct.direct_frequency_response(c, [0.0, 1e-3, f_hz], 0.1)
+    assert np.abs(h[1] - h[0]).max() <= 1e-5 * np.abs(h[0]).max()
+    assert h[2, 9, 0] == pytest.approx(-h[2, 5, 4], rel=1e-8)
