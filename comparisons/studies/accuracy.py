@@ -264,9 +264,10 @@ def run(ctx):
                      "families": {k: dict(v) for k, v in families.items()}, "identified_source": note,
                      "pitch_counts": list(counts)},
     }
+    from comparisons.studies.table1 import json_safe
     return StudyResult(KEY, TITLE, findings=findings, tables={"crossings": cross_df, "errors": df},
                        figures={"error_vs_lambda": _figure(df, families, base, claim_ratio, claim_error)},
-                       results=results)
+                       results=json_safe(results))
 
 
 def _figure(df, families, base, claim_ratio, claim_error):

@@ -496,7 +496,20 @@ def run(ctx):
     }
     return StudyResult(KEY, TITLE, findings=findings,
                        tables={"frequencies": table, "fits": fits_df, "kt_vs_length": prof_df, "anomalies": anom_df},
-                       figures=figures, results=results)
+                       figures=figures, results=json_safe(results))
+
+
+def json_safe(obj):
+    """``obj`` with numpy scalars as Python numbers and non-finite floats as None (results.json is strict)."""
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    if hasattr(obj, "item") and not isinstance(obj, (str, bytes)):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
 
 
 def _records(df) -> list:

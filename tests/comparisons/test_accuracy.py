@@ -129,3 +129,32 @@ def test_batches_cover_every_case_once_and_balance_the_cost():
     # longest-first greedy: imbalance below the largest single case
     assert max(loads) - min(loads) <= max(accuracy._cost(c) for c in cases)
     assert sorted(accuracy.batches(cases[:3], 8)) == [[0], [1], [2]]   # never more batches than cases
+
+
+def test_study_quick_results(monkeypatch):
+    """The study end to end (quick subset): contract keys, strict JSON, crossings near the law's."""
+    import json
+
+    from comparisons.report import ReportContext
+    # the Table 1 result is replaced by fixed values (k_t, L) to keep this test short and to check that
+    # the study takes them from ctx.results; the identification is tested in test_table1.py
+    class Res:
+        missing = None
+        results = {"identified_bending_stiffness_nm_per_rad": 2500.0, "identified_span_length_m": 1.6}
+    monkeypatch.setattr(accuracy, "PITCHES_QUICK", (3, 5, 8, 12, 20, 40))
+    res = accuracy.run(ReportContext(quick=True, progress=False, results={"table1": Res()}))
+    json.dumps(res.results, allow_nan=False)
+    cross = res.results["lambda_over_pitch_at_error"]
+    assert set(cross) == {"kt0", "identified"}
+    law = res.results["accuracy"]["dispersion_law_lambda_over_pitch_at_error"]
+    for fam in ("kt0", "identified"):
+        assert set(cross[fam]) == {"10", "5", "1"}
+        # sampled crossings sit near the law's (sag, bushing compliance, quasi-static stretching are
+        # second order; the samples are discrete): 10 % relative at the 10 % and 5 % levels
+        for k in ("10", "5"):
+            assert cross[fam][k] == pytest.approx(law[fam][k], rel=0.1)
+        assert cross[fam]["10"] < cross[fam]["5"] < cross[fam]["1"]
+    # bending makes the continuum worse: the identified family needs longer wavelengths
+    assert cross["identified"]["10"] > cross["kt0"]["10"]
+    assert res.results["accuracy"]["families"]["identified"]["bending_stiffness_nm_per_rad"] == 2500.0
+    assert res.results["accuracy"]["families"]["identified"]["pitch_m"] == pytest.approx(1.6 / 7)

@@ -139,3 +139,8 @@ def test_study_results_carry_computed_contract_keys(study):
     kts = [p["bending_stiffness_nm_per_rad"] for p in prof]
     assert len(prof) >= 7 and np.all(np.diff(kts) > 0)
     assert set(study.figures) == {"frequencies", "kt_vs_length"}
+
+
+def test_study_results_are_strict_json(study):
+    import json
+    json.dumps(study.results, allow_nan=False)   # results.json is written with allow_nan=False
