@@ -1,0 +1,365 @@
+"""Study "Mode count": continuum error vs retained modes, and when two modes suffice (paper sec 4.4).
+
+The paper concludes that "two modes suffice" for the bump-course response.  Here the question is
+asked for every forced case, with the criterion stated up front:
+
+    **N modes suffice** for an (input, speed, span) when the peak *and* the RMS of the mid-span
+    transverse displacement of the N-mode continuum are both within 10 % of the reference.
+
+References (the ``reference`` column says which one a row uses):
+
+* ``multibody``: the exudyn reference -- the linearised circuit FRF (harmonic inputs, 5 % modal
+  damping on its own modes) from :mod:`comparisons.studies.forced`; the running track at its
+  simulated speeds (polygonal; steady sinusoid, so the RMS ratio equals the amplitude ratio) and
+  on the bump-course window, when the forced study ran them (full report only).
+* ``converged continuum``: the continuum without modal truncation -- the direct frequency-domain
+  BVP solve (:func:`continuum.direct.direct_frequency_response`, hysteretic loss factor 2 zeta,
+  compared with the N-mode model under the same hysteretic damping) for the harmonic and
+  polygonal inputs; for the bump course the modal model with every mode below
+  ``continuum.forcing.MODE_SEARCH_FMAX_HZ`` (76 modes).  It isolates the truncation error; the
+  multibody rows add the modelling error (``all_modes_*`` columns: the error of the converged /
+  all-below-20-Hz continuum against the same reference).
+
+Inputs: harmonic front-roadwheel longitudinal (Fig 8) and transverse, 0-14 Hz (peak and RMS over
+the frequency grid of the amplitude curve); polygonal action in speed bands (peak and RMS over the
+speed grid of the band); bump course with the vehicle's roadarm histories (peak and RMS over
+time), at the course speed (and half of it in the full report).  Retained modes: 1, 2, 3, 4, 6, 8
+and all below 20 Hz (12), every continuum model with the static (residual-flexibility) correction.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from continuum import params
+from continuum.errors import TrackvibError
+
+KEY = "modecount"
+TITLE = "Mode count: continuum error vs retained modes; when do two modes suffice"
+
+CRITERION = 0.10
+MODE_COUNTS = (1, 2, 3, 4, 6, 8)
+ALL_BELOW_HZ = 20.0
+POLYGONAL_BANDS_MPH = ((0.5, 2.0), (2.0, 4.0), (4.0, 7.0))
+POLYGONAL_POINTS = {True: 141, False: 561}
+#: Bump-course speeds as fractions of the course speed.
+BUMP_SPEED_FACTORS = {True: (1.0,), False: (0.5, 1.0)}
+SPANS = (1, 2, 3, 4, 5)
+
+
+def mode_counts(circuit) -> tuple:
+    """(1, 2, 3, 4, 6, 8, n20) with n20 the number of continuum modes below 20 Hz."""
+    from continuum.modes import circuit_modes
+    n20 = circuit_modes(circuit, ALL_BELOW_HZ, certify=False).n_modes
+    return tuple(sorted(set(m for m in MODE_COUNTS if m <= n20) | {n20})), n20
+
+
+def peak_rms(amplitude, axis=0):
+    """Peak and RMS of |amplitude| along ``axis``."""
+    a = np.abs(np.asarray(amplitude))
+    return a.max(axis=axis), np.sqrt(np.mean(a ** 2, axis=axis))
+
+
+def _errors(n_peak, n_rms, ref_peak, ref_rms):
+    return (float(n_peak / ref_peak - 1.0) if ref_peak > 0 else float("nan"),
+            float(n_rms / ref_rms - 1.0) if ref_rms > 0 else float("nan"))
+
+
+# ----------------------------------------------------------------------------- harmonic
+def harmonic_rows(circuit, zeta, f, direction, counts, n20, mb):
+    """Rows for one harmonic front-roadwheel input; ``mb`` the multibody FRF dict or None."""
+    from continuum import direct, forcing
+
+    b = forcing.harmonic_input_index("front-roadwheel", direction)
+    direct_h = direct.direct_frequency_response(circuit, f, 2 * zeta)[:, :5, b]
+    ref_c = peak_rms(direct_h)
+    ref_m = peak_rms(mb["midspan_transverse_m"]) if mb is not None else None
+    name = f"harmonic front-roadwheel {direction}"
+    rows = []
+    for n in counts:
+        model = forcing.model_for(circuit, n, zeta)
+        h_hyst = model.frequency_response(f, "hysteretic")[:, :5, b]
+        h_visc = model.frequency_response(f, "viscous")[:, :5, b]
+        pc, rc = peak_rms(h_hyst)
+        pv, rv = peak_rms(h_visc)
+        for i, s in enumerate(SPANS):
+            pe, re = _errors(pc[i], rc[i], ref_c[0][i], ref_c[1][i])
+            rows.append({"input": name, "speed_mph": None, "span": s, "modes": n, "reference": "converged continuum",
+                         "peak_error": pe, "rms_error": re})
+            if ref_m is not None:
+                pe, re = _errors(pv[i], rv[i], ref_m[0][i], ref_m[1][i])
+                rows.append({"input": name, "speed_mph": None, "span": s, "modes": n, "reference": "multibody",
+                             "peak_error": pe, "rms_error": re})
+    return rows
+
+
+# ----------------------------------------------------------------------------- polygonal
+def polygonal_rows(circuit, zeta, quick, counts, running):
+    """Rows for polygonal action: speed bands against the direct solve, simulated speeds against
+    the running multibody track (``running``: polygonal results of the forced study)."""
+    from continuum import direct, forcing
+
+    sites = forcing.polygonal_sites_from_geometry()
+    q = forcing.polygonal_phasors(sites)
+    lo, hi = POLYGONAL_BANDS_MPH[0][0], POLYGONAL_BANDS_MPH[-1][1]
+    v_mph = np.linspace(lo, hi, POLYGONAL_POINTS[bool(quick)])
+    f = v_mph * params.MPH / sites.pitch_length_m
+    ref = direct.direct_frequency_response(circuit, f, 2 * zeta)[:, :5, :] @ q
+    rows = []
+    mb = [r for r in running if "error" not in r]
+    for n in counts:
+        model = forcing.model_for(circuit, n, zeta)
+        a_h = model.harmonic_amplitudes(f, q, "hysteretic")[:, :5]
+        for band in POLYGONAL_BANDS_MPH:
+            m = (v_mph >= band[0] - 1e-9) & (v_mph <= band[1] + 1e-9)
+            pr_n, rr_n = peak_rms(a_h[m])
+            pr_r, rr_r = peak_rms(ref[m])
+            for i, s in enumerate(SPANS):
+                pe, re = _errors(pr_n[i], rr_n[i], pr_r[i], rr_r[i])
+                rows.append({"input": "polygonal", "speed_mph": f"{band[0]:g}-{band[1]:g}", "span": s, "modes": n,
+                             "reference": "converged continuum", "peak_error": pe, "rms_error": re})
+        for r in mb:
+            v = r["speed_mph"] * params.MPH
+            a_v = np.abs(model.harmonic_amplitudes(v / sites.pitch_length_m, q, "viscous")[0, :5])
+            for i, s in enumerate(SPANS):
+                e = float(a_v[i] / r["amplitude_m"][i] - 1.0) if r["amplitude_m"][i] > 0 else float("nan")
+                rows.append({"input": "polygonal", "speed_mph": round(float(r["speed_mph"]), 3), "span": s, "modes": n,
+                             "reference": "multibody", "peak_error": e, "rms_error": e})
+    return rows
+
+
+# ----------------------------------------------------------------------------- bump
+def bump_rows(circuit, zeta, hist, counts, mb_bump):
+    """Rows for the bump course at the histories' speed; ``mb_bump`` the running-track window or None."""
+    from comparisons.studies.forced import continuum_bump
+    from continuum import forcing
+
+    from continuum.modes import circuit_modes
+
+    speed_mph = round(float(hist.speed_m_s / params.MPH), 3)
+    basis_all = circuit_modes(circuit, forcing.MODE_SEARCH_FMAX_HZ, certify=False).n_modes
+    conv = continuum_bump(circuit, hist, basis_all, zeta).midspan_transverse_m      # (5, T)
+    ref_c = peak_rms(conv, axis=1)
+    window = None
+    if mb_bump is not None:
+        window = hist.time_s <= float(mb_bump["time_s"][-1]) + 1e-9
+        ref_m = peak_rms(np.asarray(mb_bump["midspan_transverse_m"]), axis=1)
+    rows = []
+    for n in counts:
+        v = continuum_bump(circuit, hist, n, zeta).midspan_transverse_m
+        pn, rn = peak_rms(v, axis=1)
+        for i, s in enumerate(SPANS):
+            pe, re = _errors(pn[i], rn[i], ref_c[0][i], ref_c[1][i])
+            rows.append({"input": "bump roadarm", "speed_mph": speed_mph, "span": s, "modes": n,
+                         "reference": "converged continuum", "peak_error": pe, "rms_error": re})
+        if window is not None:
+            pw, rw = peak_rms(v[:, window], axis=1)
+            for i, s in enumerate(SPANS):
+                pe, re = _errors(pw[i], rw[i], ref_m[0][i], ref_m[1][i])
+                rows.append({"input": "bump roadarm", "speed_mph": speed_mph, "span": s, "modes": n,
+                             "reference": "multibody", "peak_error": pe, "rms_error": re})
+    return rows, basis_all
+
+
+# ----------------------------------------------------------------------------- the study
+def _speed_key(v) -> str:
+    """Group key of a speed cell (None/nan for the harmonic inputs, a band label, or mph)."""
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return "none"
+    return str(v)
+
+
+def two_mode_table(df, n20):
+    """"When do two modes suffice": one row per (input, speed, span, reference) at N = 2, with the
+    all-modes error against the same reference beside it."""
+    key = ["input", "speed_mph", "span", "reference"]
+    d = df.copy()
+    d["speed_key"] = d["speed_mph"].map(_speed_key)
+    two = d[d["modes"] == 2]
+    full = d[d["modes"] == n20].set_index(["input", "speed_key", "span", "reference"])
+    rows = []
+    for _, r in two.iterrows():
+        ref = full.loc[(r["input"], r["speed_key"], r["span"], r["reference"])]
+        rows.append({"input": r["input"], "speed_mph": r["speed_mph"], "span": int(r["span"]),
+                     "reference": r["reference"], "peak_error": float(r["peak_error"]),
+                     "rms_error": float(r["rms_error"]),
+                     "suffices": bool(abs(r["peak_error"]) <= CRITERION and abs(r["rms_error"]) <= CRITERION),
+                     f"all_{n20}_modes_peak_error": float(ref["peak_error"]),
+                     f"all_{n20}_modes_rms_error": float(ref["rms_error"])})
+    import pandas as pd
+    return pd.DataFrame(rows, columns=key + ["peak_error", "rms_error", "suffices", f"all_{n20}_modes_peak_error",
+                                             f"all_{n20}_modes_rms_error"])
+
+
+def minimum_modes(df, counts):
+    """Fewest retained modes meeting the criterion per (input, speed, span, reference) (None: not met
+    by any count)."""
+    rows = []
+    d = df.copy()
+    d["speed_key"] = d["speed_mph"].map(_speed_key)
+    for (inp, sk, span, ref), g in d.groupby(["input", "speed_key", "span", "reference"], sort=False):
+        g = g.sort_values("modes")
+        ok = g[(g["peak_error"].abs() <= CRITERION) & (g["rms_error"].abs() <= CRITERION)]["modes"].tolist()
+        # the smallest N from which every larger count also meets it
+        need = None
+        for n in sorted(g["modes"]):
+            if all(m in ok for m in g["modes"] if m >= n):
+                need = int(n)
+                break
+        rows.append({"input": inp, "speed_mph": g["speed_mph"].iloc[0], "span": int(span), "reference": ref,
+                     "modes_needed": need})
+    import pandas as pd
+    return pd.DataFrame(rows)
+
+
+def run(ctx):
+    import pandas as pd
+
+    from comparisons.report import StudyResult
+    from comparisons.studies import forced
+
+    circuit = params.load_circuit()
+    zeta = circuit.modal_damping_ratio
+    counts, n20 = mode_counts(circuit)
+    notes = []
+    f = forced.fig8_frequencies(ctx.quick)
+    specs = [forced.multibody_frf_case_spec(f, direction=d, damping=zeta) for d in ("longitudinal", "transverse")]
+    mbs = forced.multibody_frfs(specs, ctx.sweeper)
+    rows = []
+    for d, mb in zip(("longitudinal", "transverse"), mbs):
+        if "error" in mb:
+            notes.append(f"harmonic {d}: {mb['error']} (converged-continuum reference only)")
+            mb = None
+        rows += harmonic_rows(circuit, zeta, f, d, counts, n20, mb)
+    running = forced.cached_running_polygonal()
+    if not running:
+        notes.append("polygonal: multibody running track not run in this report (full report only), "
+                     "converged-continuum reference only")
+    rows += polygonal_rows(circuit, zeta, ctx.quick, counts, running)
+    n_all = None
+    try:
+        course = params.load_bump_course()
+        mb_bump = forced.cached_running_bump()
+        if mb_bump is not None and "error" in mb_bump:
+            mb_bump = None
+        if mb_bump is None:
+            notes.append("bump: multibody running track over the bump course not run in this report, "
+                         "converged-continuum reference only")
+        for k in BUMP_SPEED_FACTORS[bool(ctx.quick)]:
+            hist = forced.bump_histories(forced.BUMP_DURATION_S[bool(ctx.quick)],
+                                         None if k == 1.0 else k * course.speed_mph)
+            r, n_all = bump_rows(circuit, zeta, hist, counts, mb_bump if k == 1.0 else None)
+            rows += r
+    except TrackvibError as exc:
+        notes.append(f"bump: {exc}")
+    df = pd.DataFrame(rows)
+    two = two_mode_table(df, n20)
+    need = minimum_modes(df, counts)
+    findings = _findings(df, two, need, counts, n20, n_all, notes)
+    results = {"two_modes_suffice": _records(two[["input", "speed_mph", "span", "reference", "peak_error",
+                                                  "rms_error", "suffices"]]),
+               "modecount": {"criterion": f"peak and RMS of the mid-span transverse displacement within "
+                                          f"{100 * CRITERION:.0f} % of the reference",
+                             "mode_counts": list(counts), "modes_below_20_hz": n20,
+                             "bump_converged_modes": n_all, "notes": notes,
+                             "modes_needed": _records(need)}}
+    return StudyResult(KEY, TITLE, findings=findings,
+                       tables={"two_modes_suffice": two, "modes_needed": need, "error_vs_modes": df},
+                       figures={"error_vs_modes": _figure(df, counts)}, results=results)
+
+
+def _records(df):
+    out = []
+    for rec in df.to_dict("records"):
+        clean = {}
+        for k, v in rec.items():
+            if isinstance(v, (np.floating, float)):
+                v = float(v) if np.isfinite(v) else None
+            elif isinstance(v, np.integer):
+                v = int(v)
+            elif isinstance(v, np.bool_):
+                v = bool(v)
+            clean[k] = v
+        out.append(clean)
+    return out
+
+
+def _findings(df, two, need, counts, n20, n_all, notes):
+    parts = [f"Criterion (stated before the numbers): N modes suffice when the peak and the RMS of the mid-span "
+             f"transverse displacement are both within {100 * CRITERION:.0f} % of the reference. Modes retained: "
+             f"{', '.join(str(c) for c in counts)} ({n20} = all below {ALL_BELOW_HZ:g} Hz)."]
+    for ref in ("converged continuum", "multibody"):
+        t = two[two["reference"] == ref]
+        if not len(t):
+            continue
+        by_input = []
+        for inp, g in t.groupby("input", sort=False):
+            fails = g[~g["suffices"]]
+            desc = f"{inp}: {int(g['suffices'].sum())}/{len(g)}"
+            if len(fails):
+                worst = fails.iloc[int(np.argmax(np.maximum(fails["peak_error"].abs(), fails["rms_error"].abs())))]
+                desc += (f" (worst span {worst['span']}" + (f" at {worst['speed_mph']} mph" if worst["speed_mph"] is not None else "")
+                         + f": peak {100 * worst['peak_error']:+.0f} %, RMS {100 * worst['rms_error']:+.0f} %)")
+            by_input.append(desc)
+        parts.append(f"Two modes suffice against the {ref} in " + "; ".join(by_input) + " cases.")
+    t = two[two["reference"] == "multibody"]
+    if len(t):
+        col = f"all_{n20}_modes_peak_error"
+        bad = t[(t[col].abs() > CRITERION)]
+        if len(bad):
+            parts.append(f"Against the multibody, {len(bad)} of {len(t)} cases fail even with all {n20} modes "
+                         f"(modelling error, not truncation): more modes cannot make two modes suffice there.")
+    c = df[(df["reference"] == "converged continuum") & (df["modes"] == n20)]
+    if len(c):
+        worst = {inp: 100 * float(np.nanmax(np.maximum(g["peak_error"].abs(), g["rms_error"].abs())))
+                 for inp, g in c.groupby("input", sort=False)}
+        parts.append(f"With all {n20} modes below {ALL_BELOW_HZ:g} Hz the largest |error| against the converged "
+                     "continuum is " + ", ".join(f"{v:.2g} % ({k})" for k, v in worst.items())
+                     + (f"; the bump reference keeps {n_all} modes and its pitch passing (~25 Hz at the course speed) "
+                        f"drives modes above {ALL_BELOW_HZ:g} Hz" if n_all else "") + ".")
+    s3 = two[(two["span"] == 3)]
+    if len(s3):
+        parts.append("Span 3 (the paper's 'two modes suffice' case): "
+                     + "; ".join(f"{r['input']}" + (f" {r['speed_mph']} mph" if r["speed_mph"] is not None and
+                                                  str(r["speed_mph"]) != "nan" else "")
+                                 + f" vs {r['reference']} {'yes' if r['suffices'] else 'no'} "
+                                   f"({100 * r['peak_error']:+.1f} % / {100 * r['rms_error']:+.1f} %)"
+                                 for _, r in s3.iterrows()) + ".")
+    nc = need[need["reference"] == "converged continuum"]
+    if len(nc):
+        worst = nc["modes_needed"].fillna(10 ** 6).max()
+        parts.append("Modes needed against the converged continuum range from "
+                     f"{int(nc['modes_needed'].min())} to "
+                     + (f"{int(worst)}" if worst < 10 ** 6 else f"more than {n20}") + " (table modes_needed).")
+    if notes:
+        parts.append("Not available / notes: " + "; ".join(notes) + ".")
+    return " ".join(parts)
+
+
+def _figure(df, counts):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    inputs = list(dict.fromkeys(df["input"]))
+    fig, axes = plt.subplots(1, len(inputs), figsize=(4.0 * len(inputs), 4.2), sharey=True, squeeze=False)
+    for ax, inp in zip(axes[0], inputs):
+        d = df[df["input"] == inp]
+        for ref, ls in (("converged continuum", "-"), ("multibody", "--")):
+            dr = d[d["reference"] == ref]
+            if not len(dr):
+                continue
+            for i, s in enumerate(SPANS):
+                g = dr[dr["span"] == s].groupby("modes")
+                err = g.apply(lambda x: np.nanmax(np.maximum(x["peak_error"].abs(), x["rms_error"].abs())))
+                ax.semilogy(err.index, np.maximum(err.to_numpy(float), 1e-5), ls, color=f"C{i}", marker="o", ms=3,
+                            label=f"span {s}, vs {ref}" if inp == inputs[0] else None)
+        ax.axhline(CRITERION, color="k", lw=0.8)
+        ax.set_title(inp, fontsize=9)
+        ax.set_xlabel("retained modes")
+        ax.set_xticks(list(counts))
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].set_ylabel("worst |peak or RMS error| over speeds")
+    axes[0][0].legend(fontsize=6)
+    fig.suptitle("Continuum error vs retained modes (solid: vs converged continuum; dashed: vs multibody)")
+    fig.tight_layout()
+    return fig
