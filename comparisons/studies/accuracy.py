@@ -33,6 +33,8 @@ KEY = "accuracy"
 TITLE = "Accuracy vs lambda/L_pitch: continuum vs multibody spans of 3-60 pitches"
 
 THRESHOLDS = (0.10, 0.05, 0.01)
+#: lambda / L_pitch bin edges of the report's envelope table (the claim's 2.5 is an edge).
+ENVELOPE_EDGES = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 7.0, 10.0, 15.0, 20.0, 30.0, 61.0)
 PITCHES_FULL = tuple(range(3, 61))
 PITCHES_QUICK = (3, 4, 5, 6, 7, 8, 10, 12, 15, 20, 25, 30, 40, 60)
 
@@ -219,7 +221,9 @@ def run(ctx):
                                                                        fam["bending_stiffness_nm_per_rad"])
                            for t in THRESHOLDS}
         beyond = r >= claim_ratio
-        claim[name] = {"max_abs_error_beyond_claim": float(np.max(np.abs(e[beyond]))),
+        long_wave = r >= 20.0
+        claim[name] = {"max_error_long_wave": float(np.max(e[long_wave])) if np.any(long_wave) else float("nan"),
+                       "max_abs_error_beyond_claim": float(np.max(np.abs(e[beyond]))),
                        "holds": bool(np.max(np.abs(e[beyond])) < claim_error),
                        "max_abs_law_deviation": float(np.max(np.abs(e - law))),
                        "node_count_mismatches": int(np.count_nonzero(~ok))}
@@ -233,6 +237,7 @@ def run(ctx):
                                "pitch_m": families[name]["pitch_m"],
                                "bending_stiffness_nm_per_rad": families[name]["bending_stiffness_nm_per_rad"]})
     cross_df = pd.DataFrame(cross_rows)
+    env_df = envelope(df, families, base.static_tension_n)
 
     m0, mi = measured["kt0"], measured["identified"]
     kt_id = families["identified"]["bending_stiffness_nm_per_rad"]
@@ -251,7 +256,11 @@ def run(ctx):
         f"({100 * claim['identified']['max_abs_error_beyond_claim']:.1f} %). The sagged spans follow the straight-chain "
         f"law to within {100 * claim['kt0']['max_abs_law_deviation']:.2f} % (k_t = 0) and "
         f"{100 * claim['identified']['max_abs_law_deviation']:.2f} % (identified) in e: sag, finite bushing stiffness "
-        f"and the continuum's quasi-static stretching are second-order here. |e| is not monotonic near lambda = "
+        f"and the continuum's quasi-static stretching are second-order here, except on the longest spans: for lambda >= "
+        f"20 L_pitch the continuum lies above the chain by up to {100 * claim['kt0']['max_error_long_wave']:.2f} % "
+        f"(a sign change the straight-chain law cannot give; it moves the sampled 1 % crossing below the law's). A spot "
+        f"check (60 pitches, mode 2) traces it to sag, not discreteness: with gravity off it vanishes, and the "
+        f"dynamic-stretching continuum halves it (the rest is the shallow-sag geometry). |e| is not monotonic near lambda = "
         f"L_pitch (for k_t = 0 the law peaks at ~17 % near lambda = 1.2 L_pitch and returns to 9.3 % at lambda = "
         f"L_pitch), so a crossing is the lambda beyond which every mode stays within the bound."
         + (f" Node-count mismatches (multibody mode not having n - 1 nodes): "
@@ -265,9 +274,31 @@ def run(ctx):
                      "pitch_counts": list(counts)},
     }
     from comparisons.studies.table1 import json_safe
-    return StudyResult(KEY, TITLE, findings=findings, tables={"crossings": cross_df, "errors": df},
+    results["accuracy_errors"] = df.to_dict(orient="records")
+    return StudyResult(KEY, TITLE, findings=findings, tables={"crossings": cross_df, "envelope": env_df},
                        figures={"error_vs_lambda": _figure(df, families, base, claim_ratio, claim_error)},
                        results=json_safe(results))
+
+
+def envelope(df, families, tension_n, edges=ENVELOPE_EDGES):
+    """Largest |e| per lambda/L_pitch bin and family, beside the law's |e| at the bin's lower edge.
+
+    Bins are [edge_i, edge_i+1); the largest |e| of a bin is what a claim "within x % for
+    lambda >= edge_i" has to beat there.
+    """
+    import pandas as pd
+
+    rows = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        row = {"lambda_over_pitch_from": lo, "lambda_over_pitch_to": hi}
+        for name, fam in families.items():
+            d = df[(df["family"] == name) & (df["lambda_over_pitch"] >= lo) & (df["lambda_over_pitch"] < hi)]
+            row[f"modes_{name}"] = int(len(d))
+            row[f"max_abs_error_{name}"] = float(np.abs(d["error"]).max()) if len(d) else float("nan")
+            row[f"law_abs_error_at_from_{name}"] = float(abs(dl.predicted_error(
+                lo, tension_n, fam["pitch_m"], fam["bending_stiffness_nm_per_rad"])))
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def _figure(df, families, base, claim_ratio, claim_error):
