@@ -133,9 +133,10 @@ def run(ctx):
     # --- Fig 8
     peaks = _fig8_peaks(circuit)
     span3_f, span3_a = peaks[2]
-    add("Fig 8: span 3 dominates the first resonance", "sec 4.4.1", float(cm.frequencies_hz[0]), span3_f,
-        _verdict(span3_f, float(cm.frequencies_hz[0]), 0.01),
-        f"largest span-3 peak at {span3_f:.2f} Hz, {100 * span3_a:.1f} cm for the 3.05 cm input (linear)")
+    add("Fig 8: span 3 dominates the first resonance, at the fundamental", "sec 4.4.1",
+        float(meta["fundamental_hz"]), span3_f, _verdict(span3_f, float(cm.frequencies_hz[0]), 0.01),
+        f"largest span-3 peak {100 * span3_a:.1f} cm for the 3.05 cm input (linear); verdict: within 1 % of the "
+        f"continuum fundamental {cm.frequencies_hz[0]:.3f} Hz (resonances coincide with natural frequencies)")
     order = sorted(range(5), key=lambda s: -circuit.span_lengths_m[s])
     peak_f = [peaks[s][0] for s in order]
     add("Fig 8: resonances ordered by decreasing span length", "sec 4.4.1", "3,4,2,1,5",
