@@ -128,6 +128,37 @@ def batches(cases: list, n_batches: int) -> list:
     return [sorted(b) for b in out if b]
 
 
+def long_span_check(pitches: int, pitch_m: float, mode: int = 2) -> dict:
+    """Source of the long-span error: one span mode with gravity on / off and both continuum variants.
+
+    Returns e = f_continuum / f_multibody - 1 of span mode ``mode`` (k_t = 0) for: the sagged span
+    against the quasi-static continuum (``e_quasi_static``) and the dynamic-stretching continuum
+    (``e_dynamic``), and the straight span (gravity off) against the taut string (``e_no_gravity``),
+    beside the straight-chain law (``e_law``).
+    """
+    from comparisons import cases
+    from continuum.modes import test_span_modes
+    from multibody.test_span import build_test_span, span_modes
+
+    length = pitches * pitch_m
+    sp = cases.test_span(span_length_m=length)
+    c = math.sqrt(sp.static_tension_n / sp.track.density_kg_per_m)
+    fmax = (mode + 1.5) * c / (2 * length)
+    out = {"pitches": pitches, "mode": mode, "lambda_over_pitch": pitches / mode}
+    f_mb = {}
+    for label, g in (("gravity", None), ("no_gravity", 0.0)):
+        model = build_test_span(pitches=pitches, span_length_m=length, gravity_m_s2=g, bending_stiffness_nm_per_rad=0.0)
+        modes = span_modes(model, fmax)
+        f_mb[label] = [f for f, k in zip(modes.frequencies_hz, modes.kinds) if k == "transverse"][mode - 1]
+    for st in ("quasi-static", "dynamic"):
+        f_c = test_span_modes(sp, fmax, stretching=st, certify=False)
+        f_t = [f for f, k in zip(f_c.frequencies_hz, f_c.kind) if k == "transverse"][mode - 1]
+        out[f"e_{st.replace('-', '_')}"] = float(f_t / f_mb["gravity"] - 1)
+    out["e_no_gravity"] = float(mode * c / (2 * length) / f_mb["no_gravity"] - 1)
+    out["e_law"] = float(dl.predicted_error(pitches / mode, sp.static_tension_n, pitch_m))
+    return out
+
+
 def sweep(families: dict, pitch_counts, sweeper=None, tasks_per_worker: int = 4) -> dict:
     """Run every (family, N) span; returns family -> list of :func:`span_errors` results (in N order).
 
@@ -238,6 +269,10 @@ def run(ctx):
                                "bending_stiffness_nm_per_rad": families[name]["bending_stiffness_nm_per_rad"]})
     cross_df = pd.DataFrame(cross_rows)
     env_df = envelope(df, families, base.static_tension_n)
+    spot = long_span_check(max(counts), families["kt0"]["pitch_m"])
+    grid = np.geomspace(1.0, 3.0, 4001)
+    law0 = np.abs(dl.predicted_error(grid, base.static_tension_n, families["kt0"]["pitch_m"]))
+    law_peak, law_peak_at, law_at_one = float(law0.max()), float(grid[np.argmax(law0)]), float(law0[0])
 
     m0, mi = measured["kt0"], measured["identified"]
     kt_id = families["identified"]["bending_stiffness_nm_per_rad"]
@@ -258,11 +293,14 @@ def run(ctx):
         f"{100 * claim['identified']['max_abs_law_deviation']:.2f} % (identified) in e: sag, finite bushing stiffness "
         f"and the continuum's quasi-static stretching are second-order here, except on the longest spans: for lambda >= "
         f"20 L_pitch the continuum lies above the chain by up to {100 * claim['kt0']['max_error_long_wave']:.2f} % "
-        f"(a sign change the straight-chain law cannot give; it moves the sampled 1 % crossing below the law's). A spot "
-        f"check (60 pitches, mode 2) traces it to sag, not discreteness: with gravity off it vanishes, and the "
-        f"dynamic-stretching continuum halves it (the rest is the shallow-sag geometry). |e| is not monotonic near lambda = "
-        f"L_pitch (for k_t = 0 the law peaks at ~17 % near lambda = 1.2 L_pitch and returns to 9.3 % at lambda = "
-        f"L_pitch), so a crossing is the lambda beyond which every mode stays within the bound."
+        f"(a sign change the straight-chain law cannot give; it moves the sampled 1 % crossing below the law's). Its "
+        f"source is sag, not discreteness: for {spot['pitches']} pitches, mode {spot['mode']}, e = "
+        f"{100 * spot['e_quasi_static']:+.2f} % against the quasi-static continuum, {100 * spot['e_dynamic']:+.2f} % against "
+        f"the dynamic-stretching continuum (longitudinal inertia), and {100 * spot['e_no_gravity']:+.3f} % with gravity "
+        f"off (law {100 * spot['e_law']:+.3f} %). |e| is not monotonic near lambda = "
+        f"L_pitch (for k_t = 0 the law peaks at {100 * law_peak:.1f} % at lambda = {law_peak_at:.2f} L_pitch and "
+        f"returns to {100 * law_at_one:.1f} % at lambda = L_pitch), so a crossing is the lambda beyond which every "
+        f"mode stays within the bound."
         + (f" Node-count mismatches (multibody mode not having n - 1 nodes): "
            f"{claim['kt0']['node_count_mismatches']} / {claim['identified']['node_count_mismatches']}."
            if claim["kt0"]["node_count_mismatches"] or claim["identified"]["node_count_mismatches"] else ""))
@@ -271,7 +309,7 @@ def run(ctx):
         "accuracy": {"dispersion_law_lambda_over_pitch_at_error": predicted, "claim": claim,
                      "claim_lambda_over_pitch": claim_ratio, "claim_error": claim_error,
                      "families": {k: dict(v) for k, v in families.items()}, "identified_source": note,
-                     "pitch_counts": list(counts)},
+                     "pitch_counts": list(counts), "long_span_check": spot},
     }
     from comparisons.studies.table1 import json_safe
     results["accuracy_errors"] = df.to_dict(orient="records")
