@@ -1,0 +1,1230 @@
+"""Running multibody track: polygonal action that emerges from pitches seating on the wheels.
+
+The closed circuit of data/geometry.toml (78 pitches around front roadwheel, idler, two support
+rollers, sprocket, rear roadwheel; lower run on the ground) is driven by the sprocket at the
+track speed V (relative to the hull).  Nothing of the continuum's kinematic polygonal input
+(eqs (19)-(23), (A11)) is prescribed: pins are rigidly spaced, seat on the pitch circles where
+they meet them (:mod:`multibody.engagement`), and the chordal rise/fall of every span follows
+from that polygon geometry.  Pitch passing is at Omega = 2 pi V / L (L the running pin spacing).
+
+Model
+-----
+* Chain: :func:`multibody.chain.add_chain`, closed, N = 78 rigid pitches of L_b = 0.197 m
+  (data/track.toml), bushings k = EA / L_b (data/bushing.toml, radial damping tau k).
+* Wheels: rigid ``RigidBody2D`` with Table-3 inertias (roadwheels: data/running.toml), centres
+  held by ``CoordinateConstraint`` s (locked axles; the front and rear roadwheel centres follow
+  prescribed roadarm angles alpha(t) for the bump course), idler, rollers and roadwheels **free to
+  rotate**; the **sprocket angle is the only prescribed speed** (smooth ramp to
+  omega = V phi_s / L, phi_s = 2 asin(L / 2 R_s) its pitch angle).  Middle roadwheels are not
+  modelled: they are tangent to the ground-held lower run and carry the hull load, which this
+  hull-frame track model does not include.
+* Engagement: seat springs (2 k) that engage on contact and release when the chain lifts the pin
+  off (unilateral), switched once per step in a ``preStepUserFunction``; ground: frictionless
+  vertical support of the lower-run pins (see :mod:`multibody.engagement`).
+* Pretension: the initial polygon is the taut chain (uniform chord L_b (1 + P0/EA)) around the
+  belt path, closed by sliding the idler (tensioner); statics with gravity and a secant
+  iteration of the idler position set the length-weighted mean free-span tension to P0, then the
+  idler is locked.  In the running state an integral tensioner re-adjusts the idler during the
+  first seconds (``tensioner_lock_time_s``) so that the *running* mean free-span tension is P0,
+  then locks it (the recalibration the issue asks for).
+* Damping in the time simulation: bushing and seat dashpots c = tau k (physical, high
+  frequency) plus a Rayleigh-alpha (mass-proportional) damping of the **transverse** motion of
+  free-span pitches: each pin in span i gets a dashpot c_i = 2 zeta omega_i m_pitch along the span
+  normal (a distance damper to a far ground point, so it never drags the chain along its path),
+  with omega_i the lowest linearised transverse mode dominated by span i: that mode gets zeta =
+  5 % (checked by the damped eigenvalues, :func:`damping_check`); higher modes of a span get
+  zeta omega_i / omega.
+* Integration: exudyn generalized-alpha, fixed step, spectral radius 0.8.
+
+Measurements
+------------
+Mid-span transverse displacement of each span at a point **fixed in space** (the midpoint of
+the static span chord; the chain moves through it): the crossing of the chain (pins joined by
+straight pitches) with the line through the station along the span normal, minus its static
+value.  Tension: bushing force of the pitch crossing the station.  Steady amplitude: the
+first-harmonic (Omega) amplitude by least squares over a whole number of pitch periods, plus the
+half peak-to-peak.
+
+Convergence study (``python -m multibody.running --convergence``)
+------------------------------------------------------------------
+Steady amplitudes at 1.6 and 5 mph with dt = 1e-3, 5e-4, 2.5e-4 s: see ``CONVERGENCE`` below
+(filled from the measured run; the chosen step is the one whose halving changes every span's
+steady amplitude by <= 2 % of the largest span amplitude).
+
+Public API
+----------
+``load_running_parameters() -> RunningParameters``;
+``build_running_track(params=None, *, bending_stiffness_nm_per_rad=None) -> RunningTrack``;
+``simulate(track, speed_m_s, duration_s, *, roadarm_front=None, roadarm_rear=None, progress=False,
+ramp_time_s=None, tensioner_lock_time_s=None) -> RunningResult``;
+``steady_amplitudes(result, start_s) -> dict``; ``run_speed_case(case: dict) -> dict``;
+``polygonal_sweep(speeds_mph, sweeper=None, **case) -> pandas.DataFrame``;
+``pitch_passing_hz(track, speed_m_s)``.
+Units: SI (m, s, N, rad); speeds in m/s unless named ``_mph``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from continuum.errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
+from continuum.params import MPH, load_circuit, load_track, load_wheels, read_toml
+
+from .chain import Bushing, add_chain, bushing_from_track
+from .engagement import SeatState, belt_path, link_contacts, polygon_pins, update_seats
+from .linear import linear_modes, linearized_system, quiet_exudyn, quiet_settings, solve_statics
+
+_FILE = "running.toml"
+SPANS = (1, 2, 3, 4, 5)
+#: loop wheels (data/geometry.toml order); line i of the belt runs from wheel i to wheel i+1
+WHEELS = ("front_roadwheel", "idler", "roller1", "roller2", "sprocket", "rear_roadwheel")
+IDLER, SPROCKET, FRONT_RW, REAR_RW = 1, 4, 0, 5
+ROLLERS = (2, 3)
+LOWER_RUN_LINE = 5
+
+#: measured convergence study (time step), filled in from ``--convergence`` (see module docstring)
+CONVERGENCE = {}
+
+
+# ----------------------------------------------------------------------------- parameters
+@dataclass(frozen=True)
+class RunningParameters:
+    """Parameters of data/running.toml (SI units; meanings and sources in that file)."""
+
+    roadwheel_inertia_kg_m2: float
+    wheel_translational_mass_kg: float
+    seat_stiffness_factor: float
+    seat_damping_time_constant_s: float
+    release_force_n: float
+    ground_release_force_n: float
+    rearm_distance_m: float
+    engagement_margin_pitch_angles: float
+    tensioner_direction: tuple
+    tensioner_travel_m: float
+    tension_relative_tolerance: float
+    running_tensioner_time_constant_s: float
+    damping_ratio: float
+    damper_lever_m: float
+    time_step_s: float
+    spectral_radius: float
+    ramp_time_s: float
+    tensioner_lock_time_s: float
+    settle_time_s: float
+    window_min_s: float
+    sample_rate_hz: float
+    pin_path_band_m: float
+
+    def __post_init__(self):
+        for name in ("roadwheel_inertia_kg_m2", "wheel_translational_mass_kg", "seat_stiffness_factor",
+                     "tensioner_travel_m", "tension_relative_tolerance", "running_tensioner_time_constant_s",
+                     "damper_lever_m", "time_step_s", "ramp_time_s", "settle_time_s", "window_min_s",
+                     "sample_rate_hz", "pin_path_band_m"):
+            check_positive(name, getattr(self, name))
+        for name in ("seat_damping_time_constant_s", "release_force_n", "ground_release_force_n",
+                     "rearm_distance_m", "engagement_margin_pitch_angles",
+                     "tensioner_lock_time_s"):
+            check_nonnegative(name, getattr(self, name))
+        check_range("damping_ratio", self.damping_ratio, 0.0, 0.5)
+        check_range("spectral_radius", self.spectral_radius, 0.0, 1.0)
+        d = np.asarray(self.tensioner_direction, float)
+        if d.shape != (2,) or not np.isclose(np.hypot(*d), 1.0):
+            raise TrackvibError("running.toml: tensioner_direction must be a unit 2-vector")
+
+    def replace(self, **kw) -> "RunningParameters":
+        from dataclasses import replace
+        return replace(self, **kw)
+
+
+@lru_cache(maxsize=None)
+def load_running_parameters() -> RunningParameters:
+    """The defaults of ``data/running.toml``."""
+    t = read_toml(_FILE)
+    if "running" not in t:
+        raise TrackvibError(f"data file {_FILE}: missing table [running]")
+    tab = {k: v for k, v in t["running"].items() if not k.endswith("_source")}
+    names = RunningParameters.__dataclass_fields__.keys()
+    missing = [n for n in names if n not in tab]
+    if missing:
+        raise TrackvibError(f"data file {_FILE}: missing keys {', '.join(missing)}")
+    tab["tensioner_direction"] = tuple(float(v) for v in tab["tensioner_direction"])
+    return RunningParameters(**{n: tab[n] for n in names})
+
+
+# ----------------------------------------------------------------------------- the model
+@dataclass
+class RunningTrack:
+    """A built running circuit (exudyn system in its static equilibrium + bookkeeping).
+
+    Attributes (selection)
+    ----------------------
+    system_container, mbs : exudyn objects
+    chain : multibody.chain.Chain
+    path : engagement.BeltPath
+        Static belt path with the final idler position.
+    wheel_centres_m, wheel_radii_m : ndarray (6, 2), (6,)
+    idler_offset_m : float
+        Idler slide position of the static equilibrium (along ``tensioner_direction``).
+    static_tension_n : ndarray (5,)
+        Mean static bushing tension of the pitches of each free span, N.
+    static_midspan_sag_m : ndarray (5,)
+        Static sag at each span station (chord midpoint to chain, along the normal), m.
+    span_fundamental_hz : ndarray (5,)
+        Lowest linearised transverse mode dominated by each span (damping calibration), Hz.
+    """
+
+    system_container: object
+    mbs: object
+    params: RunningParameters
+    chain: object
+    path: object
+    wheel_centres_m: np.ndarray
+    wheel_radii_m: np.ndarray
+    wheel_nodes: list
+    wheel_bodies: list
+    axle_constraints: list          # (cx, cy) per wheel
+    sprocket_constraint: int
+    static_locks: dict              # wheel -> rotation lock constraint (statics only)
+    seat_markers: np.ndarray        # (6, n_pins) marker on wheel w for pin j
+    seat_connectors: np.ndarray     # (6, n_pins)
+    ground_connectors: np.ndarray   # (n_pins,)
+    damper_markers: np.ndarray      # (n_pins,) ground marker of the pin's transverse damper
+    damper_connectors: np.ndarray   # (n_pins,)
+    state: SeatState
+    anchors_local: np.ndarray       # (n_pins, 2) anchor of the seated pin in its wheel frame
+    damper_span: np.ndarray         # (n_pins,) span (1..5) of the active damper, 0 none
+    idler_offset_m: float
+    stations_m: np.ndarray          # (5, 2)
+    span_tangents: np.ndarray       # (5, 2)
+    span_normals: np.ndarray        # (5, 2)
+    span_lengths_m: np.ndarray
+    static_station_offset_m: np.ndarray = None
+    static_tension_n: np.ndarray = None
+    static_midspan_sag_m: np.ndarray = None
+    span_fundamental_hz: np.ndarray = None
+    span_damper_n_s_per_m: np.ndarray = None
+    sectors: np.ndarray = None
+    ground_release_m: float = 0.0
+    seat_release_m: float = 0.0
+    tension_stiffness_n_per_m: float = 1.0
+    idler_axle_offset_m: np.ndarray = None
+    link_markers: np.ndarray = None      # (n_pitches, 2) contact point marker of pitch i on roller k
+    long_markers: np.ndarray = None      # (n_pins,) ground marker of the pin's co-moving longitudinal damper
+    long_connectors: np.ndarray = None   # (n_pins,)
+    long_region: np.ndarray = None       # (n_pins,) 1..5 span, 6 lower run, 0 off
+    longitudinal_fundamental_hz: float = None
+    longitudinal_damper_n_s_per_m: float = 0.0
+    transport_speed_m_s: float = 0.0
+    link_connectors: np.ndarray = None   # (n_pitches, 2) distance spring roller k -> pitch i
+    link_active: np.ndarray = None       # (n_pitches, 2) 1 = in contact
+    roadarm: dict = field(default_factory=dict)
+    _idx: dict = field(default_factory=dict)
+    _running_pitch: float = None
+
+    @property
+    def n_pins(self) -> int:
+        return self.chain.n_pitches
+
+    @property
+    def running_pitch_m(self) -> float:
+        """Mean static pin spacing (the stretched pitch), m (fixed at the static equilibrium)."""
+        if self._running_pitch is None:
+            pins = self.pin_positions(np.asarray(self.mbs.systemData.GetODE2Coordinates(
+                __import__("exudyn").ConfigurationType.Initial)))
+            self._running_pitch = float(np.mean(np.hypot(*(np.roll(pins, -1, 0) - pins).T)))
+        return self._running_pitch
+
+    # -- fast state access (after Assemble)
+    def indices(self):
+        if not self._idx:
+            mbs = self.mbs
+            ch = self.chain.ode2_indices(mbs)
+            wl = np.array([mbs.systemData.GetObjectLTGODE2(b) for b in self.wheel_bodies], dtype=int)
+            self._idx.update(chain=ch, wheel=wl)
+        return self._idx
+
+    def pin_positions(self, q=None):
+        """Pin points (left end of pitch j = the seated marker), m, (n, 2)."""
+        if q is None:
+            q = np.asarray(self.mbs.systemData.GetODE2Coordinates())
+        return _pin_points(self, q)
+
+
+def _pin_points(track, q, v=None):
+    idx = track.indices()["chain"]
+    pose = track.chain.reference_poses + q[idx]
+    half = 0.5 * track.chain.pitch_length_m
+    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+    pins = pose[:, :2] - half * np.column_stack([c, s])
+    if v is None:
+        return pins
+    vv = v[idx]
+    vel = vv[:, :2] - half * vv[:, 2:3] * np.column_stack([-s, c])
+    return pins, vel
+
+
+def _pitch_ends(track, q):
+    idx = track.indices()["chain"]
+    pose = track.chain.reference_poses + q[idx]
+    half = 0.5 * track.chain.pitch_length_m
+    e = np.column_stack([np.cos(pose[:, 2]), np.sin(pose[:, 2])])
+    return pose[:, :2] - half * e, pose[:, :2] + half * e
+
+
+def bushing_tensions(track, q) -> np.ndarray:
+    """Spring force magnitude (N) of the bushing at every pin j (pitch j-1 -> pitch j)."""
+    left, right = _pitch_ends(track, q)
+    k = track.chain.bushing.radial_stiffness_n_per_m
+    return k * np.hypot(*(left - np.roll(right, 1, axis=0)).T)
+
+
+def _wheel_state(track, q, v):
+    wi = track.indices()["wheel"]
+    ref = track.wheel_centres_m
+    centres = ref + q[wi[:, :2]]
+    cvel = v[wi[:, :2]]
+    ang = q[wi[:, 2]]
+    return centres, cvel, ang
+
+
+def _rot(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s], [s, c]])
+
+
+def _hidden():
+    return {"show": False, "drawSize": -1.0, "color": [-1.0, -1.0, -1.0, -1.0]}
+
+
+def _wheel_inertias(params):
+    w = {x.name: x.inertia_kg_m2 for x in load_wheels()}
+    return [params.roadwheel_inertia_kg_m2, w["idler"], w["roller1"], w["roller2"], w["sprocket"],
+            params.roadwheel_inertia_kg_m2]
+
+
+def build_running_track(params: RunningParameters | None = None, *,
+                        bending_stiffness_nm_per_rad: float | None = None,
+                        tension_n: float | None = None) -> RunningTrack:
+    """Build the running circuit, tension it to P0 statically and lock the idler.
+
+    Parameters
+    ----------
+    params : RunningParameters, optional
+        Default :func:`load_running_parameters`.
+    bending_stiffness_nm_per_rad : float, optional
+        Bushing bending stiffness k_t (default data/bushing.toml).
+    tension_n : float, optional
+        Target static tension (default P0 of Table 3), N.
+
+    Returns
+    -------
+    RunningTrack
+        Assembled, in static equilibrium (Current = Initial), damping calibrated.
+
+    Raises
+    ------
+    TrackvibError
+        If the polygon cannot close within the tensioner travel, statics fail, or the tension
+        cannot reach the target.
+    """
+    import exudyn as exu
+    from continuum.geometry import load_geometry
+
+    p = load_running_parameters() if params is None else params
+    geo = load_geometry()
+    track = load_track()
+    circuit = load_circuit()
+    p0 = circuit.static_tension_n if tension_n is None else check_positive("tension_n", tension_n, "N")
+    n = geo.pitch_count_int
+    pitch = track.pitch_length_m
+    centres0 = np.array(geo.wheel_centres_m, float)
+    radii = np.array(geo.wheel_radii_m, float)
+    tdir = np.array(p.tensioner_direction)
+    chord = pitch * (1.0 + p0 / track.ea_n)
+
+    def closure(offset):
+        c = centres0.copy()
+        c[IDLER] += offset * tdir
+        path = belt_path(c, radii)
+        _, s = polygon_pins(path, chord, n)
+        return s[-1] - path.length_m
+
+    import scipy.optimize
+    lo, hi = -p.tensioner_travel_m, p.tensioner_travel_m
+    try:
+        offset = scipy.optimize.brentq(closure, lo, hi, xtol=1e-12)
+    except ValueError:
+        raise TrackvibError(f"running track: the {n}-pitch polygon cannot close with the idler within "
+                            f"+-{p.tensioner_travel_m} m of its geometric position (tensioner_travel_m)") from None
+    centres = centres0.copy()
+    centres[IDLER] += offset * tdir
+    path = belt_path(centres, radii)
+    pins, s_pins = polygon_pins(path, chord, n)
+
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    kt = bending_stiffness_nm_per_rad
+    bushing = bushing_from_track(track, pitch, kt)
+    if bushing.bending_stiffness_nm_per_rad == 0.0:
+        bushing = Bushing(bushing.radial_stiffness_n_per_m, bushing.radial_damping_n_s_per_m, 0.0, 0.0)
+    chain = add_chain(mbs, pins, track, bushing, closed=True, pitch_length_m=pitch)
+    track_rw = _add_wheels(mbs, p, centres, radii)
+    tr = _add_contacts(mbs, p, chain, track_rw, path, pins, s_pins, radii, centres, geo)
+    tr.system_container = SC
+    tr.idler_offset_m = float(offset)
+    mbs.Assemble()
+    _static_tensioner(tr, p0, track.ea_n)
+    _calibrate_damping(tr)
+    return tr
+
+
+def _add_wheels(mbs, p, centres, radii):
+    import exudyn.itemInterface as ei
+    inertias = _wheel_inertias(p)
+    gnode = mbs.AddNode(ei.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0], visualization=_hidden()))
+    nodes, bodies, axles, locks = [], [], [], {}
+    sprocket = None
+    gm = [mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=c)) for c in (0, 1, 2)]
+    for w, (c, inertia) in enumerate(zip(centres, inertias)):
+        nd = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[float(c[0]), float(c[1]), 0.0],
+                                            visualization=_hidden()))
+        body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=nd, mass=p.wheel_translational_mass_kg,
+                                                  inertia=float(inertia),
+                                                  visualization={"show": False, "graphicsDataUserFunction": 0, "graphicsData": []}))
+        nodes.append(nd)
+        bodies.append(body)
+        cons = []
+        for k in (0, 1):
+            mk = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nd, coordinate=k))
+            cons.append(mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[k], mk], offset=0.0,
+                                                                   visualization=_hidden())))
+        axles.append(tuple(cons))
+        mr = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nd, coordinate=2))
+        if w == SPROCKET:
+            sprocket = mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[2], mr], offset=0.0,
+                                                                  visualization=_hidden()))
+        else:
+            locks[w] = mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[2], mr], offset=0.0,
+                                                                  activeConnector=False, visualization=_hidden()))
+    return dict(nodes=nodes, bodies=bodies, axles=axles, sprocket=sprocket, locks=locks)
+
+
+def _add_contacts(mbs, p, chain, wh, path, pins, s_pins, radii, centres, geo):
+    import exudyn.itemInterface as ei
+    n = chain.n_pitches
+    kb = chain.bushing.radial_stiffness_n_per_m
+    ks = p.seat_stiffness_factor * kb
+    cs = p.seat_damping_time_constant_s * ks
+    n_w = len(WHEELS)
+    seat_m = np.zeros((n_w, n), dtype=int)
+    seat_c = np.zeros((n_w, n), dtype=int)
+    state = SeatState(wheel=-np.ones(n, dtype=int), ground=np.zeros(n, dtype=bool))
+    anchors = np.zeros((n, 2))
+    # initial seats: pins on the arcs of the static polygon
+    tol = 1e-9
+    for j in range(n):
+        kind, idx = path.piece_of(s_pins[j] + tol)
+        kind_b, idx_b = path.piece_of(s_pins[j] - tol)
+        if kind == "arc":
+            state.wheel[j] = idx
+        elif kind_b == "arc":
+            state.wheel[j] = idx_b
+        elif kind == "line" and idx == LOWER_RUN_LINE:
+            state.ground[j] = True
+    seat_m[...] = -1
+    seat_c[...] = -1
+    for w in range(n_w):
+        if w in ROLLERS:
+            continue
+        for j in range(n):
+            local = pins[j] - centres[w] if state.wheel[j] == w else np.zeros(2)
+            seat_m[w, j] = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=wh["bodies"][w],
+                                                               localPosition=[float(local[0]), float(local[1]), 0.0]))
+            seat_c[w, j] = mbs.AddObject(ei.ObjectConnectorCartesianSpringDamper(
+                markerNumbers=[int(seat_m[w, j]), chain.pin_marker(j)], stiffness=[ks, ks, 0.0],
+                damping=[cs, cs, 0.0], activeConnector=bool(state.wheel[j] == w), visualization=_hidden()))
+            if state.wheel[j] == w:
+                anchors[j] = local
+    # support rollers: frictionless link contact (distance springs roller centre -> closest point)
+    left = np.array(pins)
+    right = np.roll(left, -1, axis=0)
+    link_m = -np.ones((n, len(ROLLERS)), dtype=int)
+    link_c = -np.ones((n, len(ROLLERS)), dtype=int)
+    link_on = np.zeros((n, len(ROLLERS)), dtype=int)
+    _, _, local_x = link_contacts(link_on, left, right, centres[list(ROLLERS)], radii[list(ROLLERS)], 0.0)
+    for k, w in enumerate(ROLLERS):
+        mc = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=wh["bodies"][w], localPosition=[0.0, 0.0, 0.0]))
+        for i in range(n):
+            seg = right[i] - left[i]
+            uu = np.clip((centres[w] - left[i]) @ seg / (seg @ seg), 0.0, 1.0)
+            dist = np.hypot(*(left[i] + uu * seg - centres[w]))
+            on = dist < radii[w] + 1e-6
+            link_on[i, k] = int(on)
+            link_m[i, k] = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=chain.bodies[i],
+                                                               localPosition=[float(local_x[i, k]), 0.0, 0.0]))
+            link_c[i, k] = mbs.AddObject(ei.ObjectConnectorSpringDamper(
+                markerNumbers=[mc, int(link_m[i, k])], referenceLength=float(radii[w]), stiffness=ks, damping=cs,
+                activeConnector=bool(on), visualization=_hidden()))
+    gnd = mbs.AddObject(ei.ObjectGround(referencePosition=[0.0, 0.0, 0.0],
+                                        visualization={"show": False, "graphicsDataUserFunction": 0,
+                                                       "graphicsData": []}))
+    g0 = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=gnd, localPosition=[0.0, 0.0, 0.0]))
+    ground_c = np.array([mbs.AddObject(ei.ObjectConnectorCartesianSpringDamper(
+        markerNumbers=[g0, chain.pin_marker(j)], stiffness=[0.0, ks, 0.0], damping=[0.0, cs, 0.0],
+        activeConnector=bool(state.ground[j]), visualization=_hidden())) for j in range(n)])
+    # stations, spans (lines 0..4 of the belt)
+    stations, tangents, normals, lengths = [], [], [], []
+    for i in range(5):
+        a, b = path.lines[i]
+        t = (b - a) / np.hypot(*(b - a))
+        nrm = np.array([-t[1], t[0]])
+        if nrm[1] < 0:
+            nrm = -nrm
+        stations.append(0.5 * (a + b))
+        tangents.append(t)
+        normals.append(nrm)
+        lengths.append(float(np.hypot(*(b - a))))
+    stations, tangents, normals = np.array(stations), np.array(tangents), np.array(normals)
+    dmark = np.zeros(n, dtype=int)
+    dconn = np.zeros(n, dtype=int)
+    for j in range(n):
+        dmark[j] = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=gnd, localPosition=[0.0, 0.0, 0.0]))
+        dconn[j] = mbs.AddObject(ei.ObjectConnectorSpringDamper(
+            markerNumbers=[int(dmark[j]), chain.pin_marker(j)], referenceLength=p.damper_lever_m, stiffness=0.0,
+            damping=0.0, activeConnector=False, visualization=_hidden()))
+    lmark = np.zeros(n, dtype=int)
+    lconn = np.zeros(n, dtype=int)
+    for j in range(n):
+        lmark[j] = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=gnd, localPosition=[0.0, 0.0, 0.0]))
+        lconn[j] = mbs.AddObject(ei.ObjectConnectorSpringDamper(
+            markerNumbers=[int(lmark[j]), chain.pin_marker(j)], referenceLength=p.damper_lever_m, stiffness=0.0,
+            damping=0.0, activeConnector=False, visualization=_hidden()))
+    # safety sectors: static wrap arc +- margin pitch angles
+    sectors = np.zeros((n_w, 2))
+    for w, (c, r, a0, a1) in enumerate(path.arcs):
+        phi = 2.0 * math.asin(min(1.0, chain.pitch_length_m / (2.0 * r)))
+        m = p.engagement_margin_pitch_angles * phi
+        sectors[w] = (a0 - m, a1 + m) if w not in ROLLERS else (0.0, -1.0)  # rollers: link contact only
+    # roadwheels: the lower run meets them at the bottom; allow the whole lower half
+    tr = RunningTrack(system_container=None, mbs=mbs, params=p, chain=chain, path=path,
+                      wheel_centres_m=np.array(centres, float), wheel_radii_m=np.array(radii, float),
+                      wheel_nodes=wh["nodes"], wheel_bodies=wh["bodies"], axle_constraints=wh["axles"],
+                      sprocket_constraint=wh["sprocket"], static_locks=wh["locks"], seat_markers=seat_m,
+                      seat_connectors=seat_c, ground_connectors=ground_c, damper_markers=dmark,
+                      damper_connectors=dconn, state=state, anchors_local=anchors,
+                      damper_span=np.zeros(n, dtype=int), idler_offset_m=0.0, stations_m=stations,
+                      span_tangents=tangents, span_normals=normals, span_lengths_m=np.array(lengths),
+                      sectors=sectors, long_markers=lmark, long_connectors=lconn, link_markers=link_m, link_connectors=link_c, link_active=link_on)
+    a5, b5 = path.lines[LOWER_RUN_LINE]
+    tr.region_origin = np.vstack([stations, 0.5 * (a5 + b5)])
+    tr.region_tangent = np.vstack([tangents, (b5 - a5) / np.hypot(*(b5 - a5))])
+    tr.seat_release_m = p.release_force_n / ks
+    tr.ground_release_m = p.ground_release_force_n / ks
+    tr.roadarm = dict(pivots=np.array(geo.roadarm_pivots_m), lengths=np.array(geo.roadarm_lengths_m),
+                      directions=np.array(geo.roadarm_motion_directions))
+    return tr
+
+
+# ----------------------------------------------------------------------------- measurements
+def span_of_points(track, pts) -> np.ndarray:
+    """Free span (1..5) whose chord region contains each point, 0 if none (on a wheel/ground)."""
+    out = np.zeros(len(pts), dtype=int)
+    for i in range(5):
+        rel = pts - track.stations_m[i]
+        a = rel @ track.span_tangents[i]
+        b = rel @ track.span_normals[i]
+        inside = (np.abs(a) < 0.5 * track.span_lengths_m[i]) & (np.abs(b) < 0.25)
+        out[inside & (out == 0)] = i + 1
+    return out
+
+
+def station_crossings(track, pins) -> np.ndarray:
+    """Normal coordinate (m) of the chain at each span station (5,), NaN if not found.
+
+    The chain polygon (pins joined by straight pitches) is intersected with the line through the
+    station along the span normal.
+    """
+    out = np.full(5, np.nan)
+    nxt = np.roll(pins, -1, axis=0)
+    for i in range(5):
+        c, t, nrm = track.stations_m[i], track.span_tangents[i], track.span_normals[i]
+        a0, a1 = (pins - c) @ t, (nxt - c) @ t
+        b0, b1 = (pins - c) @ nrm, (nxt - c) @ nrm
+        cross = (np.sign(a0) != np.sign(a1)) & (np.abs(b0) < 0.5) & (np.abs(a0) < 0.5) & (np.abs(a1) < 0.5)
+        k = np.nonzero(cross)[0]
+        if len(k):
+            k = k[0]
+            f = a0[k] / (a0[k] - a1[k])
+            out[i] = b0[k] + f * (b1[k] - b0[k])
+    return out
+
+
+def station_tensions(track, q, pins) -> np.ndarray:
+    """Bushing tension (N) at each span station: mean of the two bushings of the crossing pitch."""
+    ten = bushing_tensions(track, q)
+    out = np.full(5, np.nan)
+    for i in range(5):
+        a = (pins - track.stations_m[i]) @ track.span_tangents[i]
+        b = (pins - track.stations_m[i]) @ track.span_normals[i]
+        near = np.abs(b) < 0.5
+        if np.any(near):
+            j = np.nonzero(near)[0][np.argmin(np.abs(a[near]))]
+            out[i] = 0.5 * (ten[j] + ten[(j + 1) % len(ten)])
+    return out
+
+
+def _span_mean_tension(track, q, pins) -> float:
+    """Length-weighted mean bushing tension of the pins inside the five free spans, N."""
+    ten = bushing_tensions(track, q)
+    sp = span_of_points(track, pins)
+    means = np.array([np.mean(ten[sp == i]) if np.any(sp == i) else np.nan for i in SPANS])
+    return float(np.nansum(means * track.span_lengths_m) / np.sum(track.span_lengths_m[np.isfinite(means)])), means
+
+
+# ----------------------------------------------------------------------------- statics
+def _static_tensioner(tr, p0, ea):
+    """Secant iteration of the idler position until the mean static free-span tension is P0."""
+    import exudyn as exu
+    mbs = tr.mbs
+    p = tr.params
+    # lock wheels that carry no pin (free rotation would be singular in statics)
+    for w, con in tr.static_locks.items():
+        mbs.SetObjectParameter(con, "activeConnector", not np.any(tr.state.wheel == w))
+    cx = tr.axle_constraints[IDLER][0]
+    cy = tr.axle_constraints[IDLER][1]
+    tdir = np.array(p.tensioner_direction)
+    x = 0.0
+    k_est = 2.0 * ea / (tr.chain.n_pitches * tr.chain.pitch_length_m)  # idler slide -> tension, N/m
+    hist = []
+    for it in range(10):
+        mbs.SetObjectParameter(cx, "offset", float(x * tdir[0]))
+        mbs.SetObjectParameter(cy, "offset", float(x * tdir[1]))
+        solve_statics(mbs, relative_tolerance=1e-9)
+        q = np.asarray(mbs.systemData.GetODE2Coordinates())
+        pins = tr.pin_positions(q)
+        t_mean, means = _span_mean_tension(tr, q, pins)
+        hist.append((x, t_mean))
+        if abs(t_mean - p0) <= p.tension_relative_tolerance * p0:
+            break
+        if len(hist) >= 2 and hist[-1][1] != hist[-2][1]:
+            k_est = (hist[-1][1] - hist[-2][1]) / (hist[-1][0] - hist[-2][0])
+        x = x + (p0 - t_mean) / k_est
+        if abs(tr.idler_offset_m + x) > p.tensioner_travel_m:
+            raise TrackvibError(f"running track: the tensioner cannot reach the tension {p0:.0f} N within "
+                                f"+-{p.tensioner_travel_m} m of idler travel (tensioner_travel_m)")
+    else:
+        raise TrackvibError(f"running track: static tensioner did not converge (mean span tension "
+                            f"{t_mean:.0f} N, target {p0:.0f} N)")
+    if not np.all(np.isfinite(means)) or np.any(np.abs(means / p0 - 1.0) > 0.1):
+        raise TrackvibError(f"running track: spurious static state (span tensions {np.round(means)} N)")
+    for con in tr.static_locks.values():
+        mbs.SetObjectParameter(con, "activeConnector", False)
+    tr.idler_offset_m += x
+    tr.idler_axle_offset_m = x * tdir
+    tr.tension_stiffness_n_per_m = float(k_est)
+    tr.static_tension_n = means
+    off = station_crossings(tr, pins)
+    if not np.all(np.isfinite(off)):
+        raise TrackvibError("running track: a span station is not crossed by the static chain")
+    tr.static_station_offset_m = off
+    tr.static_midspan_sag_m = -off
+
+
+def _prescribed_coordinates(tr):
+    idx = tr.indices()["wheel"]
+    out = list(idx[:, :2].ravel()) + [int(idx[SPROCKET, 2])]
+    out += [int(idx[w, 2]) for w in tr.static_locks if not np.any(tr.state.wheel == w)]
+    return out
+
+
+def _calibrate_damping(tr):
+    """Per-span transverse dashpot c_i = 2 zeta omega_i m_pitch from the linearised modes."""
+    mbs = tr.mbs
+    sysl = linearized_system(mbs, _prescribed_coordinates(tr))
+    modes = linear_modes(sysl, fmax_hz=40.0)
+    q0 = np.asarray(mbs.systemData.GetODE2Coordinates())
+    pins = tr.pin_positions(q0)
+    span = span_of_points(tr, pins)
+    idx = tr.indices()["chain"]
+    m = tr.chain.pitch_mass_kg
+    f_span = np.full(5, np.nan)
+    for k, f in enumerate(modes.frequencies_hz):
+        if f < 0.2:
+            continue
+        sh = modes.shapes[:, k]
+        # kinetic energy of transverse (span-normal) pitch motion per span
+        e = np.zeros(6)
+        e_long = 0.0
+        for j in range(tr.n_pins):
+            d = sh[idx[j, :2]]
+            s = span[j]
+            if s:
+                e[s] += (d @ tr.span_normals[s - 1]) ** 2
+                e_long += (d @ tr.span_tangents[s - 1]) ** 2
+        tot = e[1:].sum()
+        if tot <= e_long:
+            continue
+        s = int(np.argmax(e[1:])) + 1
+        if e[s] > 0.5 * tot and np.isnan(f_span[s - 1]):
+            f_span[s - 1] = f
+        if np.all(np.isfinite(f_span)):
+            break
+    if not np.all(np.isfinite(f_span)):
+        raise TrackvibError(f"running track: no transverse mode found for every span below 40 Hz ({f_span})")
+    tr.span_fundamental_hz = f_span
+    tr.span_damper_n_s_per_m = 2.0 * tr.params.damping_ratio * 2.0 * math.pi * f_span * m
+    # lowest longitudinal mode: most pin kinetic energy along the chain (spans + lower run)
+    reg = _regions(tr, pins)
+    f_long = None
+    for k, f in enumerate(modes.frequencies_hz):
+        if f < 0.2:
+            continue
+        sh = modes.shapes[:, k]
+        d = sh[idx[:, :2]]
+        tot = float(np.sum(d * d))
+        along = 0.0
+        for j in range(tr.n_pins):
+            if reg[j] > 0:
+                along += float(d[j] @ tr.region_tangent[reg[j] - 1]) ** 2
+        if along > 0.5 * tot:
+            f_long = float(f)
+            break
+    tr.longitudinal_fundamental_hz = f_long
+    if f_long is not None:
+        tr.longitudinal_damper_n_s_per_m = 2.0 * tr.params.damping_ratio * 2.0 * math.pi * f_long * m
+    _update_dampers(tr, pins, force=True)
+
+
+def _regions(tr, pins):
+    """Region of every pin: free span 1..5, 6 = lower run on the ground, 0 = seated on a wheel."""
+    reg = span_of_points(tr, pins)
+    reg[tr.state.wheel >= 0] = 0
+    reg[tr.state.ground] = 6
+    return reg
+
+
+def _update_dampers(tr, pins, force=False):
+    """Switch each pin's transverse and longitudinal dashpots to the region it is in (or off).
+
+    Transverse: distance damper to a far point on the span normal (rate of the normal motion).
+    Longitudinal (co-moving): distance damper to a far point behind on the span tangent, with
+    ``velocityOffset`` = the transport rate, so it damps only deviations from the steady transport
+    speed (no drag on the running chain)."""
+    mbs = tr.mbs
+    reg = _regions(tr, pins)
+    if tr.long_region is None:
+        tr.long_region = np.full(tr.n_pins, -1, dtype=int)
+    lever = tr.params.damper_lever_m
+    tspan = np.where(reg == 6, 0, reg)
+    changed = np.arange(tr.n_pins) if force else np.nonzero(tspan != tr.damper_span)[0]
+    for j in changed:
+        s = int(tspan[j])
+        con = int(tr.damper_connectors[j])
+        if s == 0:
+            mbs.SetObjectParameter(con, "activeConnector", False)
+        else:
+            anchor = tr.stations_m[s - 1] + lever * tr.span_normals[s - 1]
+            mbs.SetMarkerParameter(int(tr.damper_markers[j]), "localPosition", [float(anchor[0]), float(anchor[1]), 0.0])
+            mbs.SetObjectParameter(con, "damping", float(tr.span_damper_n_s_per_m[s - 1]))
+            mbs.SetObjectParameter(con, "activeConnector", True)
+        tr.damper_span[j] = s
+    if tr.longitudinal_damper_n_s_per_m <= 0:
+        return
+    changed = np.arange(tr.n_pins) if force else np.nonzero(reg != tr.long_region)[0]
+    for j in changed:
+        s = int(reg[j])
+        con = int(tr.long_connectors[j])
+        if s == 0:
+            mbs.SetObjectParameter(con, "activeConnector", False)
+        else:
+            c, t = tr.region_origin[s - 1], tr.region_tangent[s - 1]
+            anchor = c - lever * t
+            mbs.SetMarkerParameter(int(tr.long_markers[j]), "localPosition", [float(anchor[0]), float(anchor[1]), 0.0])
+            mbs.SetObjectParameter(con, "damping", float(tr.longitudinal_damper_n_s_per_m))
+            mbs.SetObjectParameter(con, "velocityOffset", float(-tr.transport_speed_m_s))
+            mbs.SetObjectParameter(con, "activeConnector", True)
+        tr.long_region[j] = s
+
+
+def _set_transport_speed(tr, speed_m_s):
+    """Update the co-moving longitudinal dampers to the current transport speed (m/s)."""
+    tr.transport_speed_m_s = float(speed_m_s)
+    if tr.longitudinal_damper_n_s_per_m <= 0 or tr.long_region is None:
+        return
+    for j in np.nonzero(tr.long_region > 0)[0]:
+        tr.mbs.SetObjectParameter(int(tr.long_connectors[j]), "velocityOffset", float(-speed_m_s))
+
+
+def damping_check(tr) -> dict:
+    """Damped eigenvalues of the linearised static system (with the running dampers).
+
+    Returns
+    -------
+    dict
+        ``frequency_hz`` and ``damping_ratio`` of the lowest complex modes (ascending), and the
+        calibrated ``span_fundamental_hz``.
+    """
+    import scipy.linalg
+    sysl = linearized_system(tr.mbs, _prescribed_coordinates(tr))
+    f = sysl.free
+    M = sysl.mass[np.ix_(f, f)]
+    K = sysl.stiffness[np.ix_(f, f)]
+    D = sysl.damping[np.ix_(f, f)]
+    n = len(f)
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
+    lam = scipy.linalg.eigvals(a)
+    lam = lam[lam.imag > 2 * math.pi * 0.2]
+    order = np.argsort(np.abs(lam))
+    lam = lam[order][:20]
+    return {"frequency_hz": (np.abs(lam) / (2 * math.pi)).tolist(),
+            "damping_ratio": (-lam.real / np.abs(lam)).tolist(),
+            "span_fundamental_hz": tr.span_fundamental_hz.tolist()}
+
+
+# ----------------------------------------------------------------------------- driving
+def pitch_passing_hz(track: RunningTrack, speed_m_s: float) -> float:
+    """Pitch-passing frequency V / L_run (Hz) for track speed V (m/s)."""
+    return float(speed_m_s) / track.running_pitch_m
+
+
+def _ramp_angle(t, omega, t_ramp):
+    """Angle (rad) of a smooth ramp 0 -> omega over t_ramp (zero acceleration at both ends)."""
+    if t_ramp <= 0:
+        return omega * t
+    if t < t_ramp:
+        x = t / t_ramp
+        return omega * t_ramp * (0.5 * x * x + (math.cos(2 * math.pi * x) - 1.0) / (4 * math.pi ** 2))
+    return omega * (0.5 * t_ramp + (t - t_ramp))
+
+
+def _ramp_rate(t, t_ramp):
+    """Speed fraction (0..1) of the smooth ramp at time t (s)."""
+    if t_ramp <= 0 or t >= t_ramp:
+        return 1.0
+    x = t / t_ramp
+    return x - math.sin(2 * math.pi * x) / (2 * math.pi)
+
+
+def _roadwheel_centre(track, which, alpha):
+    """Wheel-centre displacement (m) of roadarm ``which`` (0 front, 1 rear) at alpha (rad, > 0 up).
+
+    The arm turns about its pivot (data/geometry.toml); the sense of rotation is the one whose
+    initial motion is the data's ``roadarm_motion_directions`` (wheel up for alpha > 0).
+    """
+    piv = track.roadarm["pivots"][which]
+    length = track.roadarm["lengths"][which]
+    w = FRONT_RW if which == 0 else REAR_RW
+    c0 = track.wheel_centres_m[w]
+    ang0 = math.atan2(c0[1] - piv[1], c0[0] - piv[0])
+    o = track.roadarm["directions"][which]
+    sgn = 1.0 if (-math.sin(ang0) * o[0] + math.cos(ang0) * o[1]) >= 0 else -1.0
+    ang = ang0 + sgn * alpha
+    return piv + length * np.array([math.cos(ang), math.sin(ang)]) - c0
+
+
+@dataclass
+class RunningResult:
+    """Time histories of a running simulation (sampled at ``sample_rate_hz``).
+
+    Attributes
+    ----------
+    time_s : ndarray (nt,)
+    midspan_transverse_m : ndarray (nt, 5)
+        Transverse displacement at each fixed span station relative to the static shape, m
+        (positive along the upward span normal).
+    station_tension_n : ndarray (nt, 5)
+    mean_span_tension_n : ndarray (nt,)
+        Length-weighted mean free-span bushing tension, N.
+    kinetic_energy_j : ndarray (nt,)
+    max_path_deviation_m : ndarray (nt,)
+        Largest pin distance from the static belt path, m.
+    seated_count : ndarray (nt, 6)
+        Pins seated on each wheel.
+    speed_m_s, pitch_passing_hz, time_step_s : float
+    idler_offset_m : float
+        Idler position after the running tensioner locked (relative to its static position), m.
+    steps, wall_time_s : int, float
+    """
+
+    time_s: np.ndarray
+    midspan_transverse_m: np.ndarray
+    station_tension_n: np.ndarray
+    mean_span_tension_n: np.ndarray
+    kinetic_energy_j: np.ndarray
+    max_path_deviation_m: np.ndarray
+    seated_count: np.ndarray
+    roadarm_front_rad: np.ndarray
+    roadarm_rear_rad: np.ndarray
+    speed_m_s: float
+    pitch_passing_hz: float
+    time_step_s: float
+    idler_offset_m: float
+    steps: int
+    wall_time_s: float
+    engagements: int
+
+
+def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadarm_front=None,
+             roadarm_rear=None, progress: bool = False, ramp_time_s: float | None = None,
+             tensioner_lock_time_s: float | None = None, time_step_s: float | None = None,
+             sample_rate_hz: float | None = None, newton_tolerance: float = 1e-6) -> RunningResult:
+    """Run the track from its static state: sprocket ramp to ``speed_m_s``, then steady running.
+
+    Parameters
+    ----------
+    track : RunningTrack
+        Freshly built (static state; it is consumed: build a new one per run).
+    speed_m_s : float
+        Track (vehicle) speed V relative to the hull, m/s, > 0.
+    duration_s : float
+        Simulated time, s.
+    roadarm_front, roadarm_rear : callable t -> alpha (rad), optional
+        Prescribed roadarm angles (alpha > 0 lifts the wheel); default 0 (flat ground).
+    progress : bool
+        tqdm bar on stderr.
+    ramp_time_s, tensioner_lock_time_s, time_step_s, sample_rate_hz : float, optional
+        Defaults from data/running.toml; ``tensioner_lock_time_s`` = 0 disables the running
+        tensioner.
+
+    Raises
+    ------
+    TrackvibError
+        On a non-finite state or a pin leaving the loop (with cause and what to try).
+    """
+    import time
+    import exudyn as exu
+
+    p = track.params
+    v = check_positive("speed", speed_m_s, "m/s")
+    t_end = check_positive("duration", duration_s, "s")
+    dt = p.time_step_s if time_step_s is None else check_positive("time_step_s", time_step_s, "s")
+    t_ramp = p.ramp_time_s if ramp_time_s is None else check_nonnegative("ramp_time_s", ramp_time_s, "s")
+    t_lock = p.tensioner_lock_time_s if tensioner_lock_time_s is None else check_nonnegative(
+        "tensioner_lock_time_s", tensioner_lock_time_s, "s")
+    fs = p.sample_rate_hz if sample_rate_hz is None else check_positive("sample_rate_hz", sample_rate_hz, "Hz")
+    mbs = track.mbs
+    n_steps = int(round(t_end / dt))
+    sample_every = max(1, int(round(1.0 / (fs * dt))))
+    ell = track.running_pitch_m
+    r_s = track.wheel_radii_m[SPROCKET]
+    phi_s = 2.0 * math.asin(ell / (2.0 * r_s))
+    omega = -v * phi_s / ell      # clockwise: upper run forward, lower run rearward
+    p0 = float(np.sum(track.static_tension_n * track.span_lengths_m) / np.sum(track.span_lengths_m))
+    gain = 1.0 / (p.running_tensioner_time_constant_s * track.tension_stiffness_n_per_m)
+    tdir = np.array(p.tensioner_direction)
+    cx, cy = track.axle_constraints[IDLER]
+    x_idler = [0.0]
+    ra_f = roadarm_front or (lambda t: 0.0)
+    ra_r = roadarm_rear or (lambda t: 0.0)
+    moving_arms = roadarm_front is not None or roadarm_rear is not None
+    idx_w = track.indices()["wheel"]
+    state = track.state
+    anchors_local = track.anchors_local
+    seat_c = track.seat_connectors
+    seat_m = track.seat_markers
+    ground_c = track.ground_connectors
+    radii = track.wheel_radii_m
+    rec = {k: [] for k in ("t", "v", "ten", "tmean", "ke", "dev", "seat", "af", "ar")}
+    counter = {"step": 0, "eng": 0, "err": None}
+    dev = 0.0
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=n_steps, desc=f"running track {v / MPH:.2f} mph", unit="step", leave=False,
+                   mininterval=0.5)
+    mass = track.chain.pitch_mass_kg
+    inertia = track.chain.pitch_inertia_kg_m2
+    ch_idx = track.indices()["chain"]
+
+    def pre_step(mbs_, t):
+        nonlocal dev
+        k = counter["step"]
+        counter["step"] = k + 1
+        t_next = t + dt
+        q = np.asarray(mbs_.systemData.GetODE2Coordinates())
+        qd = np.asarray(mbs_.systemData.GetODE2Coordinates_t())
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+            counter["err"] = (f"non-finite state at t = {t:.4f} s: the integration diverged; "
+                              f"try a smaller time step (now {dt:g} s) or a softer seat (seat_stiffness_factor)")
+            return False
+        # prescribed motions at the end of the step
+        mbs_.SetObjectParameter(track.sprocket_constraint, "offset", float(_ramp_angle(t_next, omega, t_ramp)))
+        if t <= t_ramp + dt and k % 4 == 0:
+            _set_transport_speed(track, v * _ramp_rate(t_next, t_ramp))
+        if moving_arms:
+            for which, fn in ((0, ra_f), (1, ra_r)):
+                d = _roadwheel_centre(track, which, float(fn(t_next)))
+                w = FRONT_RW if which == 0 else REAR_RW
+                mbs_.SetObjectParameter(track.axle_constraints[w][0], "offset", float(d[0]))
+                mbs_.SetObjectParameter(track.axle_constraints[w][1], "offset", float(d[1]))
+        pins, pvel = _pin_points(track, q, qd)
+        centres = track.wheel_centres_m + q[idx_w[:, :2]]
+        cvel = qd[idx_w[:, :2]]
+        ang = q[idx_w[:, 2]]
+        seated = np.nonzero(state.wheel >= 0)[0]
+        anchors_world = np.zeros_like(pins)
+        if len(seated):
+            ws = state.wheel[seated]
+            ca, sa = np.cos(ang[ws]), np.sin(ang[ws])
+            al = anchors_local[seated]
+            anchors_world[seated] = centres[ws] + np.column_stack([ca * al[:, 0] - sa * al[:, 1],
+                                                                   sa * al[:, 0] + ca * al[:, 1]])
+        x_lo = centres[REAR_RW, 0]
+        x_hi = centres[FRONT_RW, 0]
+        engage, release, g_on, g_off = update_seats(
+            state, pins, pvel, centres, cvel, radii, ang, anchors_world, track.sectors, (x_lo, x_hi),
+            track.seat_release_m, track.ground_release_m, p.rearm_distance_m)
+        for j in release:
+            mbs_.SetObjectParameter(int(seat_c[state.wheel[j], j]), "activeConnector", False)
+            state.wheel[j] = -1
+        for j, w, a_world in engage:
+            local = _rot(-ang[w]) @ (a_world - centres[w])
+            anchors_local[j] = local
+            mbs_.SetMarkerParameter(int(seat_m[w, j]), "localPosition", [float(local[0]), float(local[1]), 0.0])
+            mbs_.SetObjectParameter(int(seat_c[w, j]), "activeConnector", True)
+            state.wheel[j] = w
+            counter["eng"] += 1
+        for j in g_off:
+            mbs_.SetObjectParameter(int(ground_c[j]), "activeConnector", False)
+            state.ground[j] = False
+        for j in g_on:
+            mbs_.SetObjectParameter(int(ground_c[j]), "activeConnector", True)
+            state.ground[j] = True
+        left, right = _pitch_ends(track, q)
+        l_eng, l_rel, local_x = link_contacts(track.link_active, left, right, centres[list(ROLLERS)],
+                                              radii[list(ROLLERS)], track.seat_release_m)
+        for i, kk in l_rel:
+            mbs_.SetObjectParameter(int(track.link_connectors[i, kk]), "activeConnector", False)
+            track.link_active[i, kk] = 0
+        for i, kk in l_eng:
+            mbs_.SetObjectParameter(int(track.link_connectors[i, kk]), "activeConnector", True)
+            track.link_active[i, kk] = 1
+        for i, kk in zip(*np.nonzero(track.link_active)):
+            mbs_.SetMarkerParameter(int(track.link_markers[i, kk]), "localPosition", [float(local_x[i, kk]), 0.0, 0.0])
+        if release or engage or g_on or g_off or k % 8 == 0:
+            _update_dampers(track, pins)
+        # running tensioner (integral on the mean free-span tension), then locked
+        sample = k % sample_every == 0
+        tens_step = t < t_lock and k % 4 == 0
+        if tens_step or sample:
+            t_mean, _ = _span_mean_tension(track, q, pins)
+        if tens_step:
+            x_idler[0] += gain * 4 * dt * (p0 - t_mean)
+            off = track.idler_axle_offset_m + x_idler[0] * tdir
+            mbs_.SetObjectParameter(cx, "offset", float(off[0]))
+            mbs_.SetObjectParameter(cy, "offset", float(off[1]))
+        if sample:
+            cr = station_crossings(track, pins)
+            rec["t"].append(t)
+            rec["v"].append(cr - track.static_station_offset_m)
+            rec["ten"].append(station_tensions(track, q, pins))
+            rec["tmean"].append(t_mean)
+            vv = qd[ch_idx]
+            rec["ke"].append(0.5 * mass * float(np.sum(vv[:, :2] ** 2)) + 0.5 * inertia * float(np.sum(vv[:, 2] ** 2)))
+            if len(rec["dev"]) % 8 == 0:
+                dev = float(np.max(track.path.distance_to_path(pins)))
+            rec["dev"].append(dev)
+            rec["seat"].append(np.bincount(state.wheel[state.wheel >= 0], minlength=6))
+            rec["af"].append(float(ra_f(t)))
+            rec["ar"].append(float(ra_r(t)))
+            if dev > p.pin_path_band_m:
+                j = int(np.argmax(track.path.distance_to_path(pins)))
+                counter["err"] = (f"pin {j} left the loop at t = {t:.3f} s ({dev:.3f} m from the belt path, band "
+                                  f"{p.pin_path_band_m} m): a pin passed a wheel or jumped a seat; try a smaller "
+                                  f"time step (now {dt:g} s) or a longer speed ramp (ramp_time_s)")
+                return False
+        if bar is not None and k % 200 == 0:
+            bar.update(min(200, n_steps - bar.n))
+        return True
+
+    mbs.SetPreStepUserFunction(pre_step)
+    s = exu.SimulationSettings()
+    quiet_settings(s)
+    s.timeIntegration.numberOfSteps = n_steps
+    s.timeIntegration.endTime = n_steps * dt
+    s.timeIntegration.generalizedAlpha.spectralRadius = p.spectral_radius
+    s.timeIntegration.newton.useModifiedNewton = True
+    s.timeIntegration.newton.relativeTolerance = newton_tolerance
+    s.timeIntegration.newton.absoluteTolerance = 1e-2
+    s.timeIntegration.adaptiveStep = False
+    s.timeIntegration.verboseMode = 0
+    s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    t0 = time.perf_counter()
+    try:
+        with quiet_exudyn():
+            ok = mbs.SolveDynamic(s, showHints=False, showCausingItems=False)
+    except Exception as exc:
+        if counter["err"]:
+            raise TrackvibError(f"running track: {counter['err']}") from None
+        raise TrackvibError(f"running track: exudyn time integration failed ({str(exc).splitlines()[0]}); "
+                            f"try a smaller time step (now {dt:g} s)") from None
+    finally:
+        if bar is not None:
+            bar.close()
+        mbs.SetPreStepUserFunction(0)
+    wall = time.perf_counter() - t0
+    if counter["err"]:
+        raise TrackvibError(f"running track: {counter['err']}")
+    if not ok:
+        raise TrackvibError(f"running track: exudyn time integration did not converge; try a smaller time step "
+                            f"(now {dt:g} s)")
+    arr = {k: np.array(v) for k, v in rec.items()}
+    return RunningResult(time_s=arr["t"], midspan_transverse_m=arr["v"], station_tension_n=arr["ten"],
+                         mean_span_tension_n=arr["tmean"], kinetic_energy_j=arr["ke"],
+                         max_path_deviation_m=arr["dev"], seated_count=arr["seat"],
+                         roadarm_front_rad=arr["af"], roadarm_rear_rad=arr["ar"], speed_m_s=v,
+                         pitch_passing_hz=v / ell, time_step_s=dt, idler_offset_m=x_idler[0],
+                         steps=counter["step"], wall_time_s=wall, engagements=counter["eng"])
+
+
+# ----------------------------------------------------------------------------- analysis
+def steady_window(result: RunningResult, start_s: float, min_length_s: float = 0.0) -> np.ndarray:
+    """Boolean mask of the samples in a whole number of pitch periods from ``start_s`` to the end."""
+    t = result.time_s
+    period = 1.0 / result.pitch_passing_hz
+    avail = t[-1] - start_s
+    n_per = int(math.floor(avail / period + 1e-9))
+    if n_per < 1 or avail < min_length_s - 1e-9:
+        raise TrackvibError(f"steady window from {start_s:.2f} s holds no full pitch period "
+                            f"({period:.3f} s) in a {t[-1]:.2f} s run: increase duration_s")
+    t1 = t[-1]
+    t0 = t1 - n_per * period
+    return (t >= t0 - 1e-12) & (t < t1 - 1e-12)
+
+
+def harmonic_amplitude(time_s, signal, frequency_hz) -> np.ndarray:
+    """Least-squares amplitude of the harmonic at ``frequency_hz`` (mean removed), per column."""
+    t = np.asarray(time_s)
+    y = np.asarray(signal)
+    w = 2 * math.pi * frequency_hz
+    a = np.column_stack([np.ones_like(t), np.cos(w * t), np.sin(w * t)])
+    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+    return np.hypot(coef[1], coef[2])
+
+
+def steady_amplitudes(result: RunningResult, start_s: float) -> dict:
+    """Steady-state measures of a run over whole pitch periods after ``start_s``.
+
+    Returns
+    -------
+    dict
+        ``midspan_transverse_amplitude_m`` (5,): amplitude of the pitch-passing harmonic Omega;
+        ``midspan_half_peak_to_peak_m`` (5,); ``midspan_mean_m`` (5,) (mean shift of the running
+        shape from the static one); ``tension_mean_n``, ``tension_amplitude_n`` (5,) at the
+        stations; ``mean_span_tension_n``; ``window_s`` (t0, t1).
+    """
+    m = steady_window(result, start_s)
+    t = result.time_s[m]
+    v = result.midspan_transverse_m[m]
+    ten = result.station_tension_n[m]
+    if not np.all(np.isfinite(v)):
+        raise TrackvibError("running track: a span station lost the chain in the steady window")
+    f = result.pitch_passing_hz
+    return {
+        "midspan_transverse_amplitude_m": harmonic_amplitude(t, v, f),
+        "midspan_half_peak_to_peak_m": 0.5 * (v.max(axis=0) - v.min(axis=0)),
+        "midspan_mean_m": v.mean(axis=0),
+        "tension_mean_n": ten.mean(axis=0),
+        "tension_amplitude_n": harmonic_amplitude(t, ten, f),
+        "tension_half_peak_to_peak_n": 0.5 * (ten.max(axis=0) - ten.min(axis=0)),
+        "mean_span_tension_n": float(np.mean(result.mean_span_tension_n[m])),
+        "window_s": (float(t[0]), float(t[-1])),
+    }
+
+
+def spectrum(result: RunningResult, start_s: float, column: int = 2):
+    """One-sided amplitude spectrum (Hann window) of the mid-span displacement of span column+1.
+
+    Returns
+    -------
+    frequency_hz, amplitude_m : ndarray
+    """
+    m = result.time_s >= start_s
+    y = result.midspan_transverse_m[m, column]
+    y = y - y.mean()
+    n = len(y)
+    dt = float(np.median(np.diff(result.time_s)))
+    win = np.hanning(n)
+    amp = 2.0 * np.abs(np.fft.rfft(y * win)) / np.sum(win)
+    return np.fft.rfftfreq(n, dt), amp
+
+
+def case_duration_s(speed_m_s: float, params: RunningParameters | None = None, pitch_m: float | None = None) -> tuple:
+    """(duration, steady start) of a steady-state speed case, s: settle time + a window of whole
+    pitch periods at least ``window_min_s`` and 4 periods long."""
+    p = load_running_parameters() if params is None else params
+    period = (load_track().pitch_length_m if pitch_m is None else pitch_m) / speed_m_s
+    n_per = max(4, math.ceil(p.window_min_s / period))
+    return p.settle_time_s + n_per * period * 1.001 + 2 * p.time_step_s, p.settle_time_s
+
+
+def run_speed_case(case: dict) -> dict:
+    """Steady running at one speed (module-level and picklable for :func:`comparisons.sweep.run_cases`).
+
+    Parameters
+    ----------
+    case : dict
+        ``speed_mph`` (required); optional ``time_step_s``, ``settle_time_s``, ``window_min_s``,
+        ``release_force_n``, ``seat_stiffness_factor``, ``spectral_radius``,
+        ``bending_stiffness_nm_per_rad``, ``progress``.
+
+    Returns
+    -------
+    dict
+        Plain floats/lists: ``speed_mph``, ``speed_m_s``, ``pitch_passing_hz``, the keys of
+        :func:`steady_amplitudes` as lists, ``wall_time_s``, ``simulated_s``, ``time_step_s``.
+    """
+    speed = check_positive("speed_mph", case["speed_mph"], "mph") * MPH
+    over = {k: case[k] for k in ("time_step_s", "settle_time_s", "window_min_s", "release_force_n",
+                                 "seat_stiffness_factor", "spectral_radius") if k in case}
+    p = load_running_parameters().replace(**over) if over else load_running_parameters()
+    tr = build_running_track(p, bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad"))
+    duration, start = case_duration_s(speed, p, tr.running_pitch_m)
+    res = simulate(tr, speed, duration, progress=bool(case.get("progress", False)))
+    st = steady_amplitudes(res, start)
+    out = {"speed_mph": float(case["speed_mph"]), "speed_m_s": float(speed),
+           "pitch_passing_hz": float(res.pitch_passing_hz), "time_step_s": float(res.time_step_s),
+           "simulated_s": float(duration), "wall_time_s": float(res.wall_time_s),
+           "idler_running_adjustment_m": float(res.idler_offset_m)}
+    for k, v in st.items():
+        out[k] = [float(x) for x in np.atleast_1d(v)]
+    out["mean_span_tension_n"] = float(st["mean_span_tension_n"])
+    return out
+
+
+def polygonal_sweep(speeds_mph, sweeper=None, **case) -> "pandas.DataFrame":
+    """Steady mid-span amplitude per span over speeds (Fig 9 analog), one exudyn run per speed.
+
+    Parameters
+    ----------
+    speeds_mph : sequence of float
+    sweeper : comparisons.sweep.Sweeper, optional
+        Serial by default; Dask for parallel runs.
+    **case
+        Extra keys of :func:`run_speed_case` (e.g. ``time_step_s``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per speed: ``speed_mph``, ``pitch_passing_hz``, ``amplitude_span1_m`` ..
+        ``amplitude_span5_m`` (pitch-passing harmonic), ``half_ptp_span1_m`` .., and
+        ``mean_span_tension_n``.
+    """
+    import pandas as pd
+    from comparisons.sweep import run_cases
+    speeds = [check_positive("speed_mph", s, "mph") for s in speeds_mph]
+    cases = [dict(case, speed_mph=float(s)) for s in speeds]
+    results = run_cases(run_speed_case, cases, sweeper, desc="polygonal multibody")
+    rows = []
+    for r in results:
+        row = {"speed_mph": r["speed_mph"], "pitch_passing_hz": r["pitch_passing_hz"]}
+        for i in SPANS:
+            row[f"amplitude_span{i}_m"] = r["midspan_transverse_amplitude_m"][i - 1]
+        for i in SPANS:
+            row[f"half_ptp_span{i}_m"] = r["midspan_half_peak_to_peak_m"][i - 1]
+        row["mean_span_tension_n"] = r["mean_span_tension_n"]
+        row["wall_time_s"] = r["wall_time_s"]
+        rows.append(row)
+    return pd.DataFrame(rows)

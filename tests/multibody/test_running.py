@@ -1,0 +1,140 @@
+"""Running multibody track (multibody/running.py): statics, damping calibration, a short run.
+
+The short run (4 mph, 3 s simulated) is shared by the checks through a module fixture: it is
+the one expensive item of this file (~10-20 s on 2 cores).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from continuum.errors import TrackvibError
+from continuum.params import MPH, load_circuit, load_track
+from multibody import running as R
+
+SPEED_MPH = 4.0
+DURATION_S = 3.0
+STEADY_S = 1.8
+
+
+@pytest.fixture(scope="module")
+def static_track():
+    return R.build_running_track()
+
+
+@pytest.fixture(scope="module")
+def short_run():
+    tr = R.build_running_track()
+    res = R.simulate(tr, SPEED_MPH * MPH, DURATION_S, tensioner_lock_time_s=1.5)
+    return tr, res
+
+
+def test_static_tension_and_sag(static_track):
+    """Tensioner: length-weighted mean free-span tension = P0 (tolerance of data/running.toml);
+    every span within 5 % of P0 (spans differ by rho g x height and the sprocket's held torque);
+    span-3 sag near the parabolic estimate rho g L^2 / (8 T) (within 25 %: rollers are link
+    contacts, the chain polygon is not a string)."""
+    tr = static_track
+    p0 = load_circuit().static_tension_n
+    mean = float(np.sum(tr.static_tension_n * tr.span_lengths_m) / np.sum(tr.span_lengths_m))
+    assert abs(mean / p0 - 1) <= tr.params.tension_relative_tolerance * 1.01
+    assert np.all(np.abs(tr.static_tension_n / p0 - 1) < 0.05)
+    track = load_track()
+    sag3 = track.density_kg_per_m * track.gravity_m_s2 * tr.span_lengths_m[2] ** 2 / (8 * tr.static_tension_n[2])
+    assert tr.static_midspan_sag_m[2] == pytest.approx(sag3, rel=0.25)
+
+
+def test_span3_fundamental_near_taut_string(static_track):
+    """Span-3 fundamental vs the taut string 1/(2L) sqrt(T/rho): within 5 % (sag raises a
+    symmetric mode by a few %; the paper's 3.7 Hz)."""
+    tr = static_track
+    track = load_track()
+    f_string = math.sqrt(tr.static_tension_n[2] / track.density_kg_per_m) / (2 * tr.span_lengths_m[2])
+    assert tr.span_fundamental_hz[2] == pytest.approx(f_string, rel=0.05)
+    assert np.argmin(tr.span_fundamental_hz) == 2
+
+
+def test_damping_calibrated_on_span_fundamentals(static_track):
+    """Damped eigenvalues of the linearised running-track damping: the mode at each span's
+    calibrated fundamental has zeta = 5 % within 0.5 % (transverse share of that mode < 1 for
+    spans 1 and 5, which are coupled to the lower run: those two are only checked to be damped)."""
+    dc = R.damping_check(static_track)
+    f = np.array(dc["frequency_hz"])
+    z = np.array(dc["damping_ratio"])
+    for span in (2, 3, 4):
+        k = np.argmin(np.abs(f - static_track.span_fundamental_hz[span - 1]))
+        assert z[k] == pytest.approx(0.05, abs=0.005), (span, f[k], z[k])
+    assert np.all(z[:10] > 0.005)
+
+
+def test_running_tension_stays_near_p0(short_run):
+    """Running tensioner then lock: the length-weighted mean free-span tension averaged over the
+    steady window is P0 within 2 %.  Polygonal action also changes the span lengths between the
+    wheel polygons at the pitch-passing rate (the longitudinal part of eqs (19)-(22)), i.e. a
+    dynamic tension EA dL / L of ~10-25 kN at 4 mph: instantaneous mean tension stays within 20 %
+    of P0 and no station goes slack (> 0.4 P0) or exceeds 1.6 P0."""
+    tr, res = short_run
+    p0 = load_circuit().static_tension_n
+    m = R.steady_window(res, STEADY_S)
+    assert np.mean(res.mean_span_tension_n[m]) == pytest.approx(p0, rel=0.02)
+    after = res.time_s > 1.0
+    assert np.all(np.abs(res.mean_span_tension_n[after] / p0 - 1) < 0.20)
+    assert np.all(res.station_tension_n[after] > 0.4 * p0)
+    assert np.all(res.station_tension_n[after] < 1.6 * p0)
+
+
+def test_pitch_passing_in_spectrum(short_run):
+    """The pitch-passing frequency V / L_run appears: the largest spectral peak of the span with
+    the largest response lies within one frequency bin of it (or of its 2nd harmonic), and the
+    harmonic amplitude at Omega is > 10 x the spectrum median."""
+    tr, res = short_run
+    fpp = res.pitch_passing_hz
+    assert fpp == pytest.approx(SPEED_MPH * MPH / tr.running_pitch_m)
+    st = R.steady_amplitudes(res, STEADY_S)
+    span = int(np.argmax(st["midspan_transverse_amplitude_m"]))
+    f, a = R.spectrum(res, STEADY_S, span)
+    df = f[1] - f[0]
+    peak = f[np.argmax(a[1:]) + 1]
+    assert min(abs(peak - fpp), abs(peak - 2 * fpp)) <= 1.01 * df
+    assert st["midspan_transverse_amplitude_m"][span] > 10 * np.median(a)
+    assert st["midspan_transverse_amplitude_m"][span] > 1e-3
+
+
+def test_no_pitch_lost_and_seating(short_run):
+    """Every pin stays within 5 cm of the static belt path (sag + polygon + vibration), the
+    idler and sprocket always carry seated pins, and pins did engage (the chain ran around)."""
+    tr, res = short_run
+    assert np.max(res.max_path_deviation_m) < 0.05
+    assert np.all(res.seated_count[:, R.IDLER] >= 2)
+    assert np.all(res.seated_count[:, R.SPROCKET] >= 2)
+    travelled_pitches = SPEED_MPH * MPH * (DURATION_S - 0.5 * tr.params.ramp_time_s) / tr.running_pitch_m
+    assert res.engagements >= 3 * travelled_pitches  # front rw, idler, sprocket, rear rw at least
+
+
+def test_energy_bounded(short_run):
+    """Kinetic energy of the pitches in the steady part is within [0.5, 2] x the rigid-loop value
+    1/2 M V^2 (the polygonal speed fluctuation and vibration move it by tens of %) and does not
+    grow (last 0.6 s max <= 1.1 x the previous 0.6 s max)."""
+    tr, res = short_run
+    v = SPEED_MPH * MPH
+    nominal = 0.5 * tr.chain.pitch_mass_kg * tr.n_pins * v * v
+    t = res.time_s
+    late = res.kinetic_energy_j[t > DURATION_S - 0.6]
+    early = res.kinetic_energy_j[(t > DURATION_S - 1.2) & (t <= DURATION_S - 0.6)]
+    assert np.all(late > 0.5 * nominal) and np.all(late < 2.0 * nominal)
+    assert late.max() <= 1.1 * early.max()
+
+
+def test_divergence_raises_trackvib_error():
+    """A far too large time step: the run must stop with a TrackvibError naming what to try."""
+    tr = R.build_running_track()
+    with pytest.raises(TrackvibError, match="try"):
+        R.simulate(tr, 6 * MPH, 1.0, time_step_s=2e-2, ramp_time_s=0.05)
+
+
+def test_bad_input():
+    tr = R.build_running_track()
+    with pytest.raises(TrackvibError, match="speed"):
+        R.simulate(tr, -1.0, 1.0)
+    with pytest.raises(TrackvibError, match="speed_mph"):
+        R.run_speed_case({"speed_mph": 0.0})
