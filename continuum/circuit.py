@@ -564,13 +564,40 @@ def _refine_quasi_static(chain, lo, hi, rtol):
         def f(w):
             return _quasi_static_determinant(chain, w)
         l, h = lo[coupled], hi[coupled]
-        out[coupled] = _illinois(f, l, h, f(l), f(h), rtol)
+        out[coupled] = _illinois_or_bisect(f, lambda w: _quasi_static_count(chain, w)[0], l, h, rtol)
     return list(out)
+
+
+def _bisect_count(count, lo, hi, rtol):
+    """Bisection on the exact count: the root is where count(w) steps up by one (vectorised)."""
+    lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
+    n_lo = count(lo)
+    for _ in range(200):
+        active = (hi - lo) > rtol * hi
+        if not np.any(active):
+            break
+        mid = 0.5 * (lo + hi)
+        up = count(mid) > n_lo
+        hi = np.where(active & up, mid, hi)
+        lo = np.where(active & ~up, mid, lo)
+    return 0.5 * (lo + hi)
+
+
+def _illinois_or_bisect(f, count, lo, hi, rtol):
+    """Illinois where f changes sign over the isolating bracket, count bisection elsewhere."""
+    flo, fhi = f(lo), f(hi)
+    out = np.empty(lo.shape)
+    sign_change = np.sign(flo) * np.sign(fhi) < 0
+    if np.any(sign_change):
+        out[sign_change] = _illinois(f, lo[sign_change], hi[sign_change], flo[sign_change], fhi[sign_change], rtol)
+    if np.any(~sign_change):  # not expected; the exact count still pins the root
+        out[~sign_change] = _bisect_count(count, lo[~sign_change], hi[~sign_change], rtol)
+    return out
 
 
 def _refine_subdivision(sub, lo, hi, nlo, rtol):
     # det of the pole-free assembled stiffness changes sign exactly once in an isolating bracket
-    return list(_illinois(sub.determinant, lo, hi, sub.determinant(lo), sub.determinant(hi), rtol))
+    return list(_illinois_or_bisect(sub.determinant, sub.count, lo, hi, rtol))
 
 
 # ----------------------------------------------------------------------------- null vectors
@@ -578,9 +605,10 @@ def null_vectors(chain: SpanChain, omega_rad_s, multiplicity: int = 1,
                  stretching: str = "quasi-static", all_vectors: bool = False):
     """Coefficient vector(s) a with R(w) a = 0 at a natural frequency.
 
-    Taken from the smallest right singular vectors of R with its columns scaled to unit norm
-    at this one frequency (scaling the columns for the null vector is harmless; it is only the
-    *determinant* of a column-normalised R that loses the antisymmetric roots).
+    Taken from the smallest right singular vectors of R itself (its columns are O(1) in the
+    documented units).  R's columns are *not* normalised at the root: at an antisymmetric span
+    root the A_i column vanishes identically (that column *is* the null vector), and dividing
+    it by its norm would turn round-off into an O(1) column (the paper-notes trap).
 
     Returns
     -------
@@ -589,10 +617,8 @@ def null_vectors(chain: SpanChain, omega_rad_s, multiplicity: int = 1,
     columns, in descending singular value (the null vectors last).
     """
     r = chain_matrix(chain, omega_rad_s, stretching)
-    col = np.linalg.norm(r, axis=-2, keepdims=True)
-    col[col == 0] = 1.0
-    _, sv, vt = np.linalg.svd(r / col)
-    v = np.swapaxes(vt, -1, -2) / np.swapaxes(col, -1, -2)
+    _, sv, vt = np.linalg.svd(r)
+    v = np.swapaxes(vt, -1, -2)
     if all_vectors:
         return v
     return v[:, -multiplicity:], sv

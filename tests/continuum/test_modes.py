@@ -181,3 +181,21 @@ def test_bad_circuit_parameters(circuit, field, value):
 def test_bad_variant(circuit):
     with pytest.raises(TrackvibError, match="stretching"):
         modes.circuit_modes(circuit, 10.0, "semi-dynamic")
+
+
+def test_orthogonality_holds_up_to_100_hz(circuit):
+    # 76 modes incl. a veering span-2/span-4 pair 8e-8 apart and many antisymmetric span modes,
+    # whose A_i column of R vanishes at the root (column normalisation would destroy them)
+    m = modes.circuit_modes(circuit, 100.0, certify=False)
+    assert m.n_modes > 70
+    assert np.max(np.abs(m.orthogonality() - np.eye(m.n_modes))) <= 1e-8
+    # an antisymmetric span-3 mode: V = sin(2 pi S / L3) in span 3 only, no tension, wheels at rest
+    c, l3 = m.chain.spans[2].transverse_wave_speed_m_s, m.chain.spans[2].length_m
+    j = int(np.argmin(np.abs(m.frequencies_hz - c / l3)))
+    s = np.linspace(0, l3, 11)
+    _, v, t = m.fields(j, 3, s)
+    exact = np.sin(2 * np.pi * s / l3)
+    amp = v @ exact / (exact @ exact)
+    np.testing.assert_allclose(v, amp * exact, atol=1e-10)
+    assert 0.99 < abs(amp) < 1.01  # peak-normalised on the 51-point sampling grid
+    assert np.max(np.abs(m.wheel_rotations_rad[:, j])) < 1e-10 and np.max(np.abs(t)) < 1e-3
