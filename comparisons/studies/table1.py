@@ -450,6 +450,10 @@ def run(ctx):
     ci_l = full.ci["span_length_m"]
     ci_k = full.ci["bending_stiffness_nm_per_rad"]
     pitch_id = full.span_length_m / base.pitches
+    rod_length = math.sqrt(base.track.ea_n / base.track.density_kg_per_m) / (2 * meas[N_TRANSVERSE])
+    transverse_only = identify(meas[:N_TRANSVERSE], sig[:N_TRANSVERSE], settings=s,
+                               model=lambda length, kt: multibody_table1_hz(length, kt)[:N_TRANSVERSE])
+    kt_free_length = transverse_only.span_length_m
     findings = (
         f"With k_t = 0 at the inferred span length {base.span_length_m:.4g} m the pinned chain gives "
         f"f1-f4 = {', '.join(f'{v:.2f}' for v in mb0[:4])} Hz against the measured "
@@ -463,11 +467,15 @@ def run(ctx):
         f"{pitch_id:.4f} m) and k_t = {full.bending_stiffness_nm_per_rad:.0f} N m/rad (CI {ci_k[0]:.0f}-{ci_k[1]:.0f}; "
         f"the two estimates are correlated, r = {full.correlation:.2f}); "
         f"intervals from the Jacobian scaled by the residual variance (chi2 = {full.chi2:.1f} on {full.dof} dof, "
-        f"reduced {full.reduced_chi2:.1f}: the model cannot meet the assumed accuracy). Residuals (model - measured): "
-        f"{', '.join(f'{v:+.2f}' for v in full.residual_hz)} Hz. The 110 Hz longitudinal mode and the transverse set "
-        f"disagree on the length: the rod value sqrt(EA/rho)/(2L) = 110 Hz needs L = "
-        f"{math.sqrt(base.track.ea_n / base.track.density_kg_per_m) / (2 * meas[4]):.3f} m, the transverse modes "
-        f"{full.span_length_m:.2f} m; with the assumed sigmas the transverse modes win (weighting the longitudinal mode "
+        f"reduced {full.reduced_chi2:.1f}"
+        f"{': the model cannot meet the assumed accuracy' if full.reduced_chi2 > 2 else ''}). Residuals (model - measured): "
+        f"{', '.join(f'{v:+.2f}' for v in full.residual_hz)} Hz. The {meas[N_TRANSVERSE]:.0f} Hz longitudinal mode and the transverse set "
+        f"disagree on the length: the rod value sqrt(EA/rho)/(2L) = {meas[N_TRANSVERSE]:.0f} Hz needs L = "
+        f"{rod_length:.3f} m, the transverse modes "
+        f"{kt_free_length:.3f} m (fitted to f1-f4 alone, k_t = {transverse_only.bending_stiffness_nm_per_rad:.0f} N m/rad); "
+        f"jointly {full.span_length_m:.3f} m: with the assumed sigmas the "
+        f"{'transverse modes win' if abs(full.span_length_m - rod_length) > abs(full.span_length_m - kt_free_length) else 'longitudinal mode wins'}"
+        f" (weighting the longitudinal mode "
         f"with sigma {sig_tight[N_TRANSVERSE]:g} Hz gives L = {tight.span_length_m:.3f} m, k_t = "
         f"{tight.bending_stiffness_nm_per_rad:.0f} N m/rad, chi2 = {tight.chi2:.0f}). The identified k_t grows with the "
         f"assumed length (from {prof_df['bending_stiffness_nm_per_rad'].iloc[0]:.0f} N m/rad at {lengths[0]:.3f} m to "
@@ -490,7 +498,7 @@ def run(ctx):
                       "scaled by chi2/dof; Student-t intervals",
             "assumed_sigma_hz": [float(v) for v in sig], "longitudinal_source": lsource,
             "fit": full.to_dict(), "kt_at_inferred_length": kt_only.to_dict(), "length_with_kt0": length_only.to_dict(),
-            "tight_longitudinal_sigma": tight.to_dict()},
+            "tight_longitudinal_sigma": tight.to_dict(), "transverse_only": transverse_only.to_dict()},
         "table1_kt_vs_length": _records(prof_df),
         "table1_anomalies": _records(anom_df),
     }
