@@ -179,8 +179,9 @@ def loop_layout(geometry: TrackGeometry, pitches: int) -> list:
     ----------
     geometry : TrackGeometry
     pitches : int
-        Pitch count of the closed loop; segment counts by largest remainder of
-        segment length / (loop length / pitches), at least 2 each (the chain builder's minimum).
+        Pitch count of the closed loop.  Free spans and wrap arcs get the nearest integer of
+        segment length / (loop length / pitches), at least 2 (the chain builder's minimum); the
+        ground run (held on the ground) takes the remainder.
 
     Returns
     -------
@@ -227,7 +228,14 @@ def loop_layout(geometry: TrackGeometry, pitches: int) -> list:
         else:
             lengths.append(r[arcs[name][0]] * wrap[arcs[name][0]])
     pitch = sum(lengths) / pitches
-    counts = _largest_remainder(np.array(lengths) / pitch, pitches)
+    exact = np.array(lengths) / pitch
+    # free spans and wrap arcs: nearest integer (>= 2); the ground run (held, no dynamics) takes
+    # up the remainder so that the loop keeps ``pitches`` pitches
+    counts = np.maximum(np.rint(exact).astype(int), 2)
+    ground = SEGMENTS.index("lower_run")
+    counts[ground] = pitches - (counts.sum() - counts[ground])
+    if counts[ground] < 2:
+        counts = _largest_remainder(exact, pitches)
     segments = []
     for name, n, length in zip(SEGMENTS, counts, lengths):
         if name in straight:
