@@ -1045,17 +1045,17 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
             aa = np.vstack([aaf, aar])
         else:
             aa = second_derivative(a, h)
-    r = simulate(model, h, a, accelerations_m_s2=aa, input_matrix=g)
-    y = r.outputs
     f_poly = None
+    harmonic = None
     if speed_m_s is not None:
         # the vehicle has been running at this speed: polygonal action in steady state (exact)
         v = check_positive("speed", speed_m_s, "m/s")
         sites = polygonal_sites_from_geometry(geometry) if sites is None else sites
         omega = polygonal_frequency_rad_s(v, sites.pitch_length_m)
         f_poly = float(omega / (2 * np.pi))
-        amp = model.harmonic_amplitudes(f_poly, polygonal_phasors(sites))[0]      # (10,)
-        phase = omega * t
-        y += np.column_stack([amp.real, -amp.imag]) @ np.vstack([np.cos(phase), np.sin(phase)])
+        y_poly = model.harmonic_amplitudes(f_poly, polygonal_phasors(sites))[0]               # (10,)
+        harmonic = (y_poly * np.exp(1j * omega * t[0]), omega)   # simulate counts time from t[0]
+    r = simulate(model, h, a, accelerations_m_s2=aa, input_matrix=g, steady_harmonic=harmonic)
+    y = r.outputs
     return RoadarmResponse(t, a[0], a[1], y[:5], y[5:],
                            None if speed_m_s is None else float(speed_m_s), f_poly, model.mode_count)

@@ -25,6 +25,10 @@ from .errors import TrackvibError, check_positive
 from .forcing import ModalForcedModel
 
 
+#: Samples per block of the time loop (keeps the working set in cache; results do not depend on it).
+_BLOCK = 4096
+
+
 @dataclass(frozen=True)
 class DiscreteModalFilters:
     """Second-order discrete filters per mode for a time step (FOH-exact).
@@ -171,7 +175,8 @@ def second_derivative(signal, time_step_s: float, window_s: float = 0.011, polyo
 
 def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
              filters: DiscreteModalFilters | None = None, accelerations_m_s2: np.ndarray | None = None,
-             acceleration_term: bool = True, input_matrix: np.ndarray | None = None) -> TimeResponse:
+             acceleration_term: bool = True, input_matrix: np.ndarray | None = None,
+             steady_harmonic: tuple | None = None) -> TimeResponse:
     """Response of the N-mode model to sampled boundary displacements.
 
     Parameters
@@ -193,6 +198,9 @@ def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
     input_matrix : ndarray (6, k), optional
         ``q = input_matrix @ inputs_m``: few signals driving the six inputs (e.g. the roadarm
         angles with :func:`continuum.forcing.roadarm_input_matrix`); saves work and memory.
+    steady_harmonic : (ndarray (10,) complex, float), optional
+        ``(Y, Omega)``: add the steady-state harmonic output ``Re(Y e^{i Omega t})`` (e.g. the
+        polygonal action of a vehicle running at constant speed), by superposition.
 
     Returns
     -------
@@ -217,28 +225,51 @@ def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
     n0 = (w**2)[:, None] * g - p          # coefficient of s^0 in the numerator, (N, k)
     n1 = (2 * z * w)[:, None] * g         # coefficient of s^1
     proportional = not np.any(p)
-    r0 = n0 @ s                           # (N, T)
-    r1 = None if proportional else n1 @ s
-    beta = np.empty_like(r0)
-    for j in range(len(w)):               # loop over modes only; lfilter runs the time recursion
-        a = filters.a[j]
-        if proportional:
-            # n1 = (2 zeta / w) n0: one filter with numerator (2 zeta w s + w^2) / w^2 on r0
-            b = filters.b_displacement[j] + (2 * z / w[j]) * filters.b_velocity[j]
-            beta[j], _ = scipy.signal.lfilter(b, a, r0[j], zi=_steady_zi(b, a, r0[j, 0]))
-        else:
-            b0, b1 = filters.b_displacement[j], filters.b_velocity[j]
-            y0, _ = scipy.signal.lfilter(b0, a, r0[j], zi=_steady_zi(b0, a, r0[j, 0]))
-            y1, _ = scipy.signal.lfilter(b1, a, r1[j], zi=_steady_zi(b1, a, r1[j, 0]))
-            beta[j] = y0 + y1
-    # y = C_s q + C_m (b~ - G q) = (C_s - C_m G) q + C_m b~
-    y = ((model.static_output @ mix) - model.modal_output @ g) @ s
-    y += model.modal_output @ beta
+    acc = None
     if acceleration_term and model.has_acceleration_term:
         acc = second_derivative(s, filters.time_step_s) if accelerations_m_s2 is None else \
             np.asarray(accelerations_m_s2, dtype=float)
         if acc.shape != s.shape:
             raise TrackvibError(f"accelerations must have the shape of the inputs {s.shape}, got {acc.shape}")
-        y += (model.acceleration_output @ mix) @ acc
+    # per-mode filter coefficients; initial states: at rest in the static configuration of s[:, 0]
+    if proportional:   # n1 = (2 zeta / w) n0: one filter (2 zeta w s + w^2) / w^2 on r0 = n0 s
+        num = [(filters.b_displacement[j] + (2 * z / w[j]) * filters.b_velocity[j],) for j in range(len(w))]
+        drive = [(n0,)] * len(w)
+    else:
+        num = [(filters.b_displacement[j], filters.b_velocity[j]) for j in range(len(w))]
+        drive = [(n0, n1)] * len(w)
+    zi = [[_steady_zi(bb, filters.a[j], float(nn[j] @ s[:, 0])) for bb, nn in zip(num[j], drive[j])]
+          for j in range(len(w))]
+    # y = C_s q + C_m (b~ - G q) + R q'' = (C_s - C_m G) q + C_m b~ + R q''
+    feed = (model.static_output @ mix) - model.modal_output @ g
+    acc_out = None if acc is None else model.acceleration_output @ mix
+    harmonic = None
+    if steady_harmonic is not None:
+        amp = np.asarray(steady_harmonic[0], dtype=complex)
+        if amp.shape != (model.modal_output.shape[0],):
+            raise TrackvibError(f"steady_harmonic amplitudes must have shape ({model.modal_output.shape[0]},)")
+        harmonic = (np.column_stack([amp.real, -amp.imag]), None, float(steady_harmonic[1]))
+    n_t = s.shape[1]
+    beta = np.empty((len(w), n_t))
+    y = np.empty((model.modal_output.shape[0], n_t))
+    for k0 in range(0, n_t, _BLOCK):    # blocks stay in cache; lfilter state carried exactly
+        sl = slice(k0, min(n_t, k0 + _BLOCK))
+        sb = s[:, sl]
+        r = [n0 @ sb] if proportional else [n0 @ sb, n1 @ sb]
+        for j in range(len(w)):         # loop over modes only; lfilter runs the time recursion
+            a = filters.a[j]
+            out, zi[j][0] = scipy.signal.lfilter(num[j][0], a, r[0][j], zi=zi[j][0])
+            if not proportional:
+                out2, zi[j][1] = scipy.signal.lfilter(num[j][1], a, r[1][j], zi=zi[j][1])
+                out = out + out2
+            beta[j, sl] = out
+        yb = y[:, sl]
+        np.matmul(feed, sb, out=yb)
+        yb += model.modal_output @ beta[:, sl]
+        if acc_out is not None:
+            yb += acc_out @ acc[:, sl]
+        if harmonic is not None:
+            phase = harmonic[2] * (np.arange(sl.start, sl.stop) * filters.time_step_s)
+            yb += harmonic[0] @ np.vstack([np.cos(phase), np.sin(phase)])
     t = np.arange(s.shape[1]) * filters.time_step_s
     return TimeResponse(t, y, beta, s, g, model.output_names)
