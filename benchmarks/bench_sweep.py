@@ -5,10 +5,13 @@ accuracy study, :func:`comparisons.studies.accuracy.sweep`: spans of 3-60 pitche
 k_t = 0 and the identified-k_t family; ``--quick``: the report's quick subset), and
 ``lambda_sweep_speedup`` = serial / Dask (issue 9 expects >= 1.6 on 2 cores).  The cluster is
 started and warmed (exudyn imported in the workers) outside the timing; both runs are checked to
-give identical results.
+give identical results.  ``lambda_sweep_load_average`` (the 1-minute load average after the runs)
+is recorded beside the ratio: on a machine busy with other work the ratio is not a property of
+the code.
 """
 from __future__ import annotations
 
+import os
 import sys
 
 _STATE = {}
@@ -69,5 +72,8 @@ def extras(results: dict) -> dict:
     if _STATE.get("serial") != _STATE.get("dask"):
         raise RuntimeError("lambda sweep: Dask results differ from the serial run")
     speedup = results["lambda_sweep_serial_s"] / results["lambda_sweep_dask2_s"]
-    print(f"lambda_sweep_speedup = {speedup:.2f} (serial / 2 Dask workers; expected >= 1.6)", file=sys.stderr)
-    return {"lambda_sweep_speedup": speedup}
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"lambda_sweep_speedup = {speedup:.2f} (serial / 2 Dask workers; expected >= 1.6; "
+          f"1-min load average {load:.1f} on {os.cpu_count()} cores)", file=sys.stderr)
+    # the load average says whether the machine was quiet: the ratio is meaningless on a loaded machine
+    return {"lambda_sweep_speedup": speedup, "lambda_sweep_load_average": load}
