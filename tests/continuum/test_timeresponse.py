@@ -154,3 +154,15 @@ def test_roadarm_response_rejects_bad_histories():
         forcing.roadarm_time_response(circuit, t, np.zeros(3), np.zeros(4))
     with pytest.raises(TrackvibError, match="speed"):
         forcing.roadarm_time_response(circuit, np.arange(40) * 1e-3, np.zeros(40), np.zeros(40), speed_m_s=-1.0)
+
+
+def test_block_size_does_not_change_the_result(model, monkeypatch):
+    # the filter state is handed over exactly between blocks: identical to one block up to round-off
+    rng = np.random.default_rng(5)
+    h = 1e-3
+    q = np.cumsum(rng.normal(size=(6, 10007)), axis=1) * 1e-5
+    monkeypatch.setattr(timeresponse, "_BLOCK", 10**7)
+    one = timeresponse.simulate(model, h, q).outputs
+    monkeypatch.setattr(timeresponse, "_BLOCK", 1000)
+    many = timeresponse.simulate(model, h, q).outputs
+    np.testing.assert_allclose(many, one, rtol=0, atol=1e-12 * np.abs(one).max())
