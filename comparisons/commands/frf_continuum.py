@@ -34,13 +34,13 @@ def run(args) -> dict:
     fmax = DEFAULT_FMAX_HZ[case] if args.fmax is None else args.fmax
     f = forcing.check_frequencies(args.fmin, fmax, args.points)
     damping = forcing.check_damping(args.damping)
+    modes = check_int("--modes", args.modes, 1)
     if case == "test-span":
         check_choice("--input for --case test-span", inp, ("actuator",))
         if args.direction != "longitudinal":
             raise TrackvibError("--direction for --case test-span must be longitudinal (the actuator moves along the span)")
         return _test_span(f, damping, amplitude)
     check_choice("--input for --case circuit", inp, ("front-roadwheel", "rear-roadwheel"))
-    modes = check_int("--modes", args.modes, 1)
     circuit = params.load_circuit()
     r = forcing.harmonic_response(circuit, f, inp, args.direction, amplitude, modes, damping)
     basis = forcing.circuit_basis(circuit, modes)
