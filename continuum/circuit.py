@@ -384,26 +384,47 @@ class _Subdivision:
 
     def inertia_and_det(self, w):
         """(number of negative eigenvalues, determinant) of the scaled stiffness, per w."""
+        w = np.asarray(w, dtype=float)
         diag, off = self.blocks(w)
         neg = np.zeros(w.shape, dtype=int)
         det = np.ones(w.shape)
         if self.n_nodes == 0:
             return neg, det
+        broken = np.zeros(w.shape, dtype=bool)
         p = diag[0]
-        for n in range(self.n_nodes):
-            d = p[..., 0, 0] * p[..., 1, 1] - p[..., 0, 1] * p[..., 1, 0]
-            tr = p[..., 0, 0] + p[..., 1, 1]
-            neg += (d < 0).astype(int) + 2 * ((d > 0) & (tr < 0)).astype(int)
-            det = det * d
-            if n < self.n_nodes - 1:
-                inv = np.empty_like(p)
-                inv[..., 0, 0] = p[..., 1, 1] / d
-                inv[..., 1, 1] = p[..., 0, 0] / d
-                inv[..., 0, 1] = -p[..., 0, 1] / d
-                inv[..., 1, 0] = -p[..., 1, 0] / d
-                b = off[n]
-                p = diag[n + 1] - np.swapaxes(b, -1, -2) @ inv @ b
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            for n in range(self.n_nodes):
+                d = p[..., 0, 0] * p[..., 1, 1] - p[..., 0, 1] * p[..., 1, 0]
+                tr = p[..., 0, 0] + p[..., 1, 1]
+                neg += (d < 0).astype(int) + 2 * ((d > 0) & (tr < 0)).astype(int)
+                det = det * d
+                broken |= ~np.isfinite(d) | (d == 0)
+                if n < self.n_nodes - 1:
+                    inv = np.empty_like(p)
+                    inv[..., 0, 0] = p[..., 1, 1] / d
+                    inv[..., 1, 1] = p[..., 0, 0] / d
+                    inv[..., 0, 1] = -p[..., 0, 1] / d
+                    inv[..., 1, 0] = -p[..., 1, 0] / d
+                    b = off[n]
+                    p = diag[n + 1] - np.swapaxes(b, -1, -2) @ inv @ b
+        if np.any(broken):
+            # a leading block is exactly singular at this w (commensurate pieces): no-pivot LDL
+            # breaks down although K itself is regular; count on the assembled matrix instead
+            lam = np.linalg.eigvalsh(self._dense(diag[:, broken], off[:, broken]))
+            neg[broken] = np.sum(lam < 0, axis=-1)
+            det[broken] = np.prod(lam, axis=-1)
         return neg, det
+
+    def _dense(self, diag, off):
+        """Assembled (..., 2 n_nodes, 2 n_nodes) matrix from the blocks."""
+        n = self.n_nodes
+        k = np.zeros(diag.shape[1:-2] + (2 * n, 2 * n))
+        for i in range(n):
+            k[..., 2 * i:2 * i + 2, 2 * i:2 * i + 2] = diag[i]
+            if i < n - 1:
+                k[..., 2 * i:2 * i + 2, 2 * i + 2:2 * i + 4] = off[i]
+                k[..., 2 * i + 2:2 * i + 4, 2 * i:2 * i + 2] = np.swapaxes(off[i], -1, -2)
+        return k
 
     def count(self, w):
         return self.inertia_and_det(w)[0]

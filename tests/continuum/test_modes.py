@@ -199,3 +199,31 @@ def test_orthogonality_holds_up_to_100_hz(circuit):
     np.testing.assert_allclose(v, amp * exact, atol=1e-10)
     assert 0.99 < abs(amp) < 1.01  # peak-normalised on the 51-point sampling grid
     assert np.max(np.abs(m.wheel_rotations_rad[:, j])) < 1e-10 and np.max(np.abs(t)) < 1e-3
+
+
+def test_exactly_repeated_roots(circuit):
+    # spans 2 and 4 of equal length: their antisymmetric modes coincide exactly (multiplicity 2);
+    # the count resolves both, the shapes are independent and mass-orthogonal
+    p = dataclasses.replace(circuit, span_lengths_m=(1.03, 1.7, 2.95, 1.7, 0.98))
+    m = modes.circuit_modes(p, 20.0)
+    c = m.chain.spans[1].transverse_wave_speed_m_s / 1.7
+    hits = np.flatnonzero(np.abs(m.frequencies_hz / c - 1) < 1e-12)
+    assert hits.size == 2
+    assert np.max(np.abs(m.orthogonality() - np.eye(m.n_modes))) <= 1e-8
+    assert set(m.dominant_span[hits]) == {2, 4}
+
+
+@settings(max_examples=15, deadline=None)
+@given(length=st.floats(0.3, 4.0), tension=st.floats(1e4, 3e5), density=st.floats(20.0, 400.0),
+       ea=st.floats(5e5, 1e8), inclination=st.floats(-1.2, 1.2))
+def test_property_single_span_matches_irvine(length, tension, density, ea, inclination):
+    # any valid span: the element (subdivision count + refinement) reproduces Irvine to 1e-8
+    track = dataclasses.replace(params.load_track(), ea_n=ea, density_kg_per_m=density)
+    span = SpanElement.from_track(track, tension, length, inclination)
+    fmax = 6.5 * span.transverse_wave_speed_m_s / (2 * length)  # about six modes
+    chain = SpanChain((span,))
+    from continuum.circuit import natural_frequencies
+    w = natural_frequencies(chain, fmax, method="subdivision")
+    f, _ = irvine_frequencies_hz(span, fmax)
+    assert w.size == f.size
+    np.testing.assert_allclose(w / (2 * math.pi), f, rtol=1e-8)
