@@ -101,6 +101,7 @@ class RunningParameters:
     release_force_n: float
     ground_release_force_n: float
     rearm_distance_m: float
+    ground_longitudinal_damping_n_s_per_m: float
     engagement_margin_pitch_angles: float
     tensioner_direction: tuple
     tensioner_travel_m: float
@@ -119,6 +120,7 @@ class RunningParameters:
 
     def __post_init__(self):
         for name in ("roadwheel_inertia_kg_m2", "wheel_translational_mass_kg", "seat_stiffness_factor",
+                     "ground_longitudinal_damping_n_s_per_m",
                      "tensioner_travel_m", "tension_relative_tolerance", "running_tensioner_time_constant_s",
                      "damper_lever_m", "time_step_s", "ramp_time_s", "settle_time_s", "window_min_s",
                      "sample_rate_hz", "pin_path_band_m"):
@@ -642,10 +644,22 @@ def _prescribed_coordinates(tr):
 def _calibrate_damping(tr):
     """Per-span transverse dashpot c_i = 2 zeta omega_i m_pitch from the linearised modes."""
     mbs = tr.mbs
-    sysl = linearized_system(mbs, _prescribed_coordinates(tr))
-    modes = linear_modes(sysl, fmax_hz=40.0)
     q0 = np.asarray(mbs.systemData.GetODE2Coordinates())
     pins = tr.pin_positions(q0)
+    # the lower run is held along the ground by its co-moving dashpots in the running model: for
+    # the undamped calibration modes hold it by stiff x springs (temporarily, at zero force)
+    ks = tr.params.seat_stiffness_factor * tr.chain.bushing.radial_stiffness_n_per_m
+    held = np.nonzero(tr.state.ground)[0]
+    for j in held:
+        mbs.SetObjectParameter(int(tr.ground_connectors[j]), "stiffness", [ks, ks, 0.0])
+        mbs.SetObjectParameter(int(tr.ground_connectors[j]), "offset", [float(pins[j, 0]), 0.0, 0.0])
+    try:
+        sysl = linearized_system(mbs, _prescribed_coordinates(tr))
+        modes = linear_modes(sysl, fmax_hz=40.0)
+    finally:
+        for j in held:
+            mbs.SetObjectParameter(int(tr.ground_connectors[j]), "stiffness", [0.0, ks, 0.0])
+            mbs.SetObjectParameter(int(tr.ground_connectors[j]), "offset", [0.0, 0.0, 0.0])
     span = span_of_points(tr, pins)
     idx = tr.indices()["chain"]
     m = tr.chain.pitch_mass_kg
@@ -742,7 +756,8 @@ def _update_dampers(tr, pins, force=False):
             c, t = tr.region_origin[s - 1], tr.region_tangent[s - 1]
             anchor = c - lever * t
             mbs.SetMarkerParameter(int(tr.long_markers[j]), "localPosition", [float(anchor[0]), float(anchor[1]), 0.0])
-            mbs.SetObjectParameter(con, "damping", float(tr.longitudinal_damper_n_s_per_m))
+            c_long = tr.params.ground_longitudinal_damping_n_s_per_m if s == 6 else tr.longitudinal_damper_n_s_per_m
+            mbs.SetObjectParameter(con, "damping", float(c_long))
             mbs.SetObjectParameter(con, "velocityOffset", float(-tr.transport_speed_m_s))
             mbs.SetObjectParameter(con, "activeConnector", True)
         tr.long_region[j] = s
