@@ -3,6 +3,9 @@
 Each ``benchmarks/bench_<area>.py`` defines ``cases(quick: bool) -> list[dict]`` where a case is
 ``{"key": str, "setup": callable -> callable, "target_s": float | None, "repeats": int}``:
 ``setup()`` builds inputs outside the timing and returns the zero-argument function to time.
+Optional case keys: ``"warmup": False`` (no untimed first call: for runs of minutes) and
+``"value": "returned"`` (the figure is the number the function returns, e.g. a wall time per
+simulated second measured inside it, instead of the call's wall time).
 Times are medians of the repeats, measured in this one run; compare ratios, not absolute
 seconds (2-core noisy machine).  ``extras(results) -> dict`` (optional) derives ratios etc.
 """
@@ -30,13 +33,15 @@ def _modules():
 
 def time_case(case) -> float:
     fn = case["setup"]()
-    fn()  # warm-up (imports, caches)
-    times = []
+    if case.get("warmup", True):
+        fn()  # warm-up (imports, caches)
+    values = []
     for _ in range(case.get("repeats", 5)):
         t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        out = fn()
+        elapsed = time.perf_counter() - t0
+        values.append(float(out) if case.get("value") == "returned" else elapsed)
+    return statistics.median(values)
 
 
 def run(quick=False, progress=True) -> dict:
@@ -63,6 +68,9 @@ def table(results: dict) -> str:
         if key in ("targets_s", "machine"):
             continue
         tgt = results["targets_s"].get(key)
+        if not isinstance(val, (int, float)):
+            lines.append(f"{key:36s} {val}")
+            continue
         lines.append(f"{key:36s} {val:12.4g} {'' if tgt is None else f'{tgt:10.3g}'}")
     return "\n".join(lines)
 

@@ -318,8 +318,8 @@ def time_domain_check(frequency_hz: float, amplitude_m: float = 1.0e-3, *, zeta_
     s.timeIntegration.generalizedAlpha.spectralRadius = 0.8
     s.timeIntegration.newton.useModifiedNewton = True
     s.timeIntegration.newton.relativeTolerance = 1e-8
-    s.solutionSettings.writeSolutionToFile = False
-    s.solutionSettings.sensorsWritePeriod = step
+    s.solution.file.write = False
+    s.solution.sensors.writePeriod = step
     s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     with li.quiet_exudyn():
         mbs.SolveDynamic(s)

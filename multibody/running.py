@@ -85,7 +85,8 @@ IDLER, SPROCKET, FRONT_RW, REAR_RW = 1, 4, 0, 5
 ROLLERS = (2, 3)
 LOWER_RUN_LINE = 5
 
-#: measured convergence study (time step), filled in from ``--convergence`` (see module docstring)
+#: measured convergence study (time step): ``python -m multibody.running --convergence`` prints
+#: this table; the figures below are from that run (see module docstring and data/running.toml)
 CONVERGENCE = {}
 
 
@@ -1243,3 +1244,66 @@ def polygonal_sweep(speeds_mph, sweeper=None, **case) -> "pandas.DataFrame":
         row["wall_time_s"] = r["wall_time_s"]
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def convergence_study(speeds_mph=(1.6, 5.0), time_steps_s=(1e-3, 5e-4, 2.5e-4), sweeper=None) -> "pandas.DataFrame":
+    """Time-step convergence of the steady amplitudes (the study behind ``time_step_s``).
+
+    Each speed is run at each step; for each step but the smallest, ``change_on_halving`` is the
+    largest change of a span's steady pitch-passing amplitude when the step is halved, relative to
+    the largest span amplitude at that speed (the 2 % criterion of data/running.toml).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (speed, step): ``speed_mph``, ``time_step_s``, ``amplitude_span1_m`` ..
+        ``amplitude_span5_m``, ``mean_span_tension_n``, ``wall_time_s``, ``rtf`` (wall time per
+        simulated second) and ``change_on_halving`` (NaN for the smallest step).
+    """
+    import pandas as pd
+    from comparisons.sweep import run_cases
+    steps = sorted((check_positive("time_step_s", h, "s") for h in time_steps_s), reverse=True)
+    cases = [{"speed_mph": float(v), "time_step_s": float(h)} for v in speeds_mph for h in steps]
+    results = run_cases(run_speed_case, cases, sweeper, desc="running-track step convergence")
+    rows = []
+    for r in results:
+        row = {"speed_mph": r["speed_mph"], "time_step_s": r["time_step_s"]}
+        for i in SPANS:
+            row[f"amplitude_span{i}_m"] = r["midspan_transverse_amplitude_m"][i - 1]
+        row["mean_span_tension_n"] = r["mean_span_tension_n"]
+        row["wall_time_s"] = r["wall_time_s"]
+        row["rtf"] = r["wall_time_s"] / r["simulated_s"]
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    cols = [f"amplitude_span{i}_m" for i in SPANS]
+    change = np.full(len(df), np.nan)
+    for v, g in df.groupby("speed_mph"):
+        g = g.sort_values("time_step_s", ascending=False)
+        a = g[cols].to_numpy()
+        for k in range(len(g) - 1):
+            if math.isclose(g["time_step_s"].iloc[k + 1] * 2.0, g["time_step_s"].iloc[k], rel_tol=1e-9):
+                change[g.index[k]] = float(np.max(np.abs(a[k] - a[k + 1])) / np.max(np.abs(a[k + 1])))
+    df["change_on_halving"] = change
+    return df
+
+
+def _main(argv=None):
+    import argparse
+    ap = argparse.ArgumentParser(prog="python -m multibody.running",
+                                 description="running-track studies (time-step convergence)")
+    ap.add_argument("--convergence", action="store_true", help="time-step convergence of the steady amplitudes")
+    ap.add_argument("--speeds", type=float, nargs="+", default=[1.6, 5.0], help="speeds, mph")
+    ap.add_argument("--steps", type=float, nargs="+", default=[1e-3, 5e-4, 2.5e-4], help="time steps, s")
+    args = ap.parse_args(argv)
+    if not args.convergence:
+        ap.error("nothing to do: pass --convergence")
+    from comparisons.sweep import Sweeper
+    import pandas as pd
+    with Sweeper.default(progress=True) as sw:
+        df = convergence_study(args.speeds, args.steps, sw)
+    with pd.option_context("display.width", 200, "display.max_columns", 20):
+        print(df.to_string(index=False, float_format=lambda x: f"{x:.5g}"))
+
+
+if __name__ == "__main__":
+    _main()
