@@ -47,9 +47,10 @@ half peak-to-peak.
 
 Convergence study (``python -m multibody.running --convergence``)
 ------------------------------------------------------------------
-Steady amplitudes at 1.6 and 5 mph with dt = 1e-3, 5e-4, 2.5e-4 s: see ``CONVERGENCE`` below
-(filled from the measured run; the chosen step is the one whose halving changes every span's
-steady amplitude by <= 2 % of the largest span amplitude).
+Steady amplitudes at 1.6 and 5 mph with dt = 1e-3, 5e-4, 2.5e-4 (and 1.25e-4 at 5 mph) s: see
+``CONVERGENCE`` below, measured.  The 2 % step-halving criterion holds at 1.6 mph; at 5 mph the
+amplitudes scatter by 2-4 % without a trend in the step (event quantisation of the seat switching
+and the residual start-up transient), so the chosen 5e-4 s is converged to that floor, not to 2 %.
 
 Public API
 ----------
@@ -85,9 +86,23 @@ IDLER, SPROCKET, FRONT_RW, REAR_RW = 1, 4, 0, 5
 ROLLERS = (2, 3)
 LOWER_RUN_LINE = 5
 
-#: measured convergence study (time step): ``python -m multibody.running --convergence`` prints
-#: this table; the figures below are from that run (see module docstring and data/running.toml)
-CONVERGENCE = {}
+#: Measured time-step convergence (``python -m multibody.running --convergence [--speeds ..]
+#: [--steps ..]``, 2026-12-17, this machine): steady pitch-passing amplitude per span (m) and the
+#: largest change on halving the step relative to the largest span amplitude.  At 1.6 mph the
+#: 2 % criterion holds from 1e-3 s; at 5 mph (span 5 near resonance) the amplitudes scatter by
+#: 2-4 % *without a trend* as the step is halved (5e-4: 2.1 %, 2.5e-4: 3.5 %), and a longer
+#: settling (7 s instead of 4.5 s) moves them by up to 1.1 %: a floor set by the per-step seat
+#: switching (engagement instants quantised to the step) and the residual start-up transient,
+#: not by the integrator.  5e-4 s is kept: within that floor of the smaller steps at half the cost.
+CONVERGENCE = {
+    "speed_mph": (1.6, 1.6, 1.6, 5.0, 5.0, 5.0, 5.0),
+    "time_step_s": (1e-3, 5e-4, 2.5e-4, 1e-3, 5e-4, 2.5e-4, 1.25e-4),
+    "amplitude_span3_m": (0.012311, 0.012447, 0.012346, 0.015369, 0.015242, 0.014661, 0.014740),
+    "amplitude_span5_m": (0.0067625, 0.0067358, 0.0067301, 0.038041, 0.040869, 0.041730, 0.040304),
+    "change_on_halving": (0.0109, 0.0082, None, 0.0692, 0.0206, 0.0354, None),
+    "rtf": (1.61, 2.59, 5.07, 2.06, 2.84, 5.42, 9.84),
+    "settle_7s_amplitude_span5_m": {"5e-4": 0.040442, "2.5e-4": 0.042156},
+}
 
 
 # ----------------------------------------------------------------------------- parameters

@@ -5,7 +5,9 @@ The roadarm histories alpha_1(t), alpha_5(t) come from the pitch-plane vehicle o
 module is the only place where the two models meet); they drive the ``--modes``-mode continuum
 model through eqs (17)-(18), with the polygonal action of the course speed superposed
 (eqs 19-23), stepped exactly at 1 kHz (:mod:`continuum.timeresponse`).  Outputs are resampled
-to ``--sample-rate``; peaks and RMS values are taken from the 1 kHz signals.
+to ``--sample-rate``; peaks and RMS values are taken from the 1 kHz signals.  The smallest
+clearance to the hull is ``[bump] hull_clearance_m`` (data/excitations.toml) minus the largest
+upward (V > 0) mid-span displacement, as for ``--model multibody``.
 """
 from __future__ import annotations
 
@@ -62,6 +64,8 @@ def run(args) -> dict:
         "peak_m": {str(i + 1): float(np.abs(v[i]).max()) for i in range(5)},
         "rms_m": {str(i + 1): float(np.sqrt(np.mean(v[i] ** 2))) for i in range(5)},
         "dynamic_tension_peak_n": {str(i + 1): float(np.abs(r.dynamic_tension_n[i]).max()) for i in range(5)},
+        "hull_clearance_m": float(course.hull_clearance_m),
+        "min_clearance_m": {str(i + 1): float(course.hull_clearance_m - v[i].max()) for i in range(5)},
     }
 
 

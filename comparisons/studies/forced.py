@@ -25,16 +25,19 @@ Both models on the same axes at matched damping (5 % modal damping, ``data/track
   (:func:`continuum.forcing.polygonal_response`, band for +-2 % pitch) against the running
   multibody track (:mod:`multibody.running`: polygonal action *emerging* from pitch-wheel
   engagement), simulated at the speeds where the pitch passing hits each span's lowest multibody
-  transverse mode (the running model's ``span_fundamental_hz``); the steady amplitude is the
-  first-harmonic (pitch-passing) amplitude fitted by least squares over whole pitch periods after
-  the settling time of ``data/running.toml``.  The running track costs minutes per speed, so it
-  runs only in the full report.
+  transverse mode (the running model's ``span_fundamental_hz``) and at the sweep speeds
+  ``FIG9_MULTIBODY_SWEEP_MPH`` (table ``fig9_multibody_sweep``: both models at the same speed);
+  the steady amplitude is the first-harmonic (pitch-passing) amplitude fitted by least squares
+  over whole pitch periods after the settling time of ``data/running.toml``.  The running track
+  costs ~20 s of one worker per speed, so it runs only in the full report.
 * **Fig 11** (sec 4.4.3): the bump course; roadarm histories alpha_1(t), alpha_5(t) from the
   pitch-plane vehicle (:func:`multibody.vehicle.roadarm_histories`), driving the continuum
   (eqs 17-18, polygonal action at the course speed superposed) for the whole course, and, in the
-  full report, the running multibody track with the same prescribed roadarm angles over the first
-  ``BUMP_MULTIBODY_WINDOW_S`` of the course, started after a steady-running lead-in; both compared
-  on that window (multibody fluctuation about its pre-bump running mean).
+  full report, the running multibody track with the same prescribed roadarm angles over the
+  whole course (``BUMP_MULTIBODY_WINDOW_S`` = None; a number truncates it), started after a
+  steady-running lead-in; both compared on that window (multibody fluctuation about its pre-bump
+  running mean).  Smallest clearance to the hull: ``hull_clearance_m`` of data/excitations.toml
+  minus the largest upward mid-span displacement.
 
 Shared, cached computations (the multibody FRFs, the running cases, the vehicle histories) are
 also used by the ``modecount`` and ``sensitivity`` studies: each is computed once per process.
@@ -65,8 +68,12 @@ BAND_SAMPLES = {True: 9, False: 21}
 BUMP_DURATION_S = {True: 20.0, False: None}
 #: Vehicle / continuum time-response sampling, Hz.
 BUMP_RATE_HZ = 1000.0
-#: Multibody running-track bump window (seconds of the course) and steady lead-in.
-BUMP_MULTIBODY_WINDOW_S = 8.0
+#: Multibody running-track bump window (seconds of the course; None = the whole course) and
+#: steady lead-in.  The full report runs the whole 90 s course (~5 min of one worker).
+BUMP_MULTIBODY_WINDOW_S = None
+#: Multibody running-track speed sweep of Fig 9 (full report), mph, beside the five span-resonance
+#: speeds.
+FIG9_MULTIBODY_SWEEP_MPH = tuple(float(v) for v in np.linspace(0.5, 7.0, 8))
 SPANS = (1, 2, 3, 4, 5)
 
 
@@ -455,6 +462,27 @@ def _fig9(ctx, circuit, zeta):
     return v_mph, pr
 
 
+def _fig9_sweep_rows(circuit, zeta, running):
+    """Running-track speed-sweep points (no span resonance) beside the continuum at the same speed."""
+    from continuum import forcing
+
+    pts = [r for r in running if r.get("span") is None and "error" not in r]
+    if not pts:
+        return []
+    model = forcing.model_for(circuit, CONTINUUM_MODES, zeta)
+    sites = forcing.polygonal_sites_from_geometry()
+    rows = []
+    for r in sorted(pts, key=lambda r: r["speed_mph"]):
+        v = r["speed_mph"] * params.MPH
+        ac = np.abs(model.harmonic_amplitudes(v / sites.pitch_length_m, forcing.polygonal_phasors(sites))[0])
+        for i, s in enumerate(SPANS):
+            am = float(r["amplitude_m"][i])
+            rows.append({"speed_mph": float(r["speed_mph"]), "pitch_passing_hz": float(r["pitch_passing_hz"]),
+                         "span": s, "multibody_amplitude_m": am, "continuum_amplitude_m": float(ac[i]),
+                         "error": relative_error(float(ac[i]), am)})
+    return rows
+
+
 def _fig9_rows(circuit, zeta, v_mph, pr, running):
     from continuum import forcing
 
@@ -487,7 +515,10 @@ def _bump(ctx, circuit, zeta):
 
 
 def _bump_rows(hist, cont, mb_bump):
+    """Per-span bump-course rows; clearance = data ``hull_clearance_m`` minus the largest upward
+    mid-span displacement (V > 0 towards the hull in both models)."""
     rows = []
+    clearance = float(params.load_bump_course().hull_clearance_m)
     window = None
     if mb_bump is not None:
         window = hist.time_s <= float(mb_bump["time_s"][-1]) + 1e-9
@@ -496,7 +527,8 @@ def _bump_rows(hist, cont, mb_bump):
         tn = cont.dynamic_tension_n[i]
         row = {"case": "bump", "span": s, "duration_s": float(hist.time_s[-1]), "continuum_peak_m": float(np.abs(v).max()),
                "continuum_rms_m": float(np.sqrt(np.mean(v ** 2))),
-               "continuum_tension_peak_n": float(np.abs(tn).max())}
+               "continuum_tension_peak_n": float(np.abs(tn).max()),
+               "continuum_min_clearance_m": float(clearance - v.max())}
         if mb_bump is not None:
             vw, tw = v[window], tn[window]
             mv, mt = np.asarray(mb_bump["midspan_transverse_m"][i]), np.asarray(mb_bump["tension_n"][i])
@@ -509,7 +541,8 @@ def _bump_rows(hist, cont, mb_bump):
                        rms_error=relative_error(float(np.sqrt(np.mean(vw ** 2))), float(np.sqrt(np.mean(mv ** 2)))),
                        continuum_window_tension_peak_n=float(np.abs(tw).max()),
                        multibody_window_tension_peak_n=float(np.abs(mt).max()),
-                       tension_peak_error=relative_error(float(np.abs(tw).max()), float(np.abs(mt).max())))
+                       tension_peak_error=relative_error(float(np.abs(tw).max()), float(np.abs(mt).max())),
+                       multibody_min_clearance_m=float(clearance - mv.max()))
         rows.append(row)
     return rows
 
@@ -558,8 +591,9 @@ def run(ctx):
                        "run the full report")
     if run_missing is None:
         cases = [{"kind": "polygonal", "span": s} for s in SPANS]
+        cases += [{"kind": "polygonal", "speed_mph": v} for v in FIG9_MULTIBODY_SWEEP_MPH]
         if hist is not None:
-            short = truncated_histories(hist, BUMP_MULTIBODY_WINDOW_S)
+            short = hist if BUMP_MULTIBODY_WINDOW_S is None else truncated_histories(hist, BUMP_MULTIBODY_WINDOW_S)
             cases.append({"kind": "bump", "speed_mph": hist.speed_m_s / params.MPH,
                           "time_s": short.time_s[::4].tolist(), "alpha_front_rad": short.alpha_front_rad[::4].tolist(),
                           "alpha_rear_rad": short.alpha_rear_rad[::4].tolist(),
@@ -586,11 +620,21 @@ def run(ctx):
                               "peak_error": r.get("peak_error", float("nan")),
                               "rms_error": r.get("rms_error", float("nan"))} for r in rows_b]
     findings = _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, hist, notes, ctx)
+    sweep = _fig9_sweep_rows(circuit, zeta, running)
+    if sweep:
+        ds = pd.DataFrame(sweep)
+        worst = ds.loc[ds["error"].abs().idxmax()]
+        findings += (f" Multibody speed sweep ({len(ds) // len(SPANS)} speeds, "
+                     f"{ds['speed_mph'].min():g}-{ds['speed_mph'].max():g} mph, table fig9_multibody_sweep): "
+                     f"median |e| of the continuum at the same speed {100 * ds['error'].abs().median():.0f} %, "
+                     f"largest {100 * worst['error']:+.0f} % (span {int(worst['span'])} at {worst['speed_mph']:.2f} mph).")
     figures = {"fig8": _figure_fig8(f, cont8, ml8, mb8), "fig9": _figure_fig9(v_mph, pr, running)}
     if cont_b is not None:
         figures["bump"] = _figure_bump(hist, cont_b, mb_bump)
         figures["bump_psd"] = _figure_bump_psd(hist, cont_b, mb_bump)
     tables = {"fig8_peaks": df8, "massless_bandwidth": bw_df, "fig9_peaks": df9}
+    if sweep:
+        tables["fig9_multibody_sweep"] = pd.DataFrame(sweep)
     if len(dfb):
         tables["bump_peaks"] = dfb
     results = {
@@ -702,11 +746,15 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
               f"histories): continuum span 3 peak {100 * db.loc[3, 'continuum_peak_m']:.1f} cm, RMS "
               f"{100 * db.loc[3, 'continuum_rms_m']:.1f} cm (paper: peak ≈ "
               f"{100 * params.load_bump_course().span3_peak_m:.1f} cm)")
+        pb += (f"; smallest clearance to the hull {100 * db['continuum_min_clearance_m'].min():.1f} cm "
+               f"(span {int(db['continuum_min_clearance_m'].idxmin())}, of a static "
+               f"{100 * params.load_bump_course().hull_clearance_m:.0f} cm)")
         if mb_bump is not None and "multibody_window_peak_m" in db:
-            pb += (f"; over the first {db.loc[3, 'window_s']:.0f} s the multibody running track gives span 3 peak "
+            pb += (f"; over {db.loc[3, 'window_s']:.0f} s of the course the multibody running track gives span 3 peak "
                    f"{100 * db.loc[3, 'multibody_window_peak_m']:.1f} cm vs continuum "
                    f"{100 * db.loc[3, 'continuum_window_peak_m']:.1f} cm (e {100 * db.loc[3, 'peak_error']:+.0f} %, "
-                   f"RMS e {100 * db.loc[3, 'rms_error']:+.0f} %)")
+                   f"RMS e {100 * db.loc[3, 'rms_error']:+.0f} %), smallest clearance "
+                   f"{100 * db['multibody_min_clearance_m'].min():.1f} cm")
         else:
             pb += "; multibody running track over the bump course not available in this run"
         parts.append(pb + ".")

@@ -81,3 +81,29 @@ def test_bump_rows_are_sane(quick_result):
     assert np.all(df["continuum_peak_m"] > df["continuum_rms_m"])
     assert np.all(df["continuum_rms_m"] > 0)
     assert np.all(np.isfinite(df["continuum_tension_peak_n"]))
+
+
+def test_fig9_sweep_rows_against_the_continuum_at_the_same_speed():
+    """A running-track sweep point whose amplitudes are the continuum's own at that speed gives
+    e = 0 in every span; resonance points (``span`` set) and failed runs are left out."""
+    circuit = params.load_circuit()
+    zeta = circuit.modal_damping_ratio
+    model = forcing.model_for(circuit, forced.CONTINUUM_MODES, zeta)
+    sites = forcing.polygonal_sites_from_geometry()
+    v = 3.0
+    exact = np.abs(model.harmonic_amplitudes(v * params.MPH / sites.pitch_length_m, forcing.polygonal_phasors(sites))[0])
+    running = [{"kind": "polygonal", "span": None, "speed_mph": v, "pitch_passing_hz": 6.8, "amplitude_m": list(exact)},
+               {"kind": "polygonal", "span": 3, "speed_mph": 1.6, "pitch_passing_hz": 3.7, "amplitude_m": [1.0] * 5},
+               {"error": "running track failed: test"}]
+    rows = forced._fig9_sweep_rows(circuit, zeta, running)
+    assert [r["span"] for r in rows] == [1, 2, 3, 4, 5]
+    assert all(r["speed_mph"] == v and abs(r["error"]) < 1e-12 for r in rows)
+    twice = [dict(running[0], amplitude_m=list(2 * exact))]
+    assert all(r["error"] == pytest.approx(-0.5) for r in forced._fig9_sweep_rows(circuit, zeta, twice))
+
+
+def test_bump_rows_clearance_is_the_data_clearance_minus_the_upward_peak(quick_result):
+    rows = quick_result.tables["bump_peaks"].set_index("span")
+    c = params.load_bump_course().hull_clearance_m
+    assert np.all(rows["continuum_min_clearance_m"] <= c + 1e-12)
+    assert np.all(rows["continuum_min_clearance_m"] >= c - rows["continuum_peak_m"] - 1e-12)

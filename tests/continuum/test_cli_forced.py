@@ -83,6 +83,9 @@ def test_bump_short_run(cli_json):
         assert out["peak_m"][s] >= max(abs(x) for x in out["midspan_transverse_m"][s]) - 1e-12
         assert out["rms_m"][s] <= out["peak_m"][s]
     assert out["polygonal_frequency_hz"] == pytest.approx(11 * 0.44704 / 0.197, rel=1e-3)
+    for s in SPANS:  # clearance = data clearance - largest upward displacement (from the 1 kHz signal)
+        up = max(out["midspan_transverse_m"][s])
+        assert out["hull_clearance_m"] - out["peak_m"][s] - 1e-12 <= out["min_clearance_m"][s] <= out["hull_clearance_m"] - up + 1e-12
 
 
 def test_export_round_trip(cli_json, tmp_path):
