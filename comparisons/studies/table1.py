@@ -19,10 +19,16 @@
   sweeper.
 * **Anomalies** I3-I5 of ``data/inconsistencies.csv`` recomputed from the Table 1 data and beside
   the same quantities in both models.
+* **Fig 5 analogue**: accelerance per load-cell force of the multibody span (actuator along the
+  chord, 2 % modal damping), k_t = 0 and identified; its peaks beside the zeros/maxima of the
+  load-cell force (which peak a "longitudinal mode" read from such a curve is).
+* **Tension sweep** 10-20 klbf (sec 3.1): f1-f4 of both models and their ratio (discreteness
+  factor) at each tension.
 
 Results keys: ``table1`` (rows), ``identified_bending_stiffness_nm_per_rad``,
 ``identified_span_length_m`` (floats), ``table1_identification`` (intervals, method, sigmas, the
-k_t = 0 and fixed-length fits), ``table1_kt_vs_length`` (rows), ``table1_anomalies`` (rows).
+k_t = 0 and fixed-length fits), ``table1_kt_vs_length`` (rows), ``table1_anomalies`` (rows),
+``table1_fig5_peaks``, ``table1_tension_sweep`` (rows).
 """
 from __future__ import annotations
 
@@ -387,6 +393,92 @@ def anomalies(continuum_hz, multibody_hz) -> list:
 
 
 # ----------------------------------------------------------------------------- the study
+
+#: Fig 5 analogue: frequency grid (Hz) and modal damping of the accelerance, and the tension sweep
+#: (sec 3.1: the span was tested at 10-20 klbf = 44.5-89.0 kN).
+FIG5_FREQUENCIES_HZ = (1.0, 160.0, 3181)
+FIG5_DAMPING = 0.02
+TENSION_SWEEP_KLBF = (10.0, 12.5, 15.0, 17.5, 20.0)
+LBF_N = 4.4482216152605
+
+
+def fig5_accelerance(span_length_m: float, bending_stiffness_nm_per_rad: float = 0.0) -> dict:
+    """Accelerance per load-cell force of the multibody test span (Fig 5 analogue) and its peaks.
+
+    Returns
+    -------
+    dict
+        ``frequency_hz``, ``transverse``, ``longitudinal`` (|m/s^2 per N|), ``load_cell_force_per_m``
+        (|N per m|) and the peak frequencies ``transverse_peaks_hz``, ``longitudinal_peaks_hz``,
+        ``force_minima_hz`` (zeros of the load-cell force), ``force_maxima_hz``.
+    """
+    from scipy.signal import find_peaks
+
+    from multibody.test_span import accelerance, build_test_span
+
+    model = build_test_span(span_length_m=span_length_m, bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad)
+    f = np.linspace(*FIG5_FREQUENCIES_HZ)
+    a = accelerance(model, f, damping_ratio=FIG5_DAMPING)
+    out = {"frequency_hz": f}
+    for k in ("transverse", "longitudinal", "load_cell_force_per_m"):
+        out[k] = np.abs(a[k])
+    for k in ("transverse", "longitudinal"):
+        y = out[k]
+        pk, _ = find_peaks(y, prominence=0.05 * np.nanmax(y))
+        out[f"{k}_peaks_hz"] = [float(v) for v in f[pk]]
+    force = out["load_cell_force_per_m"]
+    out["force_minima_hz"] = [float(v) for v in f[find_peaks(-force)[0]]]
+    out["force_maxima_hz"] = [float(v) for v in f[find_peaks(force)[0]]]
+    return out
+
+
+def tension_sweep_rows(span_length_m: float) -> list:
+    """f1-f4 and the first longitudinal mode of both models at the tensions of sec 3.1."""
+    from continuum.modes import test_span_modes
+    from multibody.test_span import tension_sweep
+
+    def continuum(span_params, fmax):
+        m = test_span_modes(span_params, fmax, certify=False)
+        return [float(v) for v, k in zip(m.frequencies_hz, m.kind) if k == "transverse"][:N_TRANSVERSE]
+
+    rows = []
+    for r in tension_sweep([k * 1000 * LBF_N for k in TENSION_SWEEP_KLBF], 150.0, continuum,
+                           span_length_m=span_length_m):
+        tr = [v for v, k in zip(r["frequencies_hz"], r["kind"]) if k == "transverse"][:N_TRANSVERSE]
+        lo = next((v for v, k in zip(r["frequencies_hz"], r["kind"]) if k == "longitudinal"), float("nan"))
+        row = {"tension_n": r["tension_n"], "static_tension_n": r["static_tension_n"], "longitudinal_hz": lo}
+        for n in range(N_TRANSVERSE):
+            row[f"multibody_f{n + 1}_hz"] = tr[n] if n < len(tr) else float("nan")
+            row[f"continuum_f{n + 1}_hz"] = r["continuum_hz"][n] if n < len(r["continuum_hz"]) else float("nan")
+            row[f"discreteness_f{n + 1}"] = row[f"multibody_f{n + 1}_hz"] / row[f"continuum_f{n + 1}_hz"]
+        rows.append(row)
+    return rows
+
+
+def _figure_fig5(acc0, acc_id, meas):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    for acc, ls, lab in ((acc0, "-", "k_t = 0"), (acc_id, "--", "identified L, k_t")):
+        axes[0].semilogy(acc["frequency_hz"], acc["transverse"], ls, lw=0.9, label=lab)
+        axes[1].semilogy(acc["frequency_hz"], acc["longitudinal"], ls, lw=0.9, label=lab)
+        axes[2].semilogy(acc["frequency_hz"], acc["load_cell_force_per_m"], ls, lw=0.9, label=lab)
+    for ax in axes:
+        for v in meas:
+            ax.axvline(v, color="0.6", lw=0.6, ls=":")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel("transverse\n(m/s² per N)")
+    axes[1].set_ylabel("longitudinal\n(m/s² per N)")
+    axes[2].set_ylabel("load-cell force\n(N per m)")
+    axes[2].set_xlabel("frequency (Hz); dotted: measured Table 1 frequencies")
+    axes[0].legend(fontsize=8)
+    axes[0].set_title(f"Fig 5 analogue: multibody test span, actuator along the chord, {100 * FIG5_DAMPING:g} % modal damping")
+    fig.tight_layout()
+    return fig
+
+
 def run(ctx):
     import pandas as pd
 
@@ -486,7 +578,31 @@ def run(ctx):
         f"{100 * anom[2]['measured']:.1f} % of measured or {100 * anom[2]['paper_theory']:.1f} % of theory, not the stated "
         f"{anom[2]['quantity'].split('states ')[1].rstrip(')')}.")
 
-    figures = {"frequencies": _figure_frequencies(table, base.static_tension_n), "kt_vs_length": _figure_profile(prof_df, full, base)}
+    acc0 = fig5_accelerance(base.span_length_m, 0.0)
+    acc_id = fig5_accelerance(full.span_length_m, full.bending_stiffness_nm_per_rad)
+    fig5_df = pd.DataFrame([{"model": lab, "transverse_peaks_hz": " ".join(f"{v:.2f}" for v in a["transverse_peaks_hz"]),
+                             "longitudinal_peaks_hz": " ".join(f"{v:.2f}" for v in a["longitudinal_peaks_hz"]),
+                             "load_cell_force_minima_hz": " ".join(f"{v:.2f}" for v in a["force_minima_hz"]),
+                             "load_cell_force_maxima_hz": " ".join(f"{v:.2f}" for v in a["force_maxima_hz"])}
+                            for lab, a in (("k_t = 0", acc0), ("identified", acc_id))])
+    sweep_df = pd.DataFrame(tension_sweep_rows(base.span_length_m))
+    disc = sweep_df[[f"discreteness_f{n + 1}" for n in range(N_TRANSVERSE)]].to_numpy()
+    spread = float(np.max(disc.max(axis=0) - disc.min(axis=0)))
+    high = [v for v in acc0["longitudinal_peaks_hz"] if v > 0.5 * mb0[4]]
+    findings += (
+        f" Fig 5 analogue (accelerance per load-cell force, actuator along the chord, k_t = 0): the transverse "
+        f"accelerance peaks at {', '.join(f'{v:.1f}' for v in acc0['transverse_peaks_hz'][:4])} Hz (the span's "
+        f"transverse modes), but the longitudinal one peaks at {', '.join(f'{v:.1f}' for v in acc0['longitudinal_peaks_hz'])} Hz, "
+        f"the zeros of the load-cell force ({', '.join(f'{v:.1f}' for v in acc0['force_minima_hz'] if v > 20)} Hz: the span "
+        f"with a force-free actuator end, about c/4L and 3c/4L), while the fixed-fixed longitudinal mode "
+        f"{mb0[4]:.1f} Hz is a maximum of the force and no peak of the accelerance; read from a Fig 5-type curve, "
+        f"the measured {meas[N_TRANSVERSE]:.0f} Hz is therefore ambiguous"
+        f"{f' (the nearest accelerance peak is {min(high, key=lambda v: abs(v - meas[N_TRANSVERSE])):.0f} Hz)' if high else ''}. "
+        f"Tension sweep {TENSION_SWEEP_KLBF[0]:g}-{TENSION_SWEEP_KLBF[-1]:g} klbf (sec 3.1): the multibody/continuum "
+        f"ratio of f1-f4 (the discreteness factor) varies by at most {spread:.4f} over the sweep "
+        f"(mode-4 factor {disc[:, -1].mean():.3f}): discreteness, not tension, sets the Table 1 errors.")
+    figures = {"frequencies": _figure_frequencies(table, base.static_tension_n), "kt_vs_length": _figure_profile(prof_df, full, base),
+               "fig5_accelerance": _figure_fig5(acc0, acc_id, meas)}
     results = {
         "table1": _records(table[["mode", "kind", "measured_hz", "paper_theory_hz", "continuum_hz", "multibody_hz",
                                   "multibody_identified_hz", "continuum_identified_length_hz"]]),
@@ -501,9 +617,13 @@ def run(ctx):
             "tight_longitudinal_sigma": tight.to_dict(), "transverse_only": transverse_only.to_dict()},
         "table1_kt_vs_length": _records(prof_df),
         "table1_anomalies": _records(anom_df),
+        "table1_fig5_peaks": {lab: {k: a[k] for k in ("transverse_peaks_hz", "longitudinal_peaks_hz", "force_minima_hz",
+                                                      "force_maxima_hz")} for lab, a in (("kt0", acc0), ("identified", acc_id))},
+        "table1_tension_sweep": _records(sweep_df),
     }
     return StudyResult(KEY, TITLE, findings=findings,
-                       tables={"frequencies": table, "fits": fits_df, "kt_vs_length": prof_df, "anomalies": anom_df},
+                       tables={"frequencies": table, "fits": fits_df, "kt_vs_length": prof_df, "anomalies": anom_df,
+                               "fig5_peaks": fig5_df, "tension_sweep": sweep_df},
                        figures=figures, results=json_safe(results))
 
 

@@ -138,7 +138,28 @@ def test_study_results_carry_computed_contract_keys(study):
     prof = r["table1_kt_vs_length"]
     kts = [p["bending_stiffness_nm_per_rad"] for p in prof]
     assert len(prof) >= 7 and np.all(np.diff(kts) > 0)
-    assert set(study.figures) == {"frequencies", "kt_vs_length"}
+    assert set(study.figures) == {"frequencies", "kt_vs_length", "fig5_accelerance"}
+
+
+def test_fig5_longitudinal_peaks_are_the_force_free_rod_modes(study):
+    """Accelerance per load-cell force: its longitudinal peaks sit on the zeros of the load-cell
+    force, the rod with a force-free actuator end, (2k - 1) c / 4L, c = sqrt(EA / rho) (within 2 %:
+    the 7-pitch chain's dispersion lowers 3c/4L by ~1.7 %); the fixed-fixed rod mode c / 2L is a
+    force maximum.  Tension sweep: the discreteness factor f_mb / f_cont is tension-independent
+    (to 1e-3: sag changes with tension only at the 1e-3 level in f1)."""
+    peaks = study.results["table1_fig5_peaks"]["kt0"]
+    base = table1._test_span()
+    c = math.sqrt(base.track.ea_n / base.track.density_kg_per_m)
+    rod = [(2 * k - 1) * c / (4 * base.span_length_m) for k in (1, 2)]
+    zeros = [f for f in peaks["force_minima_hz"] if f > 20.0]
+    np.testing.assert_allclose(zeros[:2], rod, rtol=0.02)
+    np.testing.assert_allclose(peaks["longitudinal_peaks_hz"][:2], zeros[:2], atol=1.0)
+    assert any(abs(f / (c / (2 * base.span_length_m)) - 1) < 0.02 for f in peaks["force_maxima_hz"])
+    sweep = study.results["table1_tension_sweep"]
+    assert len(sweep) == len(table1.TENSION_SWEEP_KLBF)
+    for n in range(1, 5):
+        d = [r[f"discreteness_f{n}"] for r in sweep]
+        assert max(d) - min(d) < 1e-3 and min(d) > 1.0
 
 
 def test_study_results_are_strict_json(study):
