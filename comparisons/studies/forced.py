@@ -547,6 +547,36 @@ def _bump_rows(hist, cont, mb_bump):
     return rows
 
 
+#: Fig 11 claim: the span-3 response energy lies below this frequency (sec 4.4.3).
+BUMP_ENERGY_SPLIT_HZ = 5.0
+
+
+def _span3_peak(rows_b) -> dict:
+    """Span-3 bump peak |v| of both models (continuum over the whole course; multibody over its window)."""
+    r = next((r for r in rows_b if r["span"] == 3), None)
+    if r is None:
+        return {"continuum": None, "multibody": None}
+    mb = r.get("multibody_window_peak_m")
+    return {"continuum": float(r["continuum_peak_m"]), "multibody": None if mb is None else float(mb),
+            "continuum_same_window": r.get("continuum_window_peak_m")}
+
+
+def energy_fraction_below(time_s, signal, split_hz) -> float:
+    """Fraction of the signal's variance (Welch PSD) below ``split_hz``."""
+    f, p = psd(time_s, np.asarray(signal) - np.mean(signal))
+    total = np.trapezoid(p, f)
+    return float(np.trapezoid(p[f <= split_hz], f[f <= split_hz]) / total) if total > 0 else float("nan")
+
+
+def _span3_energy_below(cont, mb_bump, split_hz) -> dict:
+    out = {"split_hz": split_hz, "continuum": None, "multibody": None}
+    if cont is not None:
+        out["continuum"] = energy_fraction_below(cont.time_s, cont.midspan_transverse_m[2], split_hz)
+    if mb_bump is not None and "error" not in mb_bump:
+        out["multibody"] = energy_fraction_below(mb_bump["time_s"], mb_bump["midspan_transverse_m"][2], split_hz)
+    return out
+
+
 def psd(time_s, signal, segment_s=10.0):
     """Welch PSD (Hann, 50 % overlap) of a uniformly sampled signal: (f_hz, psd m^2/Hz)."""
     from scipy.signal import welch
@@ -638,6 +668,8 @@ def run(ctx):
     if len(dfb):
         tables["bump_peaks"] = dfb
     results = {
+        "bump_span3_peak_m": _span3_peak(rows_b),
+        "bump_span3_energy_below_5hz": _span3_energy_below(cont_b, mb_bump, BUMP_ENERGY_SPLIT_HZ),
         "massless_bandwidth_hz": float(bw_head),
         "forced_peaks": _clean(peaks),
         "forced": {

@@ -163,14 +163,18 @@ def run(ctx):
     add("massless track bandwidth below 3 Hz", "sec 4.2", 3.0, mbw,
         "not available" if mbw is None else ("reproduced" if mbw < 3.0 else "differs"),
         "frequency where a massless (spring) track departs 10 % from the reference")
-    bump = forced.get("bump_span3_peak_m", {}) if isinstance(forced.get("bump_span3_peak_m"), dict) else {}
+    bump = forced.get("bump_span3_peak_m") or {}
     bc = params.load_bump_course()
-    cval = bump.get("continuum") if bump else forced.get("bump_span3_peak_continuum_m")
-    mval = bump.get("multibody") if bump else forced.get("bump_span3_peak_multibody_m")
+    cval, mval = bump.get("continuum"), bump.get("multibody")
     add("Fig 11: span-3 peak about 5 in", "sec 4.4.3", bc.span3_peak_m, cval,
         _verdict(cval, bc.span3_peak_m, 0.5) if cval is not None else "not available",
         "roadarm histories from trackvib's own vehicle model (the paper's came from TACOM): 50 % tolerance",
         multibody=mval)
+    energy = forced.get("bump_span3_energy_below_5hz") or {}
+    ce, me = energy.get("continuum"), energy.get("multibody")
+    add("Fig 11: span-3 energy below 5 Hz", "sec 4.4.3, Fig 11", "most", ce,
+        "not available" if ce is None else ("reproduced" if ce > 0.5 else "differs"),
+        "fraction of the span-3 variance (Welch PSD) below 5 Hz; 'most' read as > 50 %", multibody=me)
     mc = _study(ctx, "modecount") or {}
     two = [r for r in mc.get("two_modes_suffice", []) if str(r.get("input", "")).startswith("bump")]
     if two:

@@ -107,3 +107,18 @@ def test_bump_rows_clearance_is_the_data_clearance_minus_the_upward_peak(quick_r
     c = params.load_bump_course().hull_clearance_m
     assert np.all(rows["continuum_min_clearance_m"] <= c + 1e-12)
     assert np.all(rows["continuum_min_clearance_m"] >= c - rows["continuum_peak_m"] - 1e-12)
+
+
+def test_energy_fraction_below_splits_two_sines():
+    """2 Hz sine of amplitude 3 + 20 Hz sine of amplitude 1: variance fractions 9/10 and 1/10
+    (Welch, Hann, 10 s segments of a 60 s signal: leakage < 1e-3 of the split)."""
+    t = np.arange(0.0, 60.0, 1e-3)
+    x = 3.0 * np.sin(2 * np.pi * 2.0 * t) + np.sin(2 * np.pi * 20.0 * t + 0.3)
+    assert forced.energy_fraction_below(t, x, 5.0) == pytest.approx(0.9, abs=2e-3)
+
+
+def test_paper_claim_values_are_published(quick_result):
+    r = quick_result.results
+    assert r["bump_span3_peak_m"]["continuum"] > 0
+    e = r["bump_span3_energy_below_5hz"]
+    assert e["split_hz"] == 5.0 and 0.0 <= e["continuum"] <= 1.0
