@@ -226,7 +226,7 @@ class SeatState:
 
 def update_seats(state: SeatState, pins, pin_vel, centres, centre_vel, radii, angles, anchors_world,
                  sectors, ground_band_x, release_deflection_m, ground_release_deflection_m,
-                 rearm_distance_m: float = 0.0):
+                 rearm_distance_m: float = 0.0, ground_height=None):
     """Decide engage / release for every pin (pure numpy; the caller applies the changes).
 
     Parameters
@@ -251,6 +251,8 @@ def update_seats(state: SeatState, pins, pin_vel, centres, centre_vel, radii, an
         A pin released from a wheel may seat on it again only after it has been farther than
         R + rearm_distance_m from its centre (``state.armed``): no release/re-seat chatter at
         the departure point.
+    ground_height : ndarray (n,), optional
+        Height of the ground under each pin, m (default 0: the static ground line y = 0).
 
     Returns
     -------
@@ -294,11 +296,12 @@ def update_seats(state: SeatState, pins, pin_vel, centres, centre_vel, radii, an
         engage.append((int(j), int(w), centres[w] + radii[w] * r / d[j, w]))
     # --- ground
     x_lo, x_hi = ground_band_x
-    off = state.ground & ((pins[:, 1] > ground_release_deflection_m) | (pins[:, 0] < x_lo) | (pins[:, 0] > x_hi)
+    lift = pins[:, 1] if ground_height is None else pins[:, 1] - ground_height   # height above the ground
+    off = state.ground & ((lift > ground_release_deflection_m) | (pins[:, 0] < x_lo) | (pins[:, 0] > x_hi)
                           | seated)
     g_off = [int(j) for j in np.nonzero(off)[0]]
     engaging = {e[0] for e in engage}
-    cand = (~state.ground) & (~seated) & (pins[:, 1] <= 0.0) & (pin_vel[:, 1] <= 0.0) \
+    cand = (~state.ground) & (~seated) & (lift <= 0.0) & (pin_vel[:, 1] <= 0.0) \
         & (pins[:, 0] >= x_lo) & (pins[:, 0] <= x_hi)
     for j in np.nonzero(cand)[0]:
         if j not in engaging:

@@ -20,7 +20,11 @@ Model
   hull-frame track model does not include.
 * Engagement: seat springs (2 k) that engage on contact and release when the chain lifts the pin
   off (unilateral), switched once per step in a ``preStepUserFunction``; ground: frictionless
-  vertical support of the lower-run pins (see :mod:`multibody.engagement`).
+  vertical support of the lower-run pins (see :mod:`multibody.engagement`).  With prescribed
+  roadarm angles the ground line under the lower run moves with the roadwheels relative to the
+  hull (linear between the rear and front roadwheel-centre heights): the hull-frame picture of
+  the lower run lying on the terrain under the wheels, so a rebounding roadwheel does not press
+  the chain into a hull-fixed ground.
 * Pretension: the initial polygon is the taut chain (uniform chord L_b (1 + P0/EA)) around the
   belt path, closed by sliding the idler (tensioner); statics with gravity and a secant
   iteration of the idler position set the length-weighted mean free-span tension to P0, then the
@@ -956,6 +960,7 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     seat_c = track.seat_connectors
     seat_m = track.seat_markers
     ground_c = track.ground_connectors
+    ground_offset = np.zeros(len(ground_c))      # y offset currently set on each ground connector
     radii = track.wheel_radii_m
     rec = {k: [] for k in ("t", "v", "ten", "tmean", "ke", "dev", "seat", "af", "ar")}
     counter = {"step": 0, "eng": 0, "err": None}
@@ -1004,9 +1009,15 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
                                                                    sa * al[:, 0] + ca * al[:, 1]])
         x_lo = centres[REAR_RW, 0]
         x_hi = centres[FRONT_RW, 0]
+        gh = None
+        if moving_arms:
+            # the ground under the lower run moves with the roadwheels relative to the hull: linear
+            # between the rear and front roadwheel-centre heights (no middle roadwheels modelled)
+            dy_r, dy_f = q[idx_w[REAR_RW, 1]], q[idx_w[FRONT_RW, 1]]
+            gh = dy_r + np.clip((pins[:, 0] - x_lo) / (x_hi - x_lo), 0.0, 1.0) * (dy_f - dy_r)
         engage, release, g_on, g_off = update_seats(
             state, pins, pvel, centres, cvel, radii, ang, anchors_world, track.sectors, (x_lo, x_hi),
-            track.seat_release_m, track.ground_release_m, p.rearm_distance_m)
+            track.seat_release_m, track.ground_release_m, p.rearm_distance_m, ground_height=gh)
         for j in release:
             mbs_.SetObjectParameter(int(seat_c[state.wheel[j], j]), "activeConnector", False)
             state.wheel[j] = -1
@@ -1023,6 +1034,11 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
         for j in g_on:
             mbs_.SetObjectParameter(int(ground_c[j]), "activeConnector", True)
             state.ground[j] = True
+        if gh is not None:
+            on = np.nonzero(state.ground & (np.abs(gh - ground_offset) > 1e-7))[0]
+            for j in on:
+                mbs_.SetObjectParameter(int(ground_c[j]), "offset", [0.0, float(gh[j]), 0.0])
+            ground_offset[on] = gh[on]
         left, right = _pitch_ends(track, q)
         l_eng, l_rel, local_x = link_contacts(track.link_active, left, right, centres[list(ROLLERS)],
                                               radii[list(ROLLERS)], track.seat_release_m)

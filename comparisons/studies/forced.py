@@ -281,6 +281,8 @@ def running_case(case: dict) -> dict:
         tn = res.station_tension_n - res.station_tension_n[pre].mean(axis=0)
         return {"kind": "bump", "speed_mph": speed / params.MPH, "time_s": res.time_s[after] - lead,
                 "midspan_transverse_m": v[after].T, "tension_n": tn[after].T, "wall_time_s": res.wall_time_s,
+                "station_tension_min_n": res.station_tension_n[after].min(axis=0),
+                "station_tension_max_n": res.station_tension_n[after].max(axis=0),
                 "simulated_s": lead + float(t_h[-1])}
     except TrackvibError as exc:
         return {"error": f"running track failed: {exc}"}
@@ -543,6 +545,9 @@ def _bump_rows(hist, cont, mb_bump):
                        multibody_window_tension_peak_n=float(np.abs(mt).max()),
                        tension_peak_error=relative_error(float(np.abs(tw).max()), float(np.abs(mt).max())),
                        multibody_min_clearance_m=float(clearance - mv.max()))
+            if "station_tension_min_n" in mb_bump:
+                row.update(multibody_tension_min_n=float(mb_bump["station_tension_min_n"][i]),
+                           multibody_tension_max_n=float(mb_bump["station_tension_max_n"][i]))
         rows.append(row)
     return rows
 
@@ -787,6 +792,14 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
                    f"{100 * db.loc[3, 'continuum_window_peak_m']:.1f} cm (e {100 * db.loc[3, 'peak_error']:+.0f} %, "
                    f"RMS e {100 * db.loc[3, 'rms_error']:+.0f} %), smallest clearance "
                    f"{100 * db['multibody_min_clearance_m'].min():.1f} cm")
+            if "multibody_tension_min_n" in db:
+                p0 = params.load_circuit().static_tension_n
+                pb += (f"; the multibody station tensions range over {db['multibody_tension_min_n'].min() / 1000:.1f}-"
+                       f"{db['multibody_tension_max_n'].max() / 1000:.0f} kN ({db['multibody_tension_min_n'].min() / p0:.2f}-"
+                       f"{db['multibody_tension_max_n'].max() / p0:.1f} P0): roadwheel jounce and rebound change the "
+                       f"loop length by centimetres, so spans slacken and snap taut -- a nonlinearity the linear "
+                       f"continuum (P0 + dynamic tension, continuum peak dynamic tension "
+                       f"{db['continuum_tension_peak_n'].max() / 1000:.0f} kN) does not have")
         else:
             pb += "; multibody running track over the bump course not available in this run"
         parts.append(pb + ".")
