@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 import scipy.linalg
 import scipy.signal
@@ -25,7 +27,7 @@ from .errors import TrackvibError, check_positive
 from .forcing import ModalForcedModel
 
 
-#: Samples per block of the time loop (keeps the working set in cache; results do not depend on it).
+#: Samples per block of the trigonometry-free polygonal harmonic (results do not depend on it).
 _BLOCK = 4096
 
 
@@ -249,27 +251,39 @@ def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
         if amp.shape != (model.modal_output.shape[0],):
             raise TrackvibError(f"steady_harmonic amplitudes must have shape ({model.modal_output.shape[0]},)")
         harmonic = (np.column_stack([amp.real, -amp.imag]), None, float(steady_harmonic[1]))
+    # one stacked operand X = [q-signals; modal coordinates; accelerations; cos; sin] (contiguous
+    # rows) so that every output comes from a single matrix product y = C X
     n_t = s.shape[1]
-    beta = np.empty((len(w), n_t))
-    y = np.empty((model.modal_output.shape[0], n_t))
-    for k0 in range(0, n_t, _BLOCK):    # blocks stay in cache; lfilter state carried exactly
-        sl = slice(k0, min(n_t, k0 + _BLOCK))
-        sb = s[:, sl]
-        r = [n0 @ sb] if proportional else [n0 @ sb, n1 @ sb]
-        for j in range(len(w)):         # loop over modes only; lfilter runs the time recursion
-            a = filters.a[j]
-            out, zi[j][0] = scipy.signal.lfilter(num[j][0], a, r[0][j], zi=zi[j][0])
-            if not proportional:
-                out2, zi[j][1] = scipy.signal.lfilter(num[j][1], a, r[1][j], zi=zi[j][1])
-                out = out + out2
-            beta[j, sl] = out
-        yb = y[:, sl]
-        np.matmul(feed, sb, out=yb)
-        yb += model.modal_output @ beta[:, sl]
-        if acc_out is not None:
-            yb += acc_out @ acc[:, sl]
-        if harmonic is not None:
-            phase = harmonic[2] * (np.arange(sl.start, sl.stop) * filters.time_step_s)
-            yb += harmonic[0] @ np.vstack([np.cos(phase), np.sin(phase)])
-    t = np.arange(s.shape[1]) * filters.time_step_s
+    n_s, n_m = s.shape[0], len(w)
+    n_a = 0 if acc is None else acc.shape[0]
+    n_h = 0 if harmonic is None else 2
+    x = np.empty((n_s + n_m + n_a + n_h, n_t))
+    x[:n_s] = s
+    beta = x[n_s:n_s + n_m]
+    r = [n0 @ s] if proportional else [n0 @ s, n1 @ s]
+    for j in range(n_m):                # loop over modes only; lfilter runs the time recursion
+        a = filters.a[j]
+        beta[j], _ = scipy.signal.lfilter(num[j][0], a, r[0][j], zi=zi[j][0])
+        if not proportional:
+            beta[j] += scipy.signal.lfilter(num[j][1], a, r[1][j], zi=zi[j][1])[0]
+    blocks = [feed, model.modal_output]
+    if acc is not None:
+        x[n_s + n_m:n_s + n_m + n_a] = acc
+        blocks.append(acc_out)
+    if harmonic is not None:
+        # cos/sin of Omega t without per-sample trigonometry: one block of rotor values, rotated
+        # by the exact block start angle (angle-addition formula), error ~1e-16 per sample
+        omega_dt = harmonic[2] * filters.time_step_s
+        ph = omega_dt * np.arange(min(_BLOCK, n_t))
+        base_c, base_s = np.cos(ph), np.sin(ph)
+        for k0 in range(0, n_t, _BLOCK):
+            m = min(_BLOCK, n_t - k0)
+            c0, s0 = math.cos(omega_dt * k0), math.sin(omega_dt * k0)
+            np.multiply(base_c[:m], c0, out=x[-2, k0:k0 + m])
+            x[-2, k0:k0 + m] -= s0 * base_s[:m]
+            np.multiply(base_s[:m], c0, out=x[-1, k0:k0 + m])
+            x[-1, k0:k0 + m] += s0 * base_c[:m]
+        blocks.append(harmonic[0])
+    y = np.hstack(blocks) @ x
+    t = np.arange(n_t) * filters.time_step_s
     return TimeResponse(t, y, beta, s, g, model.output_names)

@@ -774,6 +774,11 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
                + ", ".join(f"span {s} {100 * d9.loc[s, 'multibody_peak']:.1f} cm at {d9.loc[s, 'multibody_at']:.2f} mph "
                            f"(e {100 * d9.loc[s, 'peak_error']:+.0f} %, same-speed e {100 * d9.loc[s, 'same_speed_error']:+.0f} %)"
                            for s in SPANS if np.isfinite(d9.loc[s, 'multibody_peak'])))
+        if np.isfinite(d9.loc[3, "multibody_peak"]) and d9.loc[3, "multibody_peak"] > 5 * d9.loc[3, "continuum_at_multibody_speed"]:
+            p9 += (f". Span 3 (between the two support rollers) responds in the multibody "
+                   f"({100 * d9.loc[3, 'multibody_peak']:.1f} cm) but hardly in the continuum, whose kinematic polygonal "
+                   f"input acts only at the front roadwheel, idler, sprocket and rear roadwheel (eq 23): in the "
+                   f"multibody the pitches also ride over the rollers as a polygon")
     else:
         p9 += "; multibody running track not available in this run"
     parts.append(p9 + ".")

@@ -46,3 +46,27 @@ def test_report_contains_sections_and_tables(tmp_path):
     res = json.loads((tmp_path / "r" / "results.json").read_text())
     assert res["studies_missing"] == {"other": "model not built"}
     assert (tmp_path / "r" / "tables" / "demo_t.csv").exists()
+
+
+def test_killed_report_run_leaves_previous_report(tmp_path):
+    """A real ``trackvib report`` process killed (SIGKILL, no cleanup possible) while it computes
+    leaves the previous report byte-identical; only a hidden temp folder may remain beside it."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "rep"
+    s = report.StudyResult("demo", "Demo study", findings="x", results={"demo_value": 1.0})
+    report.write_report([s], out, {"git_revision": "r", "versions": {}, "inputs": []})
+    before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    proc = subprocess.Popen([sys.executable, "-m", "comparisons.cli", "report", "--quick", "--out", str(out),
+                             "--workers", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(4.0)
+    assert proc.poll() is None, "the quick report finished within 4 s: the kill test needs a longer job"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert after == before
+    assert all(p.name == "rep" or p.name.startswith(".rep.") for p in tmp_path.iterdir())

@@ -157,12 +157,19 @@ def test_roadarm_response_rejects_bad_histories():
 
 
 def test_block_size_does_not_change_the_result(model, monkeypatch):
-    # the filter state is handed over exactly between blocks: identical to one block up to round-off
+    # the steady harmonic is built per block by angle addition (no per-sample trigonometry): any
+    # block size gives Re(Y e^{i Omega t}) up to round-off, added to the response without it
     rng = np.random.default_rng(5)
     h = 1e-3
     q = np.cumsum(rng.normal(size=(6, 10007)), axis=1) * 1e-5
+    amp = rng.normal(size=10) + 1j * rng.normal(size=10)
+    omega = 2 * np.pi * 24.97
     monkeypatch.setattr(timeresponse, "_BLOCK", 10**7)
-    one = timeresponse.simulate(model, h, q).outputs
+    one = timeresponse.simulate(model, h, q, steady_harmonic=(amp, omega)).outputs
     monkeypatch.setattr(timeresponse, "_BLOCK", 1000)
-    many = timeresponse.simulate(model, h, q).outputs
+    many = timeresponse.simulate(model, h, q, steady_harmonic=(amp, omega)).outputs
     np.testing.assert_allclose(many, one, rtol=0, atol=1e-12 * np.abs(one).max())
+    plain = timeresponse.simulate(model, h, q).outputs
+    t = np.arange(q.shape[1]) * h
+    exact = plain + np.real(amp[:, None] * np.exp(1j * omega * t)[None, :])
+    np.testing.assert_allclose(many, exact, rtol=0, atol=1e-12 * np.abs(exact).max())
