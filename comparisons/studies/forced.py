@@ -796,7 +796,9 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
                    f"{100 * db.loc[3, 'multibody_window_peak_m']:.1f} cm vs continuum "
                    f"{100 * db.loc[3, 'continuum_window_peak_m']:.1f} cm (e {100 * db.loc[3, 'peak_error']:+.0f} %, "
                    f"RMS e {100 * db.loc[3, 'rms_error']:+.0f} %), smallest clearance "
-                   f"{100 * db['multibody_min_clearance_m'].min():.1f} cm")
+                   f"{100 * db['multibody_min_clearance_m'].min():.1f} cm (span "
+                   f"{int(db['multibody_min_clearance_m'].idxmin())}"
+                   f"{'; negative: that span would strike the hull, which neither model contains' if db['multibody_min_clearance_m'].min() < 0 else ''})")
             if "multibody_tension_min_n" in db:
                 p0 = params.load_circuit().static_tension_n
                 pb += (f"; the multibody station tensions range over {db['multibody_tension_min_n'].min() / 1000:.1f}-"
