@@ -122,3 +122,57 @@ def test_paper_claim_values_are_published(quick_result):
     assert r["bump_span3_peak_m"]["continuum"] > 0
     e = r["bump_span3_energy_below_5hz"]
     assert e["split_hz"] == 5.0 and 0.0 <= e["continuum"] <= 1.0
+
+
+def test_running_track_paths_of_the_full_study(monkeypatch):
+    """The full-report branches that use the running track (Fig 9 points and sweep, the 90 s bump
+    window, tension range, clearance wording), exercised with stand-in running results (the real
+    runs take minutes): a bump stand-in equal to the continuum's own response gives e = 0."""
+    circuit = params.load_circuit()
+    state = {}
+
+    def fake_running(cases, sweeper=None):
+        out = []
+        for c in cases:
+            if c["kind"] == "polygonal":
+                v = c.get("speed_mph", 2.0 + (c.get("span") or 0) * 0.5)
+                out.append({"kind": "polygonal", "span": c.get("span"), "speed_mph": v, "pitch_passing_hz": 5.0,
+                            "span_fundamental_hz": 5.0, "amplitude_m": [0.01] * 5, "tension_amplitude_n": [1e3] * 5,
+                            "wall_time_s": 1.0})
+            else:
+                hist = state["hist"]
+                cont = forced.continuum_bump(circuit, hist, forced.CONTINUUM_MODES, 0.05)
+                v = cont.midspan_transverse_m + 0.3      # +30 cm: a span above the hull clearance
+                out.append({"kind": "bump", "speed_mph": c["speed_mph"], "time_s": hist.time_s,
+                            "midspan_transverse_m": v, "tension_n": cont.dynamic_tension_n, "wall_time_s": 1.0,
+                            "station_tension_min_n": np.zeros(5), "station_tension_max_n": np.full(5, 2e5)})
+        return out
+
+    real_bump = forced._bump
+
+    def bump(ctx, circuit_, zeta):
+        hist, cont = real_bump(ctx, circuit_, zeta)
+        state["hist"] = hist
+        return hist, cont
+
+    monkeypatch.setattr(forced, "_bump", bump)
+    monkeypatch.setattr(forced, "running_results", fake_running)
+    monkeypatch.setattr(forced, "running_available", lambda: None)
+
+    # quick mode skips the running track on purpose: run the full-mode branch on short grids
+    class _Ctx:
+        quick = False
+        sweeper = None
+        progress = False
+        results = {}
+
+    monkeypatch.setattr(forced, "fig8_frequencies", lambda quick: np.linspace(0.0, 14.0, 141))
+    monkeypatch.setattr(forced, "FIG9_POINTS", {True: 61, False: 61})
+    monkeypatch.setattr(forced, "BUMP_DURATION_S", {True: 6.0, False: 6.0})
+    r = forced.run(_Ctx())
+    assert "fig9_multibody_sweep" in r.tables and len(r.tables["fig9_multibody_sweep"]) == 8 * 5
+    rows = r.tables["bump_peaks"].set_index("span")
+    assert np.all(rows["multibody_min_clearance_m"] < 0)
+    assert "negative: that span would strike the hull" in r.findings
+    assert "station tensions range over 0.0-200 kN" in r.findings
+    assert r.results["bump_span3_peak_m"]["multibody"] == pytest.approx(rows.loc[3, "multibody_window_peak_m"])
