@@ -52,9 +52,9 @@ half peak-to-peak.
 Convergence study (``python -m multibody.running --convergence``)
 ------------------------------------------------------------------
 Steady amplitudes at 1.6 and 5 mph with dt = 1e-3, 5e-4, 2.5e-4 (and 1.25e-4 at 5 mph) s: see
-``CONVERGENCE`` below, measured.  The 2 % step-halving criterion holds at 1.6 mph; at 5 mph the
-amplitudes scatter by 2-4 % without a trend in the step (event quantisation of the seat switching
-and the residual start-up transient), so the chosen 5e-4 s is converged to that floor, not to 2 %.
+``CONVERGENCE`` below, measured.  With the 6 s steady window, halving 5e-4 s changes every
+span's amplitude by <= 1.5 % of the largest (criterion 2 %); a 2 s window left a 2-4 % scatter
+without a trend in the step (transient beat in the fit window), hence ``window_min_s`` = 6 s.
 
 Public API
 ----------
@@ -91,21 +91,28 @@ ROLLERS = (2, 3)
 LOWER_RUN_LINE = 5
 
 #: Measured time-step convergence (``python -m multibody.running --convergence [--speeds ..]
-#: [--steps ..]``, 2026-12-17, this machine): steady pitch-passing amplitude per span (m) and the
-#: largest change on halving the step relative to the largest span amplitude.  At 1.6 mph the
-#: 2 % criterion holds from 1e-3 s; at 5 mph (span 5 near resonance) the amplitudes scatter by
-#: 2-4 % *without a trend* as the step is halved (5e-4: 2.1 %, 2.5e-4: 3.5 %), and a longer
-#: settling (7 s instead of 4.5 s) moves them by up to 1.1 %: a floor set by the per-step seat
-#: switching (engagement instants quantised to the step) and the residual start-up transient,
-#: not by the integrator.  5e-4 s is kept: within that floor of the smaller steps at half the cost.
+#: [--steps ..]``, 2026-12-17, this machine, steady window of data/running.toml ``window_min_s``
+#: = 6 s): steady pitch-passing amplitude per span (m) and the largest change on halving the step
+#: relative to the largest span amplitude (at the smaller step).  5e-4 s meets the 2 % criterion
+#: at both speeds (1.0 % at 1.6 mph, 1.5 % at 5 mph; halving again: 1.0 %, 1.1 %).  With the
+#: earlier 2 s window the 5 mph amplitudes scattered 2-4 % without a trend in the step (a beat of
+#: the start-up transient with the pitch-passing harmonic in a short fit window); the 6 s window
+#: removes it.  ``rtf``: wall time per simulated second with two runs sharing the 2 cores.
 CONVERGENCE = {
+    "window_min_s": 6.0,
     "speed_mph": (1.6, 1.6, 1.6, 5.0, 5.0, 5.0, 5.0),
     "time_step_s": (1e-3, 5e-4, 2.5e-4, 1e-3, 5e-4, 2.5e-4, 1.25e-4),
-    "amplitude_span3_m": (0.012311, 0.012447, 0.012346, 0.015369, 0.015242, 0.014661, 0.014740),
-    "amplitude_span5_m": (0.0067625, 0.0067358, 0.0067301, 0.038041, 0.040869, 0.041730, 0.040304),
-    "change_on_halving": (0.0109, 0.0082, None, 0.0692, 0.0206, 0.0354, None),
-    "rtf": (1.61, 2.59, 5.07, 2.06, 2.84, 5.42, 9.84),
-    "settle_7s_amplitude_span5_m": {"5e-4": 0.040442, "2.5e-4": 0.042156},
+    "amplitude_m": (
+        (0.000525, 0.004526, 0.012323, 0.004715, 0.006759),
+        (0.000432, 0.004525, 0.012451, 0.004708, 0.006734),
+        (0.000397, 0.004528, 0.012333, 0.004690, 0.006729),
+        (0.004858, 0.003368, 0.014728, 0.003622, 0.036910),
+        (0.003623, 0.003413, 0.015105, 0.003418, 0.040673),
+        (0.003555, 0.003529, 0.014602, 0.003391, 0.041300),
+        (0.003464, 0.003433, 0.014649, 0.003385, 0.040840)),
+    "change_on_halving": (0.0103, 0.0096, None, 0.0925, 0.0152, 0.0113, None),
+    "rtf": (1.55, 2.38, 5.2, 2.18, 2.98, 5.5, 10.8),
+    "window_2s_change_on_halving_5mph": {"5e-4": 0.0206, "2.5e-4": 0.0354},
 }
 
 

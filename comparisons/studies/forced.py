@@ -29,7 +29,7 @@ Both models on the same axes at matched damping (5 % modal damping, ``data/track
   ``FIG9_MULTIBODY_SWEEP_MPH`` (table ``fig9_multibody_sweep``: both models at the same speed);
   the steady amplitude is the first-harmonic (pitch-passing) amplitude fitted by least squares
   over whole pitch periods after the settling time of ``data/running.toml``.  The running track
-  costs ~20 s of one worker per speed, so it runs only in the full report.
+  costs ~30 s of one worker per speed, so it runs only in the full report.
 * **Fig 11** (sec 4.4.3): the bump course; roadarm histories alpha_1(t), alpha_5(t) from the
   pitch-plane vehicle (:func:`multibody.vehicle.roadarm_histories`), driving the continuum
   (eqs 17-18, polygonal action at the course speed superposed) for the whole course, and, in the
