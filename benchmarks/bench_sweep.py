@@ -57,9 +57,10 @@ def _dask(quick):
 
 def cases(quick: bool) -> list:
     from comparisons.sweep import dask_available
-    out = [{"key": "lambda_sweep_serial_s", "setup": _serial(quick), "target_s": None, "repeats": 1}]
+    out = [{"key": "lambda_sweep_serial_s", "setup": _serial(quick), "target_s": None, "repeats": 1 if quick else 3}]
     if dask_available():
-        out.append({"key": "lambda_sweep_dask2_s", "setup": _dask(quick), "target_s": None, "repeats": 1})
+        out.append({"key": "lambda_sweep_dask2_s", "setup": _dask(quick), "target_s": None,
+                    "repeats": 1 if quick else 3})
     return out
 
 

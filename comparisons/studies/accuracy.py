@@ -159,7 +159,7 @@ def long_span_check(pitches: int, pitch_m: float, mode: int = 2) -> dict:
     return out
 
 
-def sweep(families: dict, pitch_counts, sweeper=None, tasks_per_worker: int = 4) -> dict:
+def sweep(families: dict, pitch_counts, sweeper=None, tasks_per_worker: int = 8) -> dict:
     """Run every (family, N) span; returns family -> list of :func:`span_errors` results (in N order).
 
     Parameters
@@ -169,6 +169,8 @@ def sweep(families: dict, pitch_counts, sweeper=None, tasks_per_worker: int = 4)
     sweeper : comparisons.sweep.Sweeper, optional
         Serial when None or serial; on Dask the spans go out in ``tasks_per_worker`` x workers
         cost-balanced batches (one span takes 5-70 ms, comparable to the per-task overhead).
+        Measured on 2 workers (full sweep, 2.5 s serial): 1, 2, 4, 8, 16 batches per worker give
+        speed-ups 1.24, 1.40, 1.63, 1.76, 1.67 -- 8 is the default.
     """
     from comparisons.sweep import run_cases
 
