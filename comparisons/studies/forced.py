@@ -667,6 +667,7 @@ def run(ctx):
     if cont_b is not None:
         figures["bump"] = _figure_bump(hist, cont_b, mb_bump)
         figures["bump_psd"] = _figure_bump_psd(hist, cont_b, mb_bump)
+        figures["bump_zoom"] = _figure_bump_zoom(hist, cont_b, mb_bump)
     tables = {"fig8_peaks": df8, "massless_bandwidth": bw_df, "fig9_peaks": df9}
     if sweep:
         tables["fig9_multibody_sweep"] = pd.DataFrame(sweep)
@@ -875,15 +876,41 @@ def _figure_bump(hist, cont, mb_bump):
     fig, axes = plt.subplots(5, 1, figsize=(10, 11), sharex=True)
     for i, s in enumerate(SPANS):
         ax = axes[i]
+        if mb_bump is not None:   # drawn first: the continuum stays visible on top
+            ax.plot(mb_bump["time_s"], 100 * np.asarray(mb_bump["midspan_transverse_m"][i]), "C3", lw=0.4,
+                    alpha=0.7, label="multibody running track")
         ax.plot(cont.time_s, 100 * cont.midspan_transverse_m[i], "C0", lw=0.5, label=f"continuum ({CONTINUUM_MODES} modes)")
-        if mb_bump is not None:
-            ax.plot(mb_bump["time_s"], 100 * np.asarray(mb_bump["midspan_transverse_m"][i]), "C3", lw=0.5,
-                    label="multibody running track")
         ax.set_ylabel(f"span {s}\nmid-span (cm)")
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("time (s)")
     fig.suptitle(f"Fig 11: bump course at {hist.speed_m_s / params.MPH:.1f} mph, mid-span transverse displacement")
+    fig.tight_layout()
+    return fig
+
+
+#: Half width of the bump zoom window around the continuum's span-3 peak, s (cf. Fig 11b).
+BUMP_ZOOM_HALF_S = 2.0
+
+
+def _figure_bump_zoom(hist, cont, mb_bump):
+    """Span 3 in a window around the continuum's largest span-3 excursion, both models."""
+    plt = _plt()
+    v3 = cont.midspan_transverse_m[2]
+    k = int(np.argmax(np.abs(v3)))
+    t0, t1 = cont.time_s[k] - BUMP_ZOOM_HALF_S, cont.time_s[k] + BUMP_ZOOM_HALF_S
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    if mb_bump is not None:
+        tm = np.asarray(mb_bump["time_s"])
+        m = (tm >= t0) & (tm <= t1)
+        ax.plot(tm[m], 100 * np.asarray(mb_bump["midspan_transverse_m"][2])[m], "C3", lw=0.8, label="multibody running track")
+    m = (cont.time_s >= t0) & (cont.time_s <= t1)
+    ax.plot(cont.time_s[m], 100 * v3[m], "C0", lw=1.0, label=f"continuum ({CONTINUUM_MODES} modes)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("span 3 mid-span (cm)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"Fig 11b analog: span 3 around its largest continuum excursion (t = {cont.time_s[k]:.2f} s)")
     fig.tight_layout()
     return fig
 

@@ -171,6 +171,7 @@ def test_running_track_paths_of_the_full_study(monkeypatch):
     monkeypatch.setattr(forced, "BUMP_DURATION_S", {True: 6.0, False: 6.0})
     r = forced.run(_Ctx())
     assert "fig9_multibody_sweep" in r.tables and len(r.tables["fig9_multibody_sweep"]) == 8 * 5
+    assert {"bump", "bump_psd", "bump_zoom", "fig9"} <= set(r.figures)
     rows = r.tables["bump_peaks"].set_index("span")
     assert np.all(rows["multibody_min_clearance_m"] < 0)
     assert "negative: that span would strike the hull" in r.findings
