@@ -178,9 +178,17 @@ def run(ctx):
     mc = _study(ctx, "modecount") or {}
     two = [r for r in mc.get("two_modes_suffice", []) if str(r.get("input", "")).startswith("bump")]
     if two:
-        ok = all(bool(r.get("suffices")) for r in two if r.get("span") == 3)
+        # the paper's claim is about modal truncation: judged against the converged continuum;
+        # the multibody rows (modelling error included) are reported beside it
+        trunc = [r for r in two if r.get("span") == 3 and r.get("reference") != "multibody"]
+        mb = [r for r in two if r.get("span") == 3 and r.get("reference") == "multibody"]
+        ok = bool(trunc) and all(bool(r.get("suffices")) for r in trunc)
+        mb_ok = None if not mb else ("yes" if all(bool(r.get("suffices")) for r in mb) else "no")
         add("bump course: two modes suffice (span 3)", "sec 4.4.3, 5", "yes", "yes" if ok else "no",
-            "reproduced" if ok else "differs", "criterion: peak and RMS within 10 % (modecount study)")
+            "reproduced" if ok else "differs",
+            "criterion: peak and RMS within 10 % of the converged continuum (truncation, the paper's claim; "
+            "modecount study); multibody column: the same criterion against the running track, which adds the "
+            "continuum's modelling error", multibody=mb_ok)
     else:
         add("bump course: two modes suffice (span 3)", "sec 4.4.3, 5", "yes", None, "not available",
             "modecount study has no bump rows")
