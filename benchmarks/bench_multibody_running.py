@@ -59,6 +59,8 @@ def _multibody_bump():
     hist = _course()
     case = {"kind": "bump", "speed_mph": hist.speed_m_s / MPH, "time_s": hist.time_s.tolist(),
             "alpha_front_rad": hist.alpha_front_rad.tolist(), "alpha_rear_rad": hist.alpha_rear_rad.tolist(),
+            "alpha_front_rate_rad_s": hist.alpha_front_rate_rad_s.tolist(),
+            "alpha_rear_rate_rad_s": hist.alpha_rear_rate_rad_s.tolist(),
             "lead_in_s": params_running_settle()}
 
     def run():

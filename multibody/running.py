@@ -63,6 +63,7 @@ Public API
 ``simulate(track, speed_m_s, duration_s, *, roadarm_front=None, roadarm_rear=None, progress=False,
 ramp_time_s=None, tensioner_lock_time_s=None) -> RunningResult``;
 ``steady_amplitudes(result, start_s) -> dict``; ``run_speed_case(case: dict) -> dict``;
+``prescribed_roadarm(time_s, alpha_rad, rate_rad_s, start_s, time_step_s) -> callable``;
 ``polygonal_sweep(speeds_mph, sweeper=None, **case) -> pandas.DataFrame``;
 ``pitch_passing_hz(track, speed_m_s)``.
 Units: SI (m, s, N, rad); speeds in m/s unless named ``_mph``.
@@ -864,6 +865,39 @@ def _roadwheel_centre(track, which, alpha):
     sgn = 1.0 if (-math.sin(ang0) * o[0] + math.cos(ang0) * o[1]) >= 0 else -1.0
     ang = ang0 + sgn * alpha
     return piv + length * np.array([math.cos(ang), math.sin(ang)]) - c0
+
+
+def prescribed_roadarm(time_s, alpha_rad, rate_rad_s, start_s: float, time_step_s: float):
+    """Roadarm angle history as a callable t -> alpha for :func:`simulate` (bump course).
+
+    The samples (e.g. the vehicle's alpha(t) and its rate) are joined by a cubic Hermite spline
+    (C1: no velocity jumps at the samples; linear interpolation of 250 Hz samples puts a velocity
+    kink every 4 ms into the prescribed axle motion and measurably raises the chain's broadband
+    response), evaluated once on the integration grid; the callable interpolates that grid.
+    alpha = 0 before ``start_s`` (the steady-running lead-in), the last value after the end.
+
+    Parameters
+    ----------
+    time_s, alpha_rad, rate_rad_s : array
+        Sample times from the history's start (s), angles (rad, > 0 lifts the wheel), rates (rad/s).
+    start_s : float
+        Simulation time at which the history's t = 0 is reached, s.
+    time_step_s : float
+        Integration step, s (grid of the pre-evaluation).
+    """
+    from scipy.interpolate import CubicHermiteSpline
+
+    t = np.asarray(time_s, dtype=float)
+    a = np.asarray(alpha_rad, dtype=float)
+    spline = CubicHermiteSpline(t, a, np.asarray(rate_rad_s, dtype=float))
+    h = check_positive("time_step_s", time_step_s, "s") / 2.0
+    grid = np.arange(t[0], t[-1] + h / 2, h)
+    values = spline(grid)
+    last = float(a[-1])
+
+    def alpha(sim_t: float) -> float:
+        return float(np.interp(sim_t - start_s, grid, values, left=0.0, right=last))
+    return alpha
 
 
 @dataclass

@@ -41,13 +41,11 @@ def run(args) -> dict:
     settle = float(track.params.settle_time_s)
     internal_rate = max(float(track.params.sample_rate_hz), rate)
 
-    def prescribed(alpha):
-        t_hist, last = hist.time_s, float(alpha[-1])
-        return lambda t: float(np.interp(t - settle, t_hist, alpha, left=0.0, right=last))
-
-    res = running.simulate(track, hist.speed_m_s, settle + duration, roadarm_front=prescribed(hist.alpha_front_rad),
-                           roadarm_rear=prescribed(hist.alpha_rear_rad), progress=True,
-                           sample_rate_hz=internal_rate)
+    dt = float(track.params.time_step_s)
+    front = running.prescribed_roadarm(hist.time_s, hist.alpha_front_rad, hist.alpha_front_rate_rad_s, settle, dt)
+    rear = running.prescribed_roadarm(hist.time_s, hist.alpha_rear_rad, hist.alpha_rear_rate_rad_s, settle, dt)
+    res = running.simulate(track, hist.speed_m_s, settle + duration, roadarm_front=front, roadarm_rear=rear,
+                           progress=True, sample_rate_hz=internal_rate)
     t_rel = res.time_s - settle
     keep = t_rel >= -1e-9
     t_rel = t_rel[keep]

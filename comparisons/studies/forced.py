@@ -226,8 +226,9 @@ def running_case(case: dict) -> dict:
     case : dict
         ``kind``: ``"polygonal"`` (steady running; ``span`` s: the speed at which the pitch passing
         equals the span's lowest multibody transverse mode, or ``speed_mph``) or ``"bump"``
-        (``speed_mph``, roadarm samples ``time_s``, ``alpha_front_rad``, ``alpha_rear_rad``,
-        started after ``lead_in_s`` of steady running).
+        (``speed_mph``, roadarm samples ``time_s``, ``alpha_front_rad``, ``alpha_rear_rad`` and their
+        rates ``alpha_front_rate_rad_s``, ``alpha_rear_rate_rad_s`` (cubic Hermite,
+        :func:`multibody.running.prescribed_roadarm`), started after ``lead_in_s`` of steady running).
 
     Returns
     -------
@@ -264,15 +265,9 @@ def running_case(case: dict) -> dict:
         # bump course with prescribed roadarm angles
         speed = float(case["speed_mph"]) * params.MPH
         t_h = np.asarray(case["time_s"], float)
-        af = np.asarray(case["alpha_front_rad"], float)
-        ar = np.asarray(case["alpha_rear_rad"], float)
         lead = float(case["lead_in_s"])
-
-        def front(t):
-            return float(np.interp(t - lead, t_h, af, left=0.0, right=af[-1]))
-
-        def rear(t):
-            return float(np.interp(t - lead, t_h, ar, left=0.0, right=ar[-1]))
+        front = rn.prescribed_roadarm(t_h, case["alpha_front_rad"], case["alpha_front_rate_rad_s"], lead, p.time_step_s)
+        rear = rn.prescribed_roadarm(t_h, case["alpha_rear_rad"], case["alpha_rear_rate_rad_s"], lead, p.time_step_s)
 
         res = rn.simulate(track, speed, lead + float(t_h[-1]), roadarm_front=front, roadarm_rear=rear)
         pre = (res.time_s >= lead - 1.0) & (res.time_s < lead)
@@ -632,6 +627,8 @@ def run(ctx):
             cases.append({"kind": "bump", "speed_mph": hist.speed_m_s / params.MPH,
                           "time_s": short.time_s[::4].tolist(), "alpha_front_rad": short.alpha_front_rad[::4].tolist(),
                           "alpha_rear_rad": short.alpha_rear_rad[::4].tolist(),
+                          "alpha_front_rate_rad_s": short.alpha_front_rate_rad_s[::4].tolist(),
+                          "alpha_rear_rate_rad_s": short.alpha_rear_rate_rad_s[::4].tolist(),
                           "lead_in_s": float(params_running_settle())})
         out = running_results(cases, ctx.sweeper)
         errs = [r["error"] for r in out if "error" in r]

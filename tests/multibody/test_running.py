@@ -138,3 +138,16 @@ def test_bad_input():
         R.simulate(tr, -1.0, 1.0)
     with pytest.raises(TrackvibError, match="speed_mph"):
         R.run_speed_case({"speed_mph": 0.0})
+
+
+def test_prescribed_roadarm_hermite_reproduces_a_smooth_history():
+    """250 Hz samples of alpha = 0.1 sin(2 pi 1.3 t) with exact rates: the C1 Hermite history
+    matches alpha between the samples to 1e-7 rad (bound: the grid at half the step, h^2 a2 / 8 = 5e-8), is 0 before the
+    start and holds the last value after the end."""
+    t = np.arange(0.0, 3.0 + 1e-9, 0.004)
+    w = 2 * math.pi * 1.3
+    fn = R.prescribed_roadarm(t, 0.1 * np.sin(w * t), 0.1 * w * np.cos(w * t), start_s=4.5, time_step_s=5e-4)
+    rng = np.random.default_rng(1)
+    for x in rng.uniform(0.0, 3.0, 50):
+        assert fn(4.5 + x) == pytest.approx(0.1 * math.sin(w * x), abs=1e-7)
+    assert fn(1.0) == 0.0 and fn(4.5 + 3.5) == pytest.approx(0.1 * math.sin(w * t[-1]), abs=1e-15)
