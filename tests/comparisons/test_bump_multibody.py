@@ -1,8 +1,8 @@
 """``trackvib bump --model multibody``: the running track driven by the vehicle's roadarm histories.
 
-Fast: bad input fails before any simulation (exit 2, one line, nothing written).  Slow: a short
-end-to-end run has the contract's keys, the vehicle's roadarm histories and finite, bounded
-span responses.
+Bad input fails before any simulation (exit 2, one line, nothing written).  A short end-to-end
+run (1.5 s of course after the 4.5 s lead-in, ~20 s wall; in the default test run, as issue 7
+asks) has the contract's keys, the vehicle's roadarm histories and finite, bounded span responses.
 """
 import numpy as np
 import pytest
@@ -19,7 +19,6 @@ def test_bad_input_exit_2(cli, tmp_path, extra, word):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.slow
 def test_short_bump_run(cli_json):
     from multibody.vehicle import roadarm_histories
 
