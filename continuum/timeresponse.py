@@ -15,9 +15,8 @@ The system starts at rest in the static configuration of the first input sample.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg

@@ -1305,17 +1305,16 @@ def polygonal_sweep(speeds_mph, sweeper=None, **case) -> "pandas.DataFrame":
     speeds = [check_positive("speed_mph", s, "mph") for s in speeds_mph]
     cases = [dict(case, speed_mph=float(s)) for s in speeds]
     results = run_cases(run_speed_case, cases, sweeper, desc="polygonal multibody")
-    rows = []
-    for r in results:
-        row = {"speed_mph": r["speed_mph"], "pitch_passing_hz": r["pitch_passing_hz"]}
-        for i in SPANS:
-            row[f"amplitude_span{i}_m"] = r["midspan_transverse_amplitude_m"][i - 1]
-        for i in SPANS:
-            row[f"half_ptp_span{i}_m"] = r["midspan_half_peak_to_peak_m"][i - 1]
-        row["mean_span_tension_n"] = r["mean_span_tension_n"]
-        row["wall_time_s"] = r["wall_time_s"]
-        rows.append(row)
+    rows = [{"speed_mph": r["speed_mph"], "pitch_passing_hz": r["pitch_passing_hz"],
+             **_span_columns("amplitude", r["midspan_transverse_amplitude_m"]),
+             **_span_columns("half_ptp", r["midspan_half_peak_to_peak_m"]),
+             "mean_span_tension_n": r["mean_span_tension_n"], "wall_time_s": r["wall_time_s"]} for r in results]
     return pd.DataFrame(rows)
+
+
+def _span_columns(name, values) -> dict:
+    """``{name}_span1_m`` .. ``{name}_span5_m`` from five per-span values."""
+    return {f"{name}_span{i}_m": values[i - 1] for i in SPANS}
 
 
 def convergence_study(speeds_mph=(1.6, 5.0), time_steps_s=(1e-3, 5e-4, 2.5e-4), sweeper=None) -> "pandas.DataFrame":
@@ -1337,16 +1336,10 @@ def convergence_study(speeds_mph=(1.6, 5.0), time_steps_s=(1e-3, 5e-4, 2.5e-4), 
     steps = sorted((check_positive("time_step_s", h, "s") for h in time_steps_s), reverse=True)
     cases = [{"speed_mph": float(v), "time_step_s": float(h)} for v in speeds_mph for h in steps]
     results = run_cases(run_speed_case, cases, sweeper, desc="running-track step convergence")
-    rows = []
-    for r in results:
-        row = {"speed_mph": r["speed_mph"], "time_step_s": r["time_step_s"]}
-        for i in SPANS:
-            row[f"amplitude_span{i}_m"] = r["midspan_transverse_amplitude_m"][i - 1]
-        row["mean_span_tension_n"] = r["mean_span_tension_n"]
-        row["wall_time_s"] = r["wall_time_s"]
-        row["rtf"] = r["wall_time_s"] / r["simulated_s"]
-        rows.append(row)
-    df = pd.DataFrame(rows)
+    df = pd.DataFrame([{"speed_mph": r["speed_mph"], "time_step_s": r["time_step_s"],
+                        **_span_columns("amplitude", r["midspan_transverse_amplitude_m"]),
+                        "mean_span_tension_n": r["mean_span_tension_n"], "wall_time_s": r["wall_time_s"],
+                        "rtf": r["wall_time_s"] / r["simulated_s"]} for r in results])
     cols = [f"amplitude_span{i}_m" for i in SPANS]
     change = np.full(len(df), np.nan)
     for v, g in df.groupby("speed_mph"):

@@ -459,19 +459,29 @@ def _fig9(ctx, circuit, zeta):
     return v_mph, pr
 
 
-def _fig9_sweep_rows(circuit, zeta, running):
-    """Running-track speed-sweep points (no span resonance) beside the continuum at the same speed."""
+def continuum_polygonal_amplitudes(model, sites, speed_mph) -> np.ndarray:
+    """Steady mid-span amplitudes (5,) of the continuum's polygonal action at one speed, m
+    (``model`` from ``forcing.model_for``, ``sites`` from ``forcing.polygonal_sites_from_geometry``)."""
     from continuum import forcing
 
+    f_pp = speed_mph * params.MPH / sites.pitch_length_m
+    return np.abs(model.harmonic_amplitudes(f_pp, forcing.polygonal_phasors(sites))[0])
+
+
+def _polygonal_model(circuit, zeta):
+    from continuum import forcing
+    return forcing.model_for(circuit, CONTINUUM_MODES, zeta), forcing.polygonal_sites_from_geometry()
+
+
+def _fig9_sweep_rows(circuit, zeta, running):
+    """Running-track speed-sweep points (no span resonance) beside the continuum at the same speed."""
     pts = [r for r in running if r.get("span") is None and "error" not in r]
     if not pts:
         return []
-    model = forcing.model_for(circuit, CONTINUUM_MODES, zeta)
-    sites = forcing.polygonal_sites_from_geometry()
+    model, sites = _polygonal_model(circuit, zeta)
     rows = []
     for r in sorted(pts, key=lambda r: r["speed_mph"]):
-        v = r["speed_mph"] * params.MPH
-        ac = np.abs(model.harmonic_amplitudes(v / sites.pitch_length_m, forcing.polygonal_phasors(sites))[0])
+        ac = continuum_polygonal_amplitudes(model, sites, r["speed_mph"])
         for i, s in enumerate(SPANS):
             am = float(r["amplitude_m"][i])
             rows.append({"speed_mph": float(r["speed_mph"]), "pitch_passing_hz": float(r["pitch_passing_hz"]),
@@ -481,12 +491,9 @@ def _fig9_sweep_rows(circuit, zeta, running):
 
 
 def _fig9_rows(circuit, zeta, v_mph, pr, running):
-    from continuum import forcing
-
     rows = []
     by_span = {r["span"]: r for r in running if r.get("span") is not None and "error" not in r}
-    model = forcing.model_for(circuit, CONTINUUM_MODES, zeta)
-    sites = forcing.polygonal_sites_from_geometry()
+    model, sites = _polygonal_model(circuit, zeta)
     for i, s in enumerate(SPANS):
         vc, ac = refined_peak(v_mph, np.abs(pr.midspan_transverse_m[:, i]))
         row = {"case": "fig9", "span": s, "quantity": "midspan_transverse_m", "continuum_at": vc, "at_unit": "mph",
@@ -496,8 +503,7 @@ def _fig9_rows(circuit, zeta, v_mph, pr, running):
         r = by_span.get(s)
         if r is not None:
             am = float(r["amplitude_m"][i])
-            v = r["speed_mph"] * params.MPH
-            ac_same = float(np.abs(model.harmonic_amplitudes(v / sites.pitch_length_m, forcing.polygonal_phasors(sites))[0, i]))
+            ac_same = float(continuum_polygonal_amplitudes(model, sites, r["speed_mph"])[i])
             row.update(multibody_at=r["speed_mph"], multibody_peak=am, at_error=relative_error(vc, r["speed_mph"]),
                        peak_error=relative_error(ac, am), continuum_at_multibody_speed=ac_same,
                        same_speed_error=relative_error(ac_same, am))

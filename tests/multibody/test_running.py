@@ -151,3 +151,21 @@ def test_prescribed_roadarm_hermite_reproduces_a_smooth_history():
     for x in rng.uniform(0.0, 3.0, 50):
         assert fn(4.5 + x) == pytest.approx(0.1 * math.sin(w * x), abs=1e-7)
     assert fn(1.0) == 0.0 and fn(4.5 + 3.5) == pytest.approx(0.1 * math.sin(w * t[-1]), abs=1e-15)
+
+
+def test_convergence_study_change_on_halving():
+    """change_on_halving = max span change / largest span amplitude at the halved step; NaN for
+    the smallest step and for steps that are not exact halvings (stand-in runs, no exudyn)."""
+    amps = {1e-3: [0.010, 0.020, 0.100, 0.0, 0.0], 5e-4: [0.011, 0.020, 0.098, 0.0, 0.0],
+            2.5e-4: [0.011, 0.020, 0.099, 0.0, 0.0]}
+
+    class Stand:
+        def map(self, fn, cases, desc=None):
+            return [{"speed_mph": c["speed_mph"], "time_step_s": c["time_step_s"],
+                     "midspan_transverse_amplitude_m": amps[c["time_step_s"]], "mean_span_tension_n": 6e4,
+                     "wall_time_s": 3.0, "simulated_s": 1.5} for c in cases]
+
+    df = R.convergence_study((2.0,), (5e-4, 1e-3, 2.5e-4), Stand())
+    assert df["time_step_s"].tolist() == [1e-3, 5e-4, 2.5e-4]
+    np.testing.assert_allclose(df["change_on_halving"].iloc[:2], [0.002 / 0.098, 0.001 / 0.099])
+    assert math.isnan(df["change_on_halving"].iloc[2]) and np.all(df["rtf"] == 2.0)
