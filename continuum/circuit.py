@@ -330,8 +330,11 @@ class _Subdivision:
         h_min = min(s.length_m for s in chain.spans)
         a = None
         for j, s in enumerate(chain.spans):
-            # no clamped piece frequency below 2 omega_max: pi c_t / h >= 2 omega_max
-            h_max = math.pi * s.transverse_wave_speed_m_s / (2.0 * omega_max)
+            # no clamped piece frequency below 2 omega_max: pi c_t / h >= 2 omega_max, with a 10 %
+            # margin: a piece with a h = pi / 2 exactly at omega_max (L / h_max an integer, e.g.
+            # fmax = 6.5 c / 2L) has a numerically singular stiffness there and the count at the
+            # band top came out one too high (found by hypothesis); a h <= 0.45 pi keeps clear of it
+            h_max = 0.9 * math.pi * s.transverse_wave_speed_m_s / (2.0 * omega_max)
             m = max(1, math.ceil(s.length_m / h_max))
             piece = SpanElement(s.length_m / m, s.tension_n, s.ea_n, s.density_kg_per_m, s.curvature_per_m)
             h_min = min(h_min, piece.length_m)

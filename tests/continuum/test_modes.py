@@ -227,3 +227,18 @@ def test_property_single_span_matches_irvine(length, tension, density, ea, incli
     f, _ = irvine_frequencies_hz(span, fmax)
     assert w.size == f.size
     np.testing.assert_allclose(w / (2 * math.pi), f, rtol=1e-8)
+
+
+def test_no_spurious_root_at_the_band_top():
+    """Regression (found by hypothesis): fmax = 6.5 c / 2L made the subdivision pieces sit at
+    a h = pi / 2 exactly at the band top, where the count came out one too high and a spurious
+    root was returned at fmax.  The element must give exactly Irvine's six roots."""
+    track = dataclasses.replace(params.load_track(), ea_n=29386382.140625, density_kg_per_m=20.000000000000004)
+    length = 3.1261148452837615
+    span = SpanElement.from_track(track, 275068.756135422, length, 1.125)
+    fmax = 6.5 * span.transverse_wave_speed_m_s / (2 * length)
+    from continuum.circuit import natural_frequencies
+    w = natural_frequencies(SpanChain((span,)), fmax, method="subdivision")
+    f, _ = irvine_frequencies_hz(span, fmax)
+    assert w.size == f.size == 6
+    np.testing.assert_allclose(w / (2 * math.pi), f, rtol=1e-8)
