@@ -16,7 +16,8 @@ import numpy as np
 
 def _frf(cold: bool):
     def setup():
-        from continuum import forcing, params
+        from continuum import forcing
+        from continuum.shared import params
         circuit = params.load_circuit()
         f = np.linspace(0.0, 14.0, 1000)
         forcing.circuit_basis(circuit, 8)
@@ -49,8 +50,9 @@ def synthetic_roadarm(duration_s=90.0, rate_hz=1000.0):
 
 def _bump():
     def setup():
-        from continuum import forcing, params
-        from continuum.geometry import load_geometry
+        from continuum import forcing
+        from continuum.shared import params
+        from continuum.shared.geometry import load_geometry
         circuit = params.load_circuit()
         model = forcing.model_for(circuit, 8)
         geometry = load_geometry()

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 def _circuit(stretching):
     def setup():
-        from continuum import modes, params
+        from continuum import modes
+        from continuum.shared import params
         p = params.load_circuit()
 
         def run():
@@ -16,7 +17,8 @@ def _circuit(stretching):
 
 
 def _test_span():
-    from continuum import modes, params
+    from continuum import modes
+    from continuum.shared import params
     p = params.load_test_span()
     return lambda: modes.test_span_modes(p, 150.0)
 

@@ -43,7 +43,7 @@ def _course():
 
 
 def _rtf():
-    from continuum.params import MPH
+    from continuum.shared.params import MPH
     from multibody import running
     duration = 2.0 if _STATE["quick"] else 6.0
 
@@ -55,7 +55,7 @@ def _rtf():
 
 def _multibody_bump():
     from comparisons.studies.forced import params_running_settle, running_case
-    from continuum.params import MPH
+    from continuum.shared.params import MPH
     hist = _course()
     case = {"kind": "bump", "speed_mph": hist.speed_m_s / MPH, "time_s": hist.time_s.tolist(),
             "alpha_front_rad": hist.alpha_front_rad.tolist(), "alpha_rear_rad": hist.alpha_rear_rad.tolist(),
@@ -73,7 +73,8 @@ def _multibody_bump():
 
 def _continuum_bump():
     from comparisons.studies.forced import continuum_bump
-    from continuum import forcing, params
+    from continuum import forcing
+    from continuum.shared import params
     hist = _histories()
     circuit = params.load_circuit()
 

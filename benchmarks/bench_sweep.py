@@ -43,7 +43,7 @@ def _serial(quick):
 def _dask(quick):
     def setup():
         from comparisons.studies import accuracy
-        from comparisons.sweep import Sweeper
+        from continuum.shared.sweep import Sweeper
         fams, counts = _families(), _counts(quick)
         sweeper = Sweeper("dask", workers=2)
         sweeper.client()
@@ -56,7 +56,7 @@ def _dask(quick):
 
 
 def cases(quick: bool) -> list:
-    from comparisons.sweep import dask_available
+    from continuum.shared.sweep import dask_available
     out = [{"key": "lambda_sweep_serial_s", "setup": _serial(quick), "target_s": None, "repeats": 1 if quick else 3}]
     if dask_available():
         out.append({"key": "lambda_sweep_dask2_s", "setup": _dask(quick), "target_s": None,

@@ -1,13 +1,13 @@
 """The canonical cases of the paper, defined once and reused by tests, the CLI and the report.
 
-Every case is built from ``data/`` through :mod:`continuum.params`; overrides go through
+Every case is built from ``data/`` through :mod:`continuum.shared.params`; overrides go through
 ``dataclasses.replace`` so they are validated like the defaults.
 """
 from __future__ import annotations
 
 import dataclasses
 
-from continuum import params
+from continuum.shared import params
 
 #: Names of the cases the CLI and report know.
 CASES = ("test-span", "circuit", "fig8", "fig9", "bump")

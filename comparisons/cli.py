@@ -1,7 +1,7 @@
 """The ``trackvib`` command line (contract: shared/notes/cli.md).
 
 Thin by design: parse, dispatch to ``comparisons.commands.<command>_<model>.run(args)``, print
-JSON or a table, write plots atomically.  User errors (:class:`continuum.errors.TrackvibError`)
+JSON or a table, write plots atomically.  User errors (:class:`continuum.shared.errors.TrackvibError`)
 become ``trackvib: error: <message>`` on stderr with exit status 2 and no traceback.
 """
 from __future__ import annotations
@@ -12,7 +12,7 @@ import json
 import math
 import sys
 
-from continuum.errors import TrackvibError
+from continuum.shared.errors import TrackvibError
 
 MODELS = ("continuum", "multibody")
 

@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_nonnegative, check_positive
+from continuum.shared.errors import TrackvibError, check_nonnegative, check_positive
 
 
 def chain_omega_rad_s(lambda_over_pitch, tension_n: float, pitch_mass_kg: float, pitch_m: float,

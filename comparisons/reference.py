@@ -26,12 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
-from continuum.errors import TrackvibError
+from continuum.shared.errors import TrackvibError
 
 
 def reference_dir() -> Path:
     """Folder of the reference files (source tree or installed ``trackvib_data.reference``)."""
-    from continuum.params import data_dir
+    from continuum.shared.params import data_dir
     return data_dir() / "reference"
 
 
@@ -126,7 +126,7 @@ def continuum_forced() -> tuple:
     """Fig 8 and Fig 9 peaks of the paper's 8-mode continuum (5 % modal damping)."""
     from comparisons import cases
     from continuum import forcing
-    from continuum.params import MPH
+    from continuum.shared.params import MPH
 
     params = cases.circuit()
     f8 = cases.fig8()

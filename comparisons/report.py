@@ -115,7 +115,7 @@ def _versions() -> dict:
 
 
 def _inputs() -> list:
-    from continuum.params import data_dir
+    from continuum.shared.params import data_dir
     import hashlib
     rows = []
     for path in sorted(data_dir().glob("*")):

@@ -1,4 +1,4 @@
 """Continuum track model of the paper: span element, circuit eigenanalysis, forced response."""
-from .errors import TrackvibError
+from .shared.errors import TrackvibError
 
 __all__ = ["TrackvibError"]

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import TrackvibError, check_positive
+from .shared.errors import TrackvibError, check_positive
 from .span import (SpanElement, axial_factor_from_x, check_stretching, clamped_count_from_x, end_stiffness,
                    particular_coefficient, quasi_static_fields, transfer_matrix, wavenumber)
 
@@ -97,14 +97,14 @@ class SpanChain:
 
     @classmethod
     def from_circuit(cls, params) -> "SpanChain":
-        """The circuit of a :class:`continuum.params.CircuitParameters`."""
+        """The circuit of a :class:`continuum.shared.params.CircuitParameters`."""
         spans = tuple(SpanElement.from_track(params.track, params.static_tension_n, length, theta)
                       for length, theta in zip(params.span_lengths_m, params.span_inclinations_rad))
         return cls(spans, tuple(params.wheel_radii_m), tuple(params.wheel_inertias_kg_m2))
 
     @classmethod
     def from_test_span(cls, params, inclination_rad: float = 0.0) -> "SpanChain":
-        """The fixed-fixed test span of a :class:`continuum.params.TestSpanParameters` (horizontal)."""
+        """The fixed-fixed test span of a :class:`continuum.shared.params.TestSpanParameters` (horizontal)."""
         return cls((SpanElement.from_track(params.track, params.static_tension_n, params.span_length_m,
                                            inclination_rad),))
 
@@ -187,7 +187,7 @@ def circuit_matrix(params, omega_rad_s, stretching: str = "quasi-static") -> np.
     Parameters
     ----------
     params : CircuitParameters
-        The circuit (:func:`continuum.params.load_circuit`).
+        The circuit (:func:`continuum.shared.params.load_circuit`).
     omega_rad_s : float or array
         Circular frequency w > 0, rad/s (arrays give stacked matrices).
     stretching : {"quasi-static", "dynamic"}

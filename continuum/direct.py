@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from .circuit import ROW_FRONT_U, ROW_FRONT_V, SpanChain, circuit_matrix, rear_rows, span_fields, wheel_rows
-from .errors import TrackvibError, check_range
+from .shared.errors import TrackvibError, check_range
 from .forcing import N_INPUTS, HarmonicResponse, harmonic_input_index
 
 _U, _N, _V = 0, 1, 2

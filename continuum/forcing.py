@@ -84,7 +84,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import TrackvibError, check_choice, check_finite, check_int, check_nonnegative, check_positive, check_range
+from .shared.errors import TrackvibError, check_choice, check_finite, check_int, check_nonnegative, check_positive, check_range
 
 #: The six prescribed boundary displacements q (m), in this order.
 INPUTS = (
@@ -720,7 +720,7 @@ def check_frequencies(fmin, fmax, points) -> np.ndarray:
 
 
 def _band(fmin, fmax):
-    from .errors import check_band
+    from .shared.errors import check_band
     return check_band(fmin, fmax)
 
 
@@ -737,7 +737,7 @@ def check_speed_range(vmin_mph, vmax_mph, points) -> np.ndarray:
 def default_amplitude(value=None) -> float:
     """Validated amplitude (m); None gives the Fig 8 amplitude of ``data/excitations.toml``."""
     if value is None:
-        from .params import load_fig8
+        from .shared.params import load_fig8
         value = load_fig8().amplitude_m
     return check_amplitude(value)
 
@@ -873,7 +873,7 @@ def mode_count_convergence(params, frequency_hz, mode_counts=(1, 2, 3, 4, 5, 6, 
 def polygonal_sites_from_geometry(geometry=None) -> PolygonalSites:
     """Polygonal-action sites of the track geometry (radii and fractional pitch counts)."""
     if geometry is None:
-        from .geometry import load_geometry
+        from .shared.geometry import load_geometry
         geometry = load_geometry()
     radii = (geometry.roadwheel_radius_m, geometry.wheel_radius("idler"), geometry.wheel_radius("sprocket"),
              geometry.roadwheel_radius_m)
@@ -884,7 +884,7 @@ def polygonal_sites_from_geometry(geometry=None) -> PolygonalSites:
 def roadarm_matrix_from_geometry(geometry=None) -> np.ndarray:
     """:func:`roadarm_input_matrix` with the k_u, k_v of the track geometry (eqs 17-18)."""
     if geometry is None:
-        from .geometry import load_geometry
+        from .shared.geometry import load_geometry
         geometry = load_geometry()
     return roadarm_input_matrix(geometry.k_u1, geometry.k_v1, geometry.k_u5, geometry.k_v5)
 
@@ -1014,7 +1014,7 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
         equations themselves need no derivatives (:mod:`continuum.timeresponse`).
     modes, damping : int, float
     geometry : TrackGeometry, optional
-        For k_u, k_v and the polygonal sites (default :func:`continuum.geometry.load_geometry`).
+        For k_u, k_v and the polygonal sites (default :func:`continuum.shared.geometry.load_geometry`).
     model : ModalForcedModel, optional
         Prebuilt model (skips the mode computation).
     """
@@ -1032,7 +1032,7 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
     a = np.vstack([af, ar])
     model = model_for(params, modes, damping) if model is None else model
     if geometry is None:
-        from .geometry import load_geometry
+        from .shared.geometry import load_geometry
         geometry = load_geometry()
     g = roadarm_matrix_from_geometry(geometry)
     aa = None

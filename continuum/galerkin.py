@@ -23,7 +23,7 @@ import math
 import numpy as np
 from scipy.linalg import eigh
 
-from .errors import TrackvibError, check_int
+from .shared.errors import TrackvibError, check_int
 from .span import check_stretching
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import TrackvibError, check_range
+from .shared.errors import TrackvibError, check_range
 from .forcing import HarmonicResponse, default_amplitude, harmonic_input_index, static_lifting
 
 

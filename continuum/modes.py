@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .circuit import SpanChain, natural_frequencies, null_vectors
-from .errors import check_int, check_positive
+from .shared.errors import check_int, check_positive
 from .galerkin import certify_roots
 from .span import check_stretching, quasi_static_fields, transfer_matrix
 
@@ -253,7 +253,7 @@ def circuit_modes(params, fmax_hz: float = 20.0, stretching: str = "quasi-static
     Parameters
     ----------
     params : CircuitParameters
-        From :func:`continuum.params.load_circuit` (span inclinations from the geometry).
+        From :func:`continuum.shared.params.load_circuit` (span inclinations from the geometry).
     fmax_hz : float
         Band, Hz (> 0).
     stretching : {"quasi-static", "dynamic"}
@@ -271,7 +271,7 @@ def test_span_modes(span_params, fmax_hz: float = 150.0, stretching: str = "quas
                     certify: bool = True, n_points: int = 51) -> CircuitModes:
     """Every natural mode below ``fmax_hz`` of the fixed-fixed test span (paper sec 3, Table 1).
 
-    ``span_params`` is a :class:`continuum.params.TestSpanParameters`; the span is horizontal
+    ``span_params`` is a :class:`continuum.shared.params.TestSpanParameters`; the span is horizontal
     (K = rho g / P0) and fixed at both ends (U = V = 0), the paper's sec 3.1 boundary conditions.
     """
     return chain_modes(SpanChain.from_test_span(span_params), fmax_hz, stretching, "test-span", certify,

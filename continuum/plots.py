@@ -10,7 +10,7 @@ DISPLAY_AMPLITUDE_M = 0.25
 
 def _load_geometry():
     try:
-        from .geometry import load_geometry
+        from .shared.geometry import load_geometry
         return load_geometry()
     except Exception:  # geometry data not available: draw on an unrolled axis instead
         return None
@@ -32,7 +32,7 @@ def plot_circuit_modes(modes, geometry=None, n: int = 4, unrolled: bool | None =
     Parameters
     ----------
     modes : continuum.modes.CircuitModes
-    geometry : continuum.geometry.TrackGeometry, optional
+    geometry : continuum.shared.geometry.TrackGeometry, optional
         Track geometry to draw on; loaded from data/ when omitted (circuit case).
     n : int
         Number of modes drawn (at most ``modes.n_modes``).

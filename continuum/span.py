@@ -45,7 +45,7 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
-from .errors import TrackvibError, check_finite, check_nonnegative, check_positive
+from .shared.errors import TrackvibError, check_finite, check_nonnegative, check_positive
 
 STRETCHING = ("quasi-static", "dynamic")
 
@@ -90,7 +90,7 @@ class SpanElement:
 
     @classmethod
     def from_track(cls, track, tension_n: float, length_m: float, inclination_rad: float = 0.0):
-        """Span of strand ``track`` (a :class:`continuum.params.TrackProperties`).
+        """Span of strand ``track`` (a :class:`continuum.shared.params.TrackProperties`).
 
         The curvature is K = rho g cos(theta) / P0 (paper sec 2, small-sag parabola).
         """

@@ -22,7 +22,7 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from .errors import TrackvibError, check_positive
+from .shared.errors import TrackvibError, check_positive
 from .forcing import ModalForcedModel
 
 

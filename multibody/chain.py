@@ -52,8 +52,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_int, check_nonnegative, check_positive
-from continuum.params import TrackProperties, read_toml
+from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive
+from continuum.shared.params import TrackProperties, read_toml
 
 _BUSHING_FILE = "bushing.toml"
 

@@ -58,9 +58,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_int, check_nonnegative, check_positive
-from continuum.geometry import TrackGeometry, load_geometry
-from continuum.params import CircuitParameters, load_circuit, load_track, load_wheels, read_toml
+from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive
+from continuum.shared.geometry import TrackGeometry, load_geometry
+from continuum.shared.params import CircuitParameters, load_circuit, load_track, load_wheels, read_toml
 
 from . import chain as ch
 from . import linear as li
@@ -419,7 +419,7 @@ def build_circuit(options: CircuitOptions | None = None, geometry: TrackGeometry
     ----------
     options : CircuitOptions, optional
     geometry : TrackGeometry, optional
-        Default :func:`continuum.geometry.load_geometry`.
+        Default :func:`continuum.shared.geometry.load_geometry`.
 
     Returns
     -------

@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_band, check_choice, check_int, check_positive, check_range
-from continuum.params import load_fig8
+from continuum.shared.errors import TrackvibError, check_band, check_choice, check_int, check_positive, check_range
+from continuum.shared.params import load_fig8
 
 from . import circuit as cc
 from . import linear as li

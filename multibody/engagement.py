@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from continuum.errors import TrackvibError
+from continuum.shared.errors import TrackvibError
 
 TWO_PI = 2.0 * math.pi
 

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from continuum.errors import TrackvibError, check_int, check_positive, check_range
+from continuum.shared.errors import TrackvibError, check_int, check_positive, check_range
 
 
 # ----------------------------------------------------------------------------- statics

@@ -76,8 +76,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
-from continuum.params import MPH, load_circuit, load_track, load_wheels, read_toml
+from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
+from continuum.shared.params import MPH, load_circuit, load_track, load_wheels, read_toml
 
 from .chain import Bushing, add_chain, bushing_from_track
 from .engagement import SeatState, belt_path, link_contacts, polygon_pins, update_seats
@@ -360,7 +360,7 @@ def build_running_track(params: RunningParameters | None = None, *,
         cannot reach the target.
     """
     import exudyn as exu
-    from continuum.geometry import load_geometry
+    from continuum.shared.geometry import load_geometry
 
     p = load_running_parameters() if params is None else params
     geo = load_geometry()
@@ -1249,7 +1249,7 @@ def case_duration_s(speed_m_s: float, params: RunningParameters | None = None, p
 
 
 def run_speed_case(case: dict) -> dict:
-    """Steady running at one speed (module-level and picklable for :func:`comparisons.sweep.run_cases`).
+    """Steady running at one speed (module-level and picklable for :func:`continuum.shared.sweep.run_cases`).
 
     Parameters
     ----------
@@ -1288,7 +1288,7 @@ def polygonal_sweep(speeds_mph, sweeper=None, **case) -> "pandas.DataFrame":
     Parameters
     ----------
     speeds_mph : sequence of float
-    sweeper : comparisons.sweep.Sweeper, optional
+    sweeper : continuum.shared.sweep.Sweeper, optional
         Serial by default; Dask for parallel runs.
     **case
         Extra keys of :func:`run_speed_case` (e.g. ``time_step_s``).
@@ -1301,7 +1301,7 @@ def polygonal_sweep(speeds_mph, sweeper=None, **case) -> "pandas.DataFrame":
         ``mean_span_tension_n``.
     """
     import pandas as pd
-    from comparisons.sweep import run_cases
+    from continuum.shared.sweep import run_cases
     speeds = [check_positive("speed_mph", s, "mph") for s in speeds_mph]
     cases = [dict(case, speed_mph=float(s)) for s in speeds]
     results = run_cases(run_speed_case, cases, sweeper, desc="polygonal multibody")
@@ -1332,7 +1332,7 @@ def convergence_study(speeds_mph=(1.6, 5.0), time_steps_s=(1e-3, 5e-4, 2.5e-4), 
         simulated second) and ``change_on_halving`` (NaN for the smallest step).
     """
     import pandas as pd
-    from comparisons.sweep import run_cases
+    from continuum.shared.sweep import run_cases
     steps = sorted((check_positive("time_step_s", h, "s") for h in time_steps_s), reverse=True)
     cases = [{"speed_mph": float(v), "time_step_s": float(h)} for v in speeds_mph for h in steps]
     results = run_cases(run_speed_case, cases, sweeper, desc="running-track step convergence")
@@ -1362,7 +1362,7 @@ def _main(argv=None):
     args = ap.parse_args(argv)
     if not args.convergence:
         ap.error("nothing to do: pass --convergence")
-    from comparisons.sweep import Sweeper
+    from continuum.shared.sweep import Sweeper
     import pandas as pd
     with Sweeper.default(progress=True) as sw:
         df = convergence_study(args.speeds, args.steps, sw)

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_nonnegative, check_positive
-from continuum.params import BumpCourse, load_bump_course
+from continuum.shared.errors import TrackvibError, check_nonnegative, check_positive
+from continuum.shared.params import BumpCourse, load_bump_course
 
 
 @dataclass(frozen=True)
@@ -181,7 +181,7 @@ def bump_course_profile(course: BumpCourse | None = None, length_m: float | None
     Parameters
     ----------
     course : BumpCourse, optional
-        Course parameters; default ``continuum.params.load_bump_course()``.
+        Course parameters; default ``continuum.shared.params.load_bump_course()``.
     length_m : float, optional
         Road length to cover from ``first_obstacle_m``, m; default: the distance driven in
         ``course.duration_s`` at ``course.speed_m_s``.

@@ -42,8 +42,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
-from continuum.params import TestSpanParameters, load_test_span
+from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
+from continuum.shared.params import TestSpanParameters, load_test_span
 
 from . import chain as ch
 from . import linear as li
@@ -234,7 +234,7 @@ def build_test_span(params: TestSpanParameters | None = None, *, pitches: int | 
     Parameters
     ----------
     params : TestSpanParameters, optional
-        Default ``continuum.params.load_test_span()``; the keyword overrides replace its fields.
+        Default ``continuum.shared.params.load_test_span()``; the keyword overrides replace its fields.
     pitches : int, optional
         Number of pitches N >= 2 at the same span length (pitch ~ L / N).
     span_length_m : float, optional

@@ -33,7 +33,7 @@ Sign convention (used by the continuum forcing of eqs (17)-(18))
 ``alpha`` of a roadarm is its rotation **relative to the hull**, measured from the static
 equilibrium, **positive when the roadwheel moves UP relative to the hull** (jounce), rad.  For a
 small alpha the wheel centre moves by l_arm * alpha along ``o`` = the unit vector perpendicular to
-the arm (``continuum.geometry.TrackGeometry.roadarm_motion_directions``); with the trailing arms
+the arm (``continuum.shared.geometry.TrackGeometry.roadarm_motion_directions``); with the trailing arms
 of the geometry o points up and rearward.  alpha_front is station 1 (front roadwheel, alpha_1 of
 the paper), alpha_rear is station 7 (rear roadwheel, alpha_5 of the paper).
 Hull bounce is positive up (m), hull pitch positive nose-up (rad), both from static equilibrium.
@@ -48,8 +48,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
-from continuum.params import BumpCourse, load_bump_course, load_track, read_toml
+from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
+from continuum.shared.params import BumpCourse, load_bump_course, load_track, read_toml
 
 from .terrain import TerrainProfile, bump_course_profile
 
@@ -218,7 +218,7 @@ def load_vehicle() -> VehicleParameters:
     (track density x loop length), the sprung mass, the centre of gravity above the centroid of
     the roadwheel centres, and the pivots of stations 2-6 (the front roadarm's length and angle).
     """
-    from continuum.geometry import load_geometry
+    from continuum.shared.geometry import load_geometry
 
     data = read_toml(VEHICLE_FILE)
     hull, station = _value(data, "hull"), _value(data, "station")
@@ -813,7 +813,7 @@ def roadarm_histories(course: BumpCourse | None = None, duration_s: float | None
     Parameters
     ----------
     course : BumpCourse, optional
-        Course (speed, obstacles, duration); default ``continuum.params.load_bump_course()``.
+        Course (speed, obstacles, duration); default ``continuum.shared.params.load_bump_course()``.
     duration_s : float, optional
         Simulated time, s; default ``course.duration_s`` (90 s).
     sample_rate_hz : float

@@ -2,7 +2,7 @@
 import importlib.util
 from pathlib import Path
 
-from continuum.errors import TrackvibError
+from continuum.shared.errors import TrackvibError
 
 
 def _suite():

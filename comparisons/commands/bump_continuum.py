@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_int, check_positive
+from continuum.shared.errors import TrackvibError, check_int, check_positive
 
 INTERNAL_RATE_HZ = 1000.0
 
@@ -27,7 +27,8 @@ def _histories(duration_s: float, rate_hz: float):
 
 
 def run(args) -> dict:
-    from continuum import forcing, params
+    from continuum import forcing
+    from continuum.shared import params
 
     duration = check_positive("--duration", args.duration, "s")
     rate = check_positive("--sample-rate", args.sample_rate, "Hz")

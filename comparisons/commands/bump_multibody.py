@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_positive
+from continuum.shared.errors import TrackvibError, check_positive
 
 SPANS = ("1", "2", "3", "4", "5")
 
@@ -30,7 +30,7 @@ def _inputs(args):
 
 
 def run(args) -> dict:
-    from continuum import params
+    from continuum.shared import params
     from multibody import running
     from multibody.vehicle import roadarm_histories
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_band, check_int, check_nonnegative, check_positive, check_range
+from continuum.shared.errors import TrackvibError, check_band, check_int, check_nonnegative, check_positive, check_range
 
 CIRCUIT_FMAX_HZ = 20.0  # contract default (shared/notes/cli.md)
 
@@ -81,7 +81,7 @@ def modes_table(result: dict) -> str:
 
 def frf(args) -> dict:
     """JSON result of ``trackvib frf --model multibody --case circuit``."""
-    from continuum.params import load_fig8
+    from continuum.shared.params import load_fig8
     from multibody import circuit as cc
     from multibody import circuit_response as cr
 

@@ -12,12 +12,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from continuum.errors import TrackvibError, check_int
+from continuum.shared.errors import TrackvibError, check_int
 
 
 def run(args) -> dict:
     from comparisons.output import atomic_path
-    from continuum import forcing, params, statespace
+    from continuum import forcing, statespace
+    from continuum.shared import params
 
     modes = check_int("--modes", args.modes, 1)
     out = Path(args.out)

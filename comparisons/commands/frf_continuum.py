@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_choice, check_int
+from continuum.shared.errors import TrackvibError, check_choice, check_int
 
 DEFAULT_FMAX_HZ = {"circuit": 14.0, "test-span": 140.0}
 DEFAULT_INPUT = {"circuit": "front-roadwheel", "test-span": "actuator"}
@@ -26,7 +26,8 @@ def _spanmap(array_f_by_5) -> dict:
 
 
 def run(args) -> dict:
-    from continuum import forcing, params
+    from continuum import forcing
+    from continuum.shared import params
 
     case = check_choice("--case", args.case, DEFAULT_FMAX_HZ)
     inp = DEFAULT_INPUT[case] if args.input is None else args.input
@@ -60,7 +61,8 @@ def run(args) -> dict:
 
 
 def _test_span(f, damping, amplitude):
-    from continuum import direct, params
+    from continuum import direct
+    from continuum.shared import params
 
     ts = params.load_test_span()
     positive = f > 0

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_band, check_int, check_positive, check_range
-from continuum.params import load_test_span_meta
+from continuum.shared.errors import TrackvibError, check_band, check_int, check_positive, check_range
+from continuum.shared.params import load_test_span_meta
 
 from .modes_multibody import circuit_command, test_span_inputs
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from continuum.errors import TrackvibError, check_choice, check_positive
+from continuum.shared.errors import TrackvibError, check_choice, check_positive
 
 DEFAULT_FMAX_HZ = {"circuit": 20.0, "test-span": 150.0}  # contract defaults (shared/notes/cli.md)
 MULTIBODY_ONLY = (("pitches", "--pitches"), ("bending_stiffness", "--bending-stiffness"))
@@ -19,7 +19,8 @@ TEST_SPAN_ONLY = (("span_length", "--span-length"), ("tension", "--tension"))
 
 def compute(args):
     """Validate ``args`` and return the :class:`continuum.modes.CircuitModes`."""
-    from continuum import modes, params
+    from continuum import modes
+    from continuum.shared import params
     from continuum.span import check_stretching
 
     case = check_choice("--case", args.case, DEFAULT_FMAX_HZ)

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import importlib
 
-from continuum.errors import TrackvibError, check_int, check_nonnegative, check_positive
-from continuum.params import load_test_span_meta
+from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive
+from continuum.shared.params import load_test_span_meta
 
 TEST_SPAN_FMAX_HZ = 150.0  # contract default (shared/notes/cli.md)
 

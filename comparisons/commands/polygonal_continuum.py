@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.errors import check_int
+from continuum.shared.errors import check_int
 
 DEFAULT_POINTS = 281
 PITCH_BAND = 0.02
@@ -21,7 +21,8 @@ def _spanmap(a) -> dict:
 
 
 def run(args) -> dict:
-    from continuum import forcing, params
+    from continuum import forcing
+    from continuum.shared import params
 
     points = DEFAULT_POINTS if args.points is None else args.points
     speeds_mph = forcing.check_speed_range(args.vmin_mph, args.vmax_mph, points)

@@ -3,7 +3,7 @@
 The multibody running track of :mod:`multibody.running` (pitches seating on the wheels; the
 polygonal excitation emerges from the polygon geometry) is run to steady state at each speed:
 sprocket ramp, running tensioner, decay, then a window of whole pitch periods.  One exudyn run per
-speed through :func:`comparisons.sweep.run_cases` (Dask when installed, else serial; a tqdm bar on
+speed through :func:`continuum.shared.sweep.run_cases` (Dask when installed, else serial; a tqdm bar on
 stderr).  ``--damping`` is the ratio matched on each span's fundamental (per-span transverse
 Rayleigh damping, see the module docstring of :mod:`multibody.running`); ``--modes`` is not used
 (the time simulation keeps all dynamics).  The reported amplitude is that of the pitch-passing
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.errors import TrackvibError, check_int, check_range
+from continuum.shared.errors import TrackvibError, check_int, check_range
 
 DEFAULT_POINTS = 14
 SPANS = ("1", "2", "3", "4", "5")
@@ -33,7 +33,7 @@ def _speeds(args) -> np.ndarray:
 
 
 def run(args) -> dict:
-    from comparisons.sweep import Sweeper
+    from continuum.shared.sweep import Sweeper
     from multibody import running
 
     speeds = _speeds(args)
@@ -74,7 +74,8 @@ def plot(result, args):
     v = np.array(result["speed_mph"])
     cont = None
     try:
-        from continuum import forcing, params
+        from continuum import forcing
+        from continuum.shared import params
         vc = np.linspace(max(0.05, v.min()), v.max(), 281)
         r = forcing.polygonal_response(params.load_circuit(), vc * params.MPH, 8, result["damping"])
         cont = (vc, np.abs(r.midspan_transverse_m))

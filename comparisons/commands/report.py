@@ -1,7 +1,7 @@
 """``trackvib report``: run the paper's cases through both models and write the fidelity report."""
 from comparisons.report import make_report
-from comparisons.sweep import Sweeper
-from continuum.errors import check_int
+from continuum.shared.sweep import Sweeper
+from continuum.shared.errors import check_int
 
 
 def run(args):

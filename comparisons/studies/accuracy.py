@@ -26,8 +26,8 @@ import math
 import numpy as np
 
 from comparisons import dispersion_law as dl
-from continuum import params
-from continuum.errors import TrackvibError, check_int, check_nonnegative, check_positive
+from continuum.shared import params
+from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive
 
 KEY = "accuracy"
 TITLE = "Accuracy vs lambda/L_pitch: continuum vs multibody spans of 3-60 pitches"
@@ -166,13 +166,13 @@ def sweep(families: dict, pitch_counts, sweeper=None, tasks_per_worker: int = 8)
     ----------
     families : dict name -> {"pitch_m": float, "bending_stiffness_nm_per_rad": float}
     pitch_counts : sequence of int (>= 2)
-    sweeper : comparisons.sweep.Sweeper, optional
+    sweeper : continuum.shared.sweep.Sweeper, optional
         Serial when None or serial; on Dask the spans go out in ``tasks_per_worker`` x workers
         cost-balanced batches (one span takes 5-70 ms, comparable to the per-task overhead).
         Measured on 2 workers (full sweep, 2.5 s serial): 1, 2, 4, 8, 16 batches per worker give
         speed-ups 1.24, 1.40, 1.63, 1.76, 1.67 -- 8 is the default.
     """
-    from comparisons.sweep import run_cases
+    from continuum.shared.sweep import run_cases
 
     cases = [span_case(n, f["pitch_m"], f["bending_stiffness_nm_per_rad"], f.get("tension_n"), name)
              for name, f in families.items() for n in pitch_counts]

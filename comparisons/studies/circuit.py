@@ -162,7 +162,7 @@ def run(ctx):
     except ImportError as exc:
         return StudyResult.unavailable(KEY, TITLE, f"multibody circuit not available ({exc})")
     from comparisons import cases
-    from comparisons.sweep import run_cases
+    from continuum.shared.sweep import run_cases
     from continuum.modes import circuit_modes
 
     model = mc.build_circuit()

@@ -48,8 +48,8 @@ import math
 
 import numpy as np
 
-from continuum import params
-from continuum.errors import TrackvibError
+from continuum.shared import params
+from continuum.shared.errors import TrackvibError
 
 KEY = "forced"
 TITLE = "Forced response: Fig 8 harmonic, Fig 9 polygonal, Fig 11 bump course (continuum vs multibody)"
@@ -181,7 +181,7 @@ def multibody_frf_case_spec(frequencies_hz, input="front-roadwheel", direction="
 
 def cached_map(fn, cases, sweeper=None, desc=None, cache=None) -> list:
     """``[fn(c) for c in cases]`` through the sweeper, memoised per case description in ``cache``."""
-    from comparisons.sweep import run_cases
+    from continuum.shared.sweep import run_cases
 
     cache = _MB_FRF_CACHE if cache is None else cache
     keys = [(fn.__name__, _key(c)) for c in cases]

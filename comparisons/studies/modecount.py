@@ -30,8 +30,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum import params
-from continuum.errors import TrackvibError
+from continuum.shared import params
+from continuum.shared.errors import TrackvibError
 
 KEY = "modecount"
 TITLE = "Mode count: continuum error vs retained modes; when do two modes suffice"

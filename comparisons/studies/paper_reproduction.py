@@ -65,7 +65,7 @@ def run(ctx):
     import pandas as pd
     from comparisons import cases
     from comparisons.report import StudyResult
-    from continuum import params
+    from continuum.shared import params
     from continuum.modes import circuit_modes
 
     rows = []

@@ -37,8 +37,8 @@ import math
 
 import numpy as np
 
-from continuum import params
-from continuum.errors import TrackvibError
+from continuum.shared import params
+from continuum.shared.errors import TrackvibError
 
 KEY = "sensitivity"
 TITLE = "Sensitivity of the headline numbers to the inferred inputs (tornado)"
@@ -159,7 +159,7 @@ def run(ctx):
 
     from comparisons.report import StudyResult
     from comparisons.studies import forced
-    from comparisons.sweep import run_cases
+    from continuum.shared.sweep import run_cases
     from multibody.chain import load_bushing_defaults
 
     circuit = params.load_circuit()

@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from continuum import params
-from continuum.errors import TrackvibError, check_nonnegative, check_positive
+from continuum.shared import params
+from continuum.shared.errors import TrackvibError, check_nonnegative, check_positive
 
 KEY = "table1"
 TITLE = "Table 1, three ways: measured vs continuum vs multibody test span"
@@ -340,7 +340,7 @@ def _profile_case(case: dict) -> dict:
 
 def bending_stiffness_vs_length(lengths_m, measured_hz=None, sigma_hz=None, sweeper=None, settings=None) -> list:
     """k_t re-identified at each assumed span length (rows; see :func:`_profile_case`)."""
-    from comparisons.sweep import run_cases
+    from continuum.shared.sweep import run_cases
 
     s = load_identification_settings() if settings is None else settings
     meas = measured_table1() if measured_hz is None else np.asarray(measured_hz, float)

@@ -11,9 +11,9 @@ import pytest
 
 from comparisons import dispersion_law as dl
 from comparisons.studies import accuracy
-from comparisons.sweep import Sweeper, dask_available
-from continuum import params
-from continuum.errors import TrackvibError
+from continuum.shared.sweep import Sweeper, dask_available
+from continuum.shared import params
+from continuum.shared.errors import TrackvibError
 
 
 # ----------------------------------------------------------------------------- crossing interpolation

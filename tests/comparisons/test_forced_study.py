@@ -12,7 +12,8 @@ import pytest
 
 from comparisons.report import ReportContext
 from comparisons.studies import forced
-from continuum import forcing, params
+from continuum import forcing
+from continuum.shared import params
 
 
 @pytest.fixture(scope="module")

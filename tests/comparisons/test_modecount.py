@@ -12,7 +12,7 @@ import pytest
 
 from comparisons.report import ReportContext
 from comparisons.studies import modecount
-from continuum import params
+from continuum.shared import params
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,8 @@ import pytest
 
 from comparisons.report import ReportContext, StudyResult
 from comparisons.studies import sensitivity
-from continuum import forcing, params
+from continuum import forcing
+from continuum.shared import params
 
 KT = 2500.0
 

@@ -3,8 +3,8 @@ import math
 
 import pytest
 
-from comparisons.sweep import Sweeper, dask_available, run_cases
-from continuum.errors import TrackvibError
+from continuum.shared.sweep import Sweeper, dask_available, run_cases
+from continuum.shared.errors import TrackvibError
 
 
 def test_serial_in_order():

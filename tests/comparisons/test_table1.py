@@ -12,8 +12,8 @@ import pytest
 
 from comparisons.report import ReportContext
 from comparisons.studies import table1
-from continuum import params
-from continuum.errors import TrackvibError
+from continuum.shared import params
+from continuum.shared.errors import TrackvibError
 
 
 def test_multibody_frequencies_are_the_span_modes():

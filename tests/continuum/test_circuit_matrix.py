@@ -4,11 +4,11 @@ import math
 import numpy as np
 import pytest
 
-from continuum import params
+from continuum.shared import params
 from continuum.circuit import (SpanChain, chain_matrix, circuit_matrix, column, eigenvalue_count,
                                natural_frequencies, null_vectors, rear_rows, span_fields, wheel_rotations,
                                wheel_rows)
-from continuum.errors import TrackvibError
+from continuum.shared.errors import TrackvibError
 
 HORIZONTAL = (0.0,) * 5
 

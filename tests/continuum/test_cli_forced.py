@@ -4,7 +4,8 @@ import json
 import numpy as np
 import pytest
 
-from continuum import forcing, params, statespace
+from continuum import forcing, statespace
+from continuum.shared import params
 
 SPANS = ["1", "2", "3", "4", "5"]
 
@@ -100,7 +101,7 @@ def test_export_round_trip(cli_json, tmp_path):
         np.testing.assert_allclose(z["frequencies_hz"], out["frequencies_hz"], rtol=1e-14)
         # vehicle view: a unit front roadarm angle moves U_1(0) by k_u1 and V_1(0) by k_v1;
         # a unit idler polygonal displacement is the idler transverse input
-        from continuum.geometry import load_geometry
+        from continuum.shared.geometry import load_geometry
         g = load_geometry()
         tv = z["vehicle_input_matrix"]
         np.testing.assert_allclose(tv[:, 0], [g.k_u1, g.k_v1, 0, 0, 0, 0])

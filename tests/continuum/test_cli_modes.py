@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from continuum import modes, params
+from continuum import modes
+from continuum.shared import params
 
 
 def test_circuit_json_contract(cli_json):

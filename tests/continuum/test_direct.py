@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from continuum import direct, forcing, params
+from continuum import direct, forcing
+from continuum.shared import params
 from continuum.circuit import SpanChain, circuit_matrix
 
 

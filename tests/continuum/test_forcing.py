@@ -4,9 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from continuum import forcing, params
-from continuum.errors import TrackvibError
-from continuum.geometry import load_geometry
+from continuum import forcing
+from continuum.shared import params
+from continuum.shared.errors import TrackvibError
+from continuum.shared.geometry import load_geometry
 
 
 @pytest.fixture(scope="module")

@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from continuum import params
+from continuum.shared import params
 from continuum.circuit import SpanChain, natural_frequencies
-from continuum.errors import TrackvibError
+from continuum.shared.errors import TrackvibError
 from continuum.galerkin import certify_roots, galerkin_frequencies, galerkin_matrices
 from continuum.span import SpanElement, irvine_frequencies_hz
 

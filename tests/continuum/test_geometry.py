@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from continuum import geometry as G
-from continuum import params
-from continuum.errors import TrackvibError
+from continuum.shared import geometry as G
+from continuum.shared import params
+from continuum.shared.errors import TrackvibError
 
 TOL = 1e-9
 

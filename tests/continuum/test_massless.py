@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from continuum import direct, forcing, massless, params
+from continuum import direct, forcing, massless
+from continuum.shared import params
 
 
 @pytest.fixture(scope="module")

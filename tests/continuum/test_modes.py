@@ -7,9 +7,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from continuum import modes, params
+from continuum import modes
+from continuum.shared import params
 from continuum.circuit import SpanChain
-from continuum.errors import TrackvibError
+from continuum.shared.errors import TrackvibError
 from continuum.span import SpanElement, irvine_frequencies_hz
 
 

@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from continuum import params
-from continuum.errors import TrackvibError
+from continuum.shared import params
+from continuum.shared.errors import TrackvibError
 
 
 def test_table3_values_in_si():
@@ -63,6 +63,7 @@ def test_bad_test_span_values():
 
 def test_missing_column_names_file_and_column(tmp_path, monkeypatch):
     (tmp_path / "spans.csv").write_text("span,len_ft\n1,3\n")
-    monkeypatch.setattr(params, "data_dir", lambda: tmp_path)
+    from continuum.shared import tables
+    monkeypatch.setattr(tables, "data_dir", lambda: tmp_path)
     with pytest.raises(TrackvibError, match=r"spans.csv.*length_m"):
-        params.read_csv("spans.csv", ("span", "length_m"))
+        tables.read_csv("spans.csv", ("span", "length_m"))

@@ -1,5 +1,6 @@
 """The Fig 7 analog draws the requested modes on the geometry (or unrolled) and never fails on 0 modes."""
-from continuum import modes, params
+from continuum import modes
+from continuum.shared import params
 from continuum.plots import plot_circuit_modes
 
 

@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from continuum import params
+from continuum.shared import params
 from continuum.circuit import SpanChain, chain_matrix, natural_frequencies
-from continuum.errors import TrackvibError
+from continuum.shared.errors import TrackvibError
 from continuum.span import (SpanElement, clamped_mode_count, end_stiffness, irvine_frequencies_hz,
                             quasi_static_axial_factor, taut_string_frequencies_hz)
 

@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from continuum import forcing, params, statespace
+from continuum import forcing, statespace
+from continuum.shared import params
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,8 @@ steady state vs frequency response, linearity and superposition."""
 import numpy as np
 import pytest
 
-from continuum import forcing, params, timeresponse
+from continuum import forcing, timeresponse
+from continuum.shared import params
 
 
 @pytest.fixture(scope="module")
@@ -80,7 +81,7 @@ def test_constant_input_is_static_from_the_start(model):
 
 
 def test_bad_inputs_raise():
-    from continuum.errors import TrackvibError
+    from continuum.shared.errors import TrackvibError
     m = forcing.ModalForcedModel(np.array([10.0]), 0.05, np.ones((1, 6)), np.zeros((1, 6)), np.zeros((10, 6)),
                                  np.zeros((10, 1)), True)
     with pytest.raises(TrackvibError, match="inputs"):
@@ -144,7 +145,7 @@ def test_roadarm_response_harmonic_alpha_and_polygonal_superposition():
 
 
 def test_roadarm_response_rejects_bad_histories():
-    from continuum.errors import TrackvibError
+    from continuum.shared.errors import TrackvibError
     circuit = params.load_circuit()
     t = np.array([0.0, 0.001, 0.003, 0.004])
     with pytest.raises(TrackvibError, match="time_s"):

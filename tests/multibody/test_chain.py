@@ -10,8 +10,8 @@ import pytest
 
 import exudyn as exu
 
-from continuum.errors import TrackvibError
-from continuum.params import load_track
+from continuum.shared.errors import TrackvibError
+from continuum.shared.params import load_track
 from multibody import chain as ch
 from multibody import linear as li
 

@@ -18,8 +18,8 @@ import math
 import numpy as np
 import pytest
 
-from continuum.errors import TrackvibError
-from continuum.params import load_circuit, load_track
+from continuum.shared.errors import TrackvibError
+from continuum.shared.params import load_circuit, load_track
 from multibody import circuit as cc
 from multibody import circuit_response as cr
 from multibody import linear as li

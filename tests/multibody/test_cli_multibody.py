@@ -68,7 +68,7 @@ def test_bad_input_is_one_line_exit_2(cli, argv, word):
 def test_circuit_dispatch():
     from argparse import Namespace
     from comparisons.commands import modes_multibody
-    from continuum.errors import TrackvibError
+    from continuum.shared.errors import TrackvibError
     if importlib.util.find_spec("comparisons.commands.circuit_multibody") is None:
         with pytest.raises(TrackvibError, match="multibody circuit not available yet"):
             modes_multibody.run(Namespace(case="circuit"))

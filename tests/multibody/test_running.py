@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from continuum.errors import TrackvibError
-from continuum.params import MPH, load_circuit, load_track
+from continuum.shared.errors import TrackvibError
+from continuum.shared.params import MPH, load_circuit, load_track
 from multibody import running as R
 
 SPEED_MPH = 4.0

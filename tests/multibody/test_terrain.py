@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from continuum.errors import TrackvibError
-from continuum.params import load_bump_course
+from continuum.shared.errors import TrackvibError
+from continuum.shared.params import load_bump_course
 from multibody.terrain import TerrainProfile, bump_course_profile, obstacle_feet_m, trapezoid_vertices
 
 R = 0.32  # a roadwheel-sized radius for the closed-form cases (any positive value would do)

@@ -12,8 +12,8 @@ import pytest
 
 import exudyn as exu
 
-from continuum.errors import TrackvibError
-from continuum.params import load_test_span
+from continuum.shared.errors import TrackvibError
+from continuum.shared.params import load_test_span
 from continuum.span import SpanElement, irvine_frequencies_hz
 from multibody import chain as ch
 from multibody import linear as li

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from continuum.errors import TrackvibError
-from continuum.params import load_bump_course
+from continuum.shared.errors import TrackvibError
+from continuum.shared.params import load_bump_course
 from multibody.vehicle import (RoadarmHistories, VehicleParameters, hand_hull_frequencies_hz, hand_static_sag_m,
                                load_vehicle, natural_frequencies_hz, plot_roadarm_histories, roadarm_histories,
                                roadarm_psd, static_state, suspension_rates_n_per_m)
@@ -31,7 +31,7 @@ def short_run():
 
 # ----------------------------------------------------------------------------- parameters
 def test_parameters_are_consistent_with_the_geometry(vehicle):
-    from continuum.geometry import load_geometry
+    from continuum.shared.geometry import load_geometry
 
     geo = load_geometry()
     assert vehicle.station_count == len(geo.roadwheel_centres_m) == 7

@@ -28,7 +28,7 @@ Frame and sign conventions (also in ``data/README.md``)
   d(alpha) > 0; the span end point is taken to move with the wheel centre (the paper's definition).
 
 Regenerate ``data/geometry.toml`` and ``data/geometry.png`` with
-``python -m continuum.geometry --write``.
+``python -m continuum.shared.geometry --write``.
 """
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ from .params import data_dir, load_span_lengths, load_track, load_wheels, read_t
 ASSUMPTIONS_FILE = "geometry_assumptions.toml"
 GEOMETRY_FILE = "geometry.toml"
 PLOT_FILE = "geometry.png"
-REGENERATE_COMMAND = "python -m continuum.geometry --write"
+REGENERATE_COMMAND = "python -m continuum.shared.geometry --write"
 
 #: wheels the loop wraps, in loop order starting at the front roadwheel
 LOOP_WHEELS = ("front_roadwheel", "idler", "roller1", "roller2", "sprocket", "rear_roadwheel")
@@ -501,7 +501,7 @@ def geometry_to_toml(g: TrackGeometry) -> str:
         "# Track geometry of the example vehicle, SOLVED from data/geometry_assumptions.toml.",
         f"# Do not edit: regenerate with   {REGENERATE_COMMAND}",
         "# Frame: x forward, y up, origin on the ground below the front roadwheel centre (m).",
-        "# Conventions (continuum/geometry.py, data/README.md): span tangents point along increasing S",
+        "# Conventions (continuum/shared/geometry.py, data/README.md): span tangents point along increasing S",
         "# (front roadwheel -> rear roadwheel along the upper run); span normals are the upward normals",
         "# (positive V of eqs (1)-(2)); inclination = asin(t_y), positive when rising with S;",
         "# roadarm alpha > 0 moves the wheel centre up; k_u = l_arm o.t, k_v = l_arm o.n in m/rad.",
@@ -642,7 +642,7 @@ def summary(g: TrackGeometry) -> str:
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m continuum.geometry", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m continuum.shared.geometry", description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true", help="write data/geometry.toml and data/geometry.png")
     args = parser.parse_args(argv)
     g = write_geometry() if args.write else solve_geometry()

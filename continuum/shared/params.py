@@ -3,72 +3,26 @@
 Every number of the paper that the code uses comes through this module; no paper value is
 hard-coded elsewhere.  The objects validate themselves on construction (SI units), so an
 override such as ``dataclasses.replace(p, static_tension_n=-1)`` fails with a
-:class:`~continuum.errors.TrackvibError` naming the parameter.
+:class:`~continuum.shared.errors.TrackvibError` naming the parameter.
 
-This module (with :mod:`continuum.errors` and :mod:`continuum.geometry`) is the parameter layer
+This module (with :mod:`continuum.shared.errors` and :mod:`continuum.shared.geometry`) is the parameter layer
 shared by both models: :mod:`multibody` imports these three and nothing else of ``continuum``.
 """
 from __future__ import annotations
 
-import csv
-import tomllib
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 from .errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
-
-
-def data_dir() -> Path:
-    """Folder holding the data files (source tree or installed ``trackvib_data``)."""
-    try:
-        import trackvib_data  # installed package (pip install .)
-        return Path(trackvib_data.DATA_DIR)
-    except ImportError:  # running from a source checkout without install
-        return Path(__file__).resolve().parent.parent / "data"
-
-
-# ----------------------------------------------------------------------------- raw file access
-def read_toml(name: str) -> dict:
-    """Parse ``data/<name>``; a missing or malformed file raises TrackvibError naming it."""
-    path = data_dir() / name
-    try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise TrackvibError(f"data file {path} is missing") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise TrackvibError(f"data file {path} is malformed: {exc}") from None
-
-
-def read_csv(name: str, required: tuple[str, ...]) -> list[dict]:
-    """Rows of ``data/<name>`` as dicts; checks that every ``required`` column is present."""
-    path = data_dir() / name
-    try:
-        with open(path, newline="") as fh:
-            reader = csv.DictReader(fh)
-            rows = list(reader)
-            columns = reader.fieldnames or []
-    except FileNotFoundError:
-        raise TrackvibError(f"data file {path} is missing") from None
-    for col in required:
-        if col not in columns:
-            raise TrackvibError(f"data file {path}: missing column {col!r} (columns: {', '.join(columns)})")
-    return rows
+from .tables import Table, table, csv_float, data_dir, read_csv, read_toml  # noqa: F401 (re-exported)
 
 
 def _get(table: dict, key: str, file: str):
-    try:
-        return table[key]
-    except KeyError:
-        raise TrackvibError(f"data file {data_dir() / file}: missing key {key!r}") from None
+    return Table(table, file, None)[key]
 
 
-def _float(row: dict, col: str, file: str) -> float:
-    try:
-        return float(row[col])
-    except (TypeError, ValueError):
-        raise TrackvibError(f"data file {data_dir() / file}: column {col!r} has non-numeric value {row[col]!r}") from None
+_float = csv_float
 
 
 # ----------------------------------------------------------------------------- parameter objects
@@ -313,8 +267,8 @@ def load_circuit(span_inclinations_rad=None) -> CircuitParameters:
     """
     c = _get(read_toml("track.toml"), "circuit", "track.toml")
     if span_inclinations_rad is None:
-        from .geometry import load_geometry
-        span_inclinations_rad = load_geometry().span_inclinations_rad
+        # the solved geometry file (data/geometry.toml, written by continuum.shared.geometry)
+        span_inclinations_rad = table("geometry.toml", "geometry")["span_inclinations_rad"]
     return CircuitParameters(
         track=load_track(),
         static_tension_n=_get(c, "static_tension_n", "track.toml"),
