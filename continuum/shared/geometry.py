@@ -40,6 +40,7 @@ from functools import lru_cache
 import numpy as np
 
 from .errors import TrackvibError, check_int, check_positive, check_range
+from .layout import LAYOUT
 from .params import data_dir, load_span_lengths, load_track, load_wheels, read_toml
 
 ASSUMPTIONS_FILE = "geometry_assumptions.toml"
@@ -48,12 +49,12 @@ PLOT_FILE = "geometry.png"
 REGENERATE_COMMAND = "python -m continuum.shared.geometry --write"
 
 #: wheels the loop wraps, in loop order starting at the front roadwheel
-LOOP_WHEELS = ("front_roadwheel", "idler", "roller1", "roller2", "sprocket", "rear_roadwheel")
+LOOP_WHEELS = LAYOUT.loop_wheels
 #: polygonal-action sites of eqs (19)-(22), in order along the upper run
-SITES = ("front-roadwheel", "idler", "sprocket", "rear-roadwheel")
+SITES = LAYOUT.polygonal_sites
 #: loop segments in loop order, starting at the span-1 tangent point on the front roadwheel
-SEGMENTS = ("span1", "idler_arc", "span2", "roller1_arc", "span3", "roller2_arc", "span4",
-            "sprocket_arc", "span5", "rear_roadwheel_arc", "lower_run", "front_roadwheel_arc")
+SEGMENTS = tuple(x for i, w in enumerate(LAYOUT.loop_wheels[1:], start=1)
+                 for x in (f"span{i}", f"{w}_arc")) + ("lower_run", f"{LAYOUT.loop_wheels[0]}_arc")
 
 _TWO_PI = 2.0 * math.pi
 
