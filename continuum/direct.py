@@ -4,7 +4,7 @@ No modal truncation: at every frequency the 20x20 system ``R(w) a = b`` of eq (2
 the prescribed boundary displacements of eqs (17)-(22) on the right-hand side (rows documented in
 :func:`continuum.circuit.circuit_matrix`), and the mid-span transverse displacement and dynamic
 tension are read from the span solutions (9), (11).  This is the independent check of the modal
-expansion of :mod:`continuum.forcing`.
+expansion of :mod:`continuum.modal`.
 
 Damping is *hysteretic* (structural): P0 and EA in the dynamic equations become ``P0 (1 + i eta)``
 and ``EA (1 + i eta)`` (the equilibrium curvature K is geometry and stays real).  Because the whole
@@ -26,25 +26,36 @@ from __future__ import annotations
 import numpy as np
 
 from .circuit import ROW_FRONT_U, ROW_FRONT_V, SpanChain, circuit_matrix, rear_rows, span_fields, wheel_rows
+from .inputs import N_INPUTS, N_SPANS, default_amplitude, harmonic_input_index, prescribed_span_ends
+from .lifting import static_lifting
+from .responses import HarmonicResponse, split_outputs
 from .shared.errors import TrackvibError, check_range
-from .forcing import N_INPUTS, HarmonicResponse, harmonic_input_index
 
 _U, _N, _V = 0, 1, 2
 
 
+def _row(span: int, end: str, component: str) -> int:
+    """Row of R that prescribes ``component`` (U or V) at ``end`` (start/end) of ``span`` (1..n)."""
+    if (span, end) == (1, "start"):
+        return ROW_FRONT_U if component == "U" else ROW_FRONT_V
+    if (span, end) == (N_SPANS, "end"):
+        return rear_rows(N_SPANS)[component]
+    if component != "V":
+        raise TrackvibError(f"no boundary input prescribes U at the {end} of span {span}")
+    return wheel_rows(span)["V_end"] if end == "end" else wheel_rows(span - 1)["V_start"]
+
+
 def input_rows() -> tuple:
-    """Rows of R carrying the six boundary inputs of :data:`continuum.forcing.INPUTS`.
+    """Rows of R carrying the six boundary inputs of :data:`continuum.inputs.INPUTS`.
 
     Returns a tuple of 6 tuples of rows (the idler and sprocket inputs prescribe two rows each:
     V_1(L_1) and V_2(0), V_4(L_4) and V_5(0))."""
-    idler, sprocket, rear = wheel_rows(1), wheel_rows(4), rear_rows(5)
-    return ((ROW_FRONT_U,), (ROW_FRONT_V,), (idler["V_end"], idler["V_start"]),
-            (sprocket["V_end"], sprocket["V_start"]), (rear["U"],), (rear["V"],))
+    return tuple(tuple(_row(*end) for end in ends) for ends in prescribed_span_ends())
 
 
 def right_hand_sides() -> np.ndarray:
-    """``b`` for unit boundary inputs: shape (20, 6), column j for input j."""
-    b = np.zeros((20, N_INPUTS))
+    """``b`` for unit boundary inputs: shape (4 n_spans, n_inputs) = (20, 6), column j for input j."""
+    b = np.zeros((4 * N_SPANS, N_INPUTS))
     for j, rows in enumerate(input_rows()):
         b[list(rows), j] = 1.0
     return b
@@ -103,22 +114,20 @@ def _midspan_and_strain(chain: SpanChain, w, coeffs):
 def direct_frequency_response(params, frequency_hz, loss_factor: float = 0.0,
                               stretching: str = "quasi-static") -> np.ndarray:
     """Complex FRF ``H[f, output, input]`` of the full BVP (outputs/inputs as in
-    :class:`continuum.forcing.ModalForcedModel`: mid-span V of spans 1-5, then ``EA eps``).
+    :class:`continuum.modal.ModalForcedModel`: mid-span V of every span, then ``EA eps``).
 
     Parameters
     ----------
     params : CircuitParameters
     frequency_hz : array_like
         Frequencies, Hz (>= 0; ``f = 0`` gives the static solution of
-        :func:`continuum.forcing.static_lifting`).
+        :func:`continuum.lifting.static_lifting`).
     loss_factor : float
         Hysteretic loss factor eta in [0, 2) (``eta = 2 zeta`` matches modal damping zeta at
         resonance).  0: undamped (singular exactly at a natural frequency).
     stretching : {"quasi-static", "dynamic"}
         ``dynamic`` is available undamped only (through :func:`circuit_matrix`).
     """
-    from .forcing import static_lifting
-
     eta = check_range("loss factor", loss_factor, 0.0, 2.0)
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
     if np.any(~np.isfinite(f)) or np.any(f < 0):
@@ -128,7 +137,7 @@ def direct_frequency_response(params, frequency_hz, loss_factor: float = 0.0,
     chain = SpanChain.from_circuit(params)
     ea = params.track.ea_n
     rhs = right_hand_sides()
-    out = np.zeros((len(f), 10, N_INPUTS), dtype=complex)
+    out = np.zeros((len(f), 2 * N_SPANS, N_INPUTS), dtype=complex)
     lift = static_lifting(params)
     static = np.vstack([lift.midspan_transverse().T, ea * lift.strain.T])
     for k, fk in enumerate(f):
@@ -143,11 +152,11 @@ def direct_frequency_response(params, frequency_hz, loss_factor: float = 0.0,
         else:
             coeffs = np.linalg.solve(circuit_matrix(params, w, stretching), rhs)
             v_mid = np.array([span_fields(chain, w, coeffs, i + 1, params.span_lengths_m[i] / 2, stretching)[1]
-                              for i in range(5)])
+                              for i in range(N_SPANS)])
             strain = np.array([span_fields(chain, w, coeffs, i + 1, params.span_lengths_m[i] / 2, stretching)[2]
-                               for i in range(5)])
-        out[k, :5] = v_mid
-        out[k, 5:] = ea * strain
+                               for i in range(N_SPANS)])
+        out[k, :N_SPANS] = v_mid
+        out[k, N_SPANS:] = ea * strain
     return out
 
 
@@ -156,13 +165,12 @@ def direct_harmonic_response(params, frequency_hz, input: str = "front-roadwheel
                              loss_factor: float | None = None) -> HarmonicResponse:
     """Harmonic roadwheel input through the direct solve (hysteretic damping ``loss_factor``,
     default ``2 * params.modal_damping_ratio``, equal to modal damping at resonance)."""
-    from .forcing import default_amplitude
-
     b = harmonic_input_index(input, direction)
     amp = default_amplitude(amplitude_m)
     eta = 2 * params.modal_damping_ratio if loss_factor is None else loss_factor
     h = direct_frequency_response(params, frequency_hz, eta)[:, :, b] * amp
-    return HarmonicResponse(np.atleast_1d(np.asarray(frequency_hz, float)), h[:, :5], h[:, 5:],
+    v_mid, tension = split_outputs(h)
+    return HarmonicResponse(np.atleast_1d(np.asarray(frequency_hz, float)), v_mid, tension,
                             method="direct", modes=None, input=input, direction=direction, amplitude_m=amp)
 
 

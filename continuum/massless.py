@@ -3,7 +3,7 @@
 A massless track -- the model class of the vehicle codes the paper cites (quasi-static track
 stretching [1-5], the track super-element [4]) -- responds to the boundary motions of eqs
 (17)-(22) with its *static* configuration at every instant: here the exact static solution of
-the same sagged circuit, :func:`continuum.forcing.static_lifting` (uniform dynamic strain, span
+the same sagged circuit, :func:`continuum.lifting.static_lifting` (uniform dynamic strain, span
 parabolas), with the wheels massless too.  Its frequency response is flat; the continuum's
 departs from it as the first track modes are approached.  The *bandwidth* of the massless
 model for an output is the lowest frequency at which its complex relative error against the
@@ -13,13 +13,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from .inputs import default_amplitude, harmonic_input_index
+from .lifting import static_lifting
+from .responses import HarmonicResponse, split_outputs
 from .shared.errors import TrackvibError, check_range
-from .forcing import HarmonicResponse, default_amplitude, harmonic_input_index, static_lifting
+from .shared.layout import LAYOUT
 
 
 def massless_frequency_response(params, frequency_hz) -> np.ndarray:
     """FRF ``H[f, output, input]`` of the massless track (frequency independent), outputs and
-    inputs as :class:`continuum.forcing.ModalForcedModel`."""
+    inputs as :class:`continuum.modal.ModalForcedModel`."""
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
     lift = static_lifting(params)
     h = np.vstack([lift.midspan_transverse().T, params.track.ea_n * lift.strain.T]).astype(complex)
@@ -32,7 +35,8 @@ def massless_harmonic_response(params, frequency_hz, input: str = "front-roadwhe
     b = harmonic_input_index(input, direction)
     amp = default_amplitude(amplitude_m)
     h = massless_frequency_response(params, frequency_hz)[:, :, b] * amp
-    return HarmonicResponse(np.atleast_1d(np.asarray(frequency_hz, float)), h[:, :5], h[:, 5:],
+    v_mid, tension = split_outputs(h)
+    return HarmonicResponse(np.atleast_1d(np.asarray(frequency_hz, float)), v_mid, tension,
                             method="massless", modes=0, input=input, direction=direction, amplitude_m=amp)
 
 
@@ -75,12 +79,12 @@ def massless_bandwidth(massless: HarmonicResponse, continuum: HarmonicResponse, 
     f = continuum.frequency_hz
     rows = []
     with np.errstate(divide="ignore", invalid="ignore"):
-        for i in range(5):
+        for i, span in enumerate(LAYOUT.spans):
             ev = np.abs(massless.midspan_transverse_m[:, i] - continuum.midspan_transverse_m[:, i]) / \
                 np.abs(continuum.midspan_transverse_m[:, i])
             et = np.abs(massless.dynamic_tension_n[:, i] - continuum.dynamic_tension_n[:, i]) / \
                 np.abs(continuum.dynamic_tension_n[:, i])
-            rows.append({"span": i + 1,
+            rows.append({"span": span,
                          "midspan_transverse_bandwidth_hz": first_exceedance_hz(f, np.nan_to_num(ev, nan=np.inf), tol),
                          "dynamic_tension_bandwidth_hz": first_exceedance_hz(f, np.nan_to_num(et, nan=np.inf), tol)})
     return pd.DataFrame(rows)

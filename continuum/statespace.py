@@ -1,6 +1,6 @@
 """The N-mode continuum model as a state-space system (reduced-order model export, paper sec 4.3).
 
-From the modal equations of :mod:`continuum.forcing`,
+From the modal equations of :mod:`continuum.modal`,
 ``b'' + 2 zeta w b' + w^2 b = -G q'' - P q`` and ``y = C_s q + C_m b``, the boundary
 accelerations are removed by the change of state ``x1 = b + G q``, ``x2 = x1' - 2 zeta w G q``:
 
@@ -9,7 +9,7 @@ accelerations are removed by the change of state ``x1 = b + G q``, ``x2 = x1' - 
     y   = C_m x1 + (C_s - C_m G) q
 
 so the inputs are the six boundary *displacements* (and, through
-:func:`continuum.forcing.roadarm_input_matrix`, the roadarm angles) -- what a vehicle model
+:func:`continuum.inputs.roadarm_input_matrix`, the roadarm angles) -- what a vehicle model
 provides -- and the model is proper (feed-through D, no input derivatives).  States are ordered
 ``[x1_1, x2_1, x1_2, x2_2, ...]`` (mode by mode).
 """
@@ -18,11 +18,12 @@ from __future__ import annotations
 import numpy as np
 import scipy.signal
 
-from .forcing import ModalForcedModel
+from .modal import ModalForcedModel
 
 
 def state_space_matrices(model: ModalForcedModel):
-    """``(A, B, C, D)`` of the N-mode model: shapes (2N, 2N), (2N, 6), (10, 2N), (10, 6)."""
+    """``(A, B, C, D)`` of the N-mode model: shapes (2N, 2N), (2N, n_inputs), (n_outputs, 2N),
+    (n_outputs, n_inputs) (6 inputs and 10 outputs for the paper's circuit)."""
     w = model.frequencies_rad_s
     z = model.damping_ratio
     g = model.inertia_participation

@@ -1,6 +1,6 @@
 """Time response of the N-mode model by exact discretisation of the modal equations (paper eq 29).
 
-Each modal equation ``b'' + 2 zeta w b' + w^2 b = -G q'' - P q`` (see :mod:`continuum.forcing`)
+Each modal equation ``b'' + 2 zeta w b' + w^2 b = -G q'' - P q`` (see :mod:`continuum.modal`)
 is written, without differentiating the input, as
 
     b = -G q + b~,     b~ = [(2 zeta w G) s + (w^2 G - P)] / (s^2 + 2 zeta w s + w^2)  q,
@@ -23,7 +23,8 @@ import scipy.linalg
 import scipy.signal
 
 from .shared.errors import TrackvibError, check_positive
-from .forcing import ModalForcedModel
+from .modal import ModalForcedModel
+from .responses import split_outputs
 
 
 #: Samples per block of the trigonometry-free polygonal harmonic (results do not depend on it).
@@ -122,8 +123,8 @@ class TimeResponse:
     Attributes
     ----------
     time_s : ndarray (T,)
-    outputs : ndarray (10, T)
-        Rows as ``output_names`` (mid-span V of spans 1-5 in m, then dynamic tensions in N).
+    outputs : ndarray (n_outputs, T)
+        Rows as ``output_names`` (mid-span V of every span in m, then the dynamic tensions in N).
     filtered_coordinates : ndarray (N, T)
         ``b~ = b + G q`` (the filter states); :attr:`modal_coordinates` gives ``b``.
     inputs_m : ndarray (6, T)
@@ -145,13 +146,13 @@ class TimeResponse:
 
     @property
     def midspan_transverse_m(self) -> np.ndarray:
-        """Mid-span transverse displacement of spans 1-5, shape (5, T), m."""
-        return self.outputs[:5]
+        """Mid-span transverse displacement of every span, shape (n_spans, T), m."""
+        return split_outputs(self.outputs, axis=0)[0]
 
     @property
     def dynamic_tension_n(self) -> np.ndarray:
-        """Dynamic tension of spans 1-5, shape (5, T), N."""
-        return self.outputs[5:10]
+        """Dynamic tension of every span, shape (n_spans, T), N."""
+        return split_outputs(self.outputs, axis=0)[1]
 
 
 def second_derivative(signal, time_step_s: float, window_s: float = 0.011, polyorder: int = 3) -> np.ndarray:
@@ -186,19 +187,19 @@ def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
     time_step_s : float
         Uniform sample interval of ``inputs_m``, s.
     inputs_m : ndarray, shape (6, T), or (k, T) with ``input_matrix``
-        Boundary displacements q(t) (rows as :data:`continuum.forcing.INPUTS`), m; taken as
+        Boundary displacements q(t) (rows as :data:`continuum.inputs.INPUTS`), m; taken as
         piecewise linear between samples (first-order hold; exact for such inputs).
     filters : DiscreteModalFilters, optional
         Precomputed :func:`discretise_modes` for this model and step.
     accelerations_m_s2 : ndarray, shape of ``inputs_m``, optional
         Their second derivatives, for the model's second mode-acceleration term ``R q''``
-        (:attr:`continuum.forcing.ModalForcedModel.acceleration_output`); if the model has that
+        (:attr:`continuum.modal.ModalForcedModel.acceleration_output`); if the model has that
         term and this is None, they come from :func:`second_derivative`.
     acceleration_term : bool
         False leaves ``R q''`` out.
     input_matrix : ndarray (6, k), optional
         ``q = input_matrix @ inputs_m``: few signals driving the six inputs (e.g. the roadarm
-        angles with :func:`continuum.forcing.roadarm_input_matrix`); saves work and memory.
+        angles with :func:`continuum.inputs.roadarm_input_matrix`); saves work and memory.
     steady_harmonic : (ndarray (10,) complex, float), optional
         ``(Y, Omega)``: add the steady-state harmonic output ``Re(Y e^{i Omega t})`` (e.g. the
         polygonal action of a vehicle running at constant speed), by superposition.
