@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .shared.errors import TrackvibError, check_positive
+from .shared.layout import LAYOUT
 from .span import (SpanElement, axial_factor_from_x, check_stretching, clamped_count_from_x, end_stiffness,
                    particular_coefficient, quasi_static_fields, transfer_matrix, wavenumber)
 
@@ -54,8 +55,9 @@ def wheel_rows(wheel: int) -> dict:
     return {"V_end": base, "V_start": base + 1, "U_continuity": base + 2, "moment": base + 3}
 
 
-def rear_rows(n_spans: int = 5) -> dict:
-    """Rows of the rear-roadwheel conditions: ``{"U": 4n - 2, "V": 4n - 1}`` (18, 19 for 5 spans)."""
+def rear_rows(n_spans: int = LAYOUT.n_spans) -> dict:
+    """Rows of the rear-roadwheel conditions: ``{"U": 4n - 2, "V": 4n - 1}`` (18, 19 for 5 spans);
+    ``n_spans`` defaults to the circuit of ``data/layout.toml``."""
     return {"U": 4 * n_spans - 2, "V": 4 * n_spans - 1}
 
 

@@ -132,8 +132,9 @@ def mode_count_convergence(params, frequency_hz, mode_counts=(1, 2, 3, 4, 5, 6, 
     return pd.DataFrame(rows)
 
 
-def polygonal_response(params, speed_m_s, modes: int = 8, damping: float | None = None, sites: PolygonalSites | None = None,
-                       pitch_band_fraction: float = 0.02, band_samples: int = 21) -> PolygonalResponse:
+def polygonal_response(params, speed_m_s, modes: int = 8, damping: float | None = None,
+                       sites: PolygonalSites | None = None, pitch_band_fraction: float = 0.02,
+                       band_samples: int = 21) -> PolygonalResponse:
     """Mid-span amplitude of every span under polygonal action at each vehicle speed.
 
     The polygonal sites are driven at ``Omega = 2 pi V / L_pitch`` with (A11) amplitudes and the

@@ -65,8 +65,9 @@ def plot_circuit_modes(modes, geometry=None, n: int = 4, unrolled: bool | None =
         if unrolled:
             offset = 0.0
             for i, s in enumerate(modes.sample_positions_m):
-                ax.plot(offset + s, modes.sampled_v_m[i][:, j], color=colours[i % 5], label=f"span {i + 1}")
-                ax.plot(offset + s, modes.sampled_u_m[i][:, j], color=colours[i % 5], ls=":", lw=0.8)
+                colour = colours[i % len(colours)]
+                ax.plot(offset + s, modes.sampled_v_m[i][:, j], color=colour, label=f"span {i + 1}")
+                ax.plot(offset + s, modes.sampled_u_m[i][:, j], color=colour, ls=":", lw=0.8)
                 ax.axvline(offset + s[-1], color="0.8", lw=0.6)
                 offset += s[-1]
             ax.axhline(0.0, color="0.6", lw=0.6)
@@ -82,7 +83,7 @@ def plot_circuit_modes(modes, geometry=None, n: int = 4, unrolled: bool | None =
                 disp = DISPLAY_AMPLITUDE_M * (np.outer(modes.sampled_u_m[i][:, j], t)
                                               + np.outer(modes.sampled_v_m[i][:, j], nrm))
                 pts = base + disp
-                ax.plot(pts[:, 0], pts[:, 1], color=colours[i % 5], lw=1.6)
+                ax.plot(pts[:, 0], pts[:, 1], color=colours[i % len(colours)], lw=1.6)
             ax.set_aspect("equal")
             ax.set_ylabel("y, m")
         ax.set_title(f"mode {j + 1}: {modes.frequencies_hz[j]:.3f} Hz, {modes.kind[j]}, "

@@ -41,7 +41,8 @@ import numpy as np
 
 from .errors import TrackvibError, check_int, check_positive, check_range
 from .layout import LAYOUT
-from .params import data_dir, load_span_lengths, load_track, load_wheels, read_toml
+from .params import load_span_lengths, load_track, load_wheels
+from .tables import Table, data_dir, read_toml, table
 
 ASSUMPTIONS_FILE = "geometry_assumptions.toml"
 GEOMETRY_FILE = "geometry.toml"
@@ -57,6 +58,9 @@ SEGMENTS = tuple(x for i, w in enumerate(LAYOUT.loop_wheels[1:], start=1)
                  for x in (f"span{i}", f"{w}_arc")) + ("lower_run", f"{LAYOUT.loop_wheels[0]}_arc")
 
 _TWO_PI = 2.0 * math.pi
+#: number of free spans; loop index of the idler (its height closes the loop)
+_N_SPANS = LAYOUT.n_spans
+_IDLER = LAYOUT.wheel_index(LAYOUT.idler)
 
 
 # ----------------------------------------------------------------------------- assumptions
@@ -66,10 +70,10 @@ class GeometryAssumptions:
 
     Parameters
     ----------
-    span_lengths_m : tuple of 5 float
+    span_lengths_m : tuple of n_spans float
         Free span lengths L_1..L_5 between tangent points (Table 3), m.
-    wheel_radii_m : tuple of 4 float
-        Idler, roller 1, roller 2, sprocket radii at the pitch line (Table 3), m.
+    wheel_radii_m : tuple of n_spans - 1 float
+        Radii of the upper loop wheels (idler, roller 1, roller 2, sprocket) at the pitch line (Table 3), m.
     pitch_length_m : float
         Pin-to-pin pitch length (inferred), m.
     roadwheel_count : int
@@ -80,8 +84,8 @@ class GeometryAssumptions:
         Height of the roadwheel centres above the lower-run pitch line (= radius on flat ground), m.
     idler_centre_height_m : float
         Height of the idler centre above the ground, m.
-    roller_deflection_rad : tuple of 2 float
-        Angle by which the upper run turns over roller 1 and roller 2 (their wrap angles), rad.
+    roller_deflection_rad : tuple of float
+        Angle by which the upper run turns over each roller of ``LAYOUT.rollers`` (their wrap angles), rad.
     pitch_count : int
         Number of pitches of the closed loop; the loop length is solved to pitch_count * pitch.
     roadarm_length_m : tuple of 2 float
@@ -109,21 +113,23 @@ class GeometryAssumptions:
         for name in ("span_lengths_m", "wheel_radii_m", "roller_deflection_rad", "roadarm_length_m",
                      "roadarm_static_angle_rad", "initial_guess_rad"):
             object.__setattr__(self, name, tuple(float(v) for v in getattr(self, name)))
-        if len(self.span_lengths_m) != 5:
-            raise TrackvibError("geometry: span_lengths_m needs exactly 5 values (spans 1..5)")
-        if len(self.wheel_radii_m) != 4:
-            raise TrackvibError("geometry: wheel_radii_m needs exactly 4 values (idler, roller1, roller2, sprocket)")
+        if len(self.span_lengths_m) != _N_SPANS:
+            raise TrackvibError(f"geometry: span_lengths_m needs exactly {_N_SPANS} values (spans 1..{_N_SPANS})")
+        if len(self.wheel_radii_m) != len(LAYOUT.upper_wheels):
+            raise TrackvibError(f"geometry: wheel_radii_m needs exactly {len(LAYOUT.upper_wheels)} values "
+                                f"({', '.join(LAYOUT.upper_wheels)})")
         for i, length in enumerate(self.span_lengths_m, 1):
             check_positive(f"span {i} length_m", length, "m")
-        for name, r in zip(LOOP_WHEELS[1:5], self.wheel_radii_m):
+        for name, r in zip(LAYOUT.upper_wheels, self.wheel_radii_m):
             check_positive(f"{name} radius_m", r, "m")
         check_positive("pitch_length_m", self.pitch_length_m, "m")
         check_int("roadwheels.count", self.roadwheel_count, 2)
         check_positive("roadwheels.radius_m", self.roadwheel_radius_m, "m")
         check_positive("roadwheels.centre_height_m", self.roadwheel_centre_height_m, "m")
         check_positive("idler.centre_height_m", self.idler_centre_height_m, "m")
-        if len(self.roller_deflection_rad) != 2:
-            raise TrackvibError("geometry: rollers.deflection_deg needs exactly 2 values (roller1, roller2)")
+        if len(self.roller_deflection_rad) != len(LAYOUT.rollers):
+            raise TrackvibError(f"geometry: rollers.deflection_deg needs exactly {len(LAYOUT.rollers)} values "
+                                f"({', '.join(LAYOUT.rollers)})")
         for i, d in enumerate(self.roller_deflection_rad, 1):
             check_range(f"roller {i} deflection angle (rad)", d, 0.0, math.pi / 2, low_open=True, unit="rad")
         check_int("loop.pitch_count", self.pitch_count, 10)
@@ -137,33 +143,30 @@ class GeometryAssumptions:
             raise TrackvibError("geometry: initial guess needs 3 angles (span 1, idler wrap, sprocket wrap)")
 
 
-def _key(table: dict, key: str):
-    try:
-        return table[key]
-    except KeyError:
-        raise TrackvibError(f"data file {data_dir() / ASSUMPTIONS_FILE}: missing key {key!r}") from None
-
-
 def load_assumptions() -> GeometryAssumptions:
     """Read ``data/geometry_assumptions.toml`` plus Table-3 lengths/radii and the pitch length."""
-    a = read_toml(ASSUMPTIONS_FILE)
-    rw, idler, rollers = _key(a, "roadwheels"), _key(a, "idler"), _key(a, "rollers")
-    loop, arms, solve = _key(a, "loop"), _key(a, "roadarms"), _key(a, "solve")
+    a = table(ASSUMPTIONS_FILE)
+    rw = a.sub("roadwheels").require("count", "radius_m", "centre_height_m")
+    idler = a.sub("idler").require("centre_height_m")
+    rollers = a.sub("rollers").require("deflection_deg")
+    loop = a.sub("loop").require("pitch_count")
+    arms = a.sub("roadarms").require("length_m", "static_angle_deg")
+    solve = a.sub("solve").require("initial_span1_angle_deg", "initial_idler_wrap_deg", "initial_sprocket_wrap_deg")
     return GeometryAssumptions(
         span_lengths_m=load_span_lengths(),
         wheel_radii_m=tuple(w.radius_m for w in load_wheels()),
         pitch_length_m=load_track().pitch_length_m,
-        roadwheel_count=_key(rw, "count"),
-        roadwheel_radius_m=_key(rw, "radius_m"),
-        roadwheel_centre_height_m=_key(rw, "centre_height_m"),
-        idler_centre_height_m=_key(idler, "centre_height_m"),
-        roller_deflection_rad=tuple(math.radians(d) for d in _key(rollers, "deflection_deg")),
-        pitch_count=_key(loop, "pitch_count"),
-        roadarm_length_m=tuple(_key(arms, "length_m")),
-        roadarm_static_angle_rad=tuple(math.radians(d) for d in _key(arms, "static_angle_deg")),
-        initial_guess_rad=(math.radians(_key(solve, "initial_span1_angle_deg")),
-                           math.radians(_key(solve, "initial_idler_wrap_deg")),
-                           math.radians(_key(solve, "initial_sprocket_wrap_deg"))),
+        roadwheel_count=rw["count"],
+        roadwheel_radius_m=rw["radius_m"],
+        roadwheel_centre_height_m=rw["centre_height_m"],
+        idler_centre_height_m=idler["centre_height_m"],
+        roller_deflection_rad=tuple(math.radians(d) for d in rollers["deflection_deg"]),
+        pitch_count=loop["pitch_count"],
+        roadarm_length_m=tuple(arms["length_m"]),
+        roadarm_static_angle_rad=tuple(math.radians(d) for d in arms["static_angle_deg"]),
+        initial_guess_rad=(math.radians(solve["initial_span1_angle_deg"]),
+                           math.radians(solve["initial_idler_wrap_deg"]),
+                           math.radians(solve["initial_sprocket_wrap_deg"])),
     )
 
 
@@ -188,13 +191,13 @@ class TrackGeometry:
         All roadwheel centres, front to rear, m.
     roadwheel_radius_m, roadwheel_spacing_m : float
         Roadwheel pitch-line radius and centre spacing, m.
-    span_start_points_m, span_end_points_m : tuple of 5 (x, y)
+    span_start_points_m, span_end_points_m : tuple of n_spans (x, y)
         Tangent points where span i leaves / meets its wheels (S_i = 0 / S_i = L_i), m.
-    span_lengths_m : tuple of 5 float
+    span_lengths_m : tuple of n_spans float
         Distances between the tangent points, m.
-    span_inclinations_rad : tuple of 5 float
+    span_inclinations_rad : tuple of n_spans float
         asin(t_y) per span, rad (positive when rising with increasing S).
-    span_tangents, span_normals : tuple of 5 (x, y)
+    span_tangents, span_normals : tuple of n_spans (x, y)
         Unit vectors of U_i (increasing S) and of positive V_i (upward normal), -.
     lower_run_length_m : float
         Straight ground run between the rear and the front roadwheel, m.
@@ -204,13 +207,13 @@ class TrackGeometry:
         Pitch length, m.
     pitch_count : float
         loop_length_m / pitch_length_m (an integer by construction), -.
-    segment_lengths_m, segment_pitch_counts : tuple of 12 float
+    segment_lengths_m, segment_pitch_counts : tuple of 2 n_spans + 2 float
         Lengths and fractional pitch counts of the loop segments ``SEGMENTS``.
-    site_pitch_counts : tuple of 3 float
+    site_pitch_counts : tuple of (number of sites - 1) float
         Fractional pitch counts between consecutive polygonal-action sites ``SITES`` counted over
         the free spans between them (App. A: "pitches which lie in adjacent track spans"):
         L_1/p, (L_2 + roller arcs + L_3 + L_4)/p, L_5/p.
-    site_phases_rad : tuple of 4 float
+    site_phases_rad : tuple of float (one per site)
         2 pi * frac(cumulative site pitch count) relative to the front roadwheel, in [0, 2 pi).
     roadarm_pivots_m : tuple of 2 (x, y)
         Front and rear roadarm pivots, m.
@@ -277,14 +280,14 @@ class TrackGeometry:
         return int(round(self.pitch_count))
 
     def span_point(self, span: int, s_m: float) -> np.ndarray:
-        """Point on the chord of span ``span`` (1..5) at distance ``s_m`` from its start, m."""
-        check_int("span", span, 1, 5)
+        """Point on the chord of span ``span`` (1..n_spans) at distance ``s_m`` from its start, m."""
+        check_int("span", span, 1, _N_SPANS)
         return np.array(self.span_start_points_m[span - 1]) + s_m * np.array(self.span_tangents[span - 1])
 
     def span_start_arclengths_m(self) -> tuple:
         """Loop arclength from the span-1 start (front roadwheel tangent point) to each span start, m."""
         cum = np.concatenate([[0.0], np.cumsum(self.segment_lengths_m)])
-        return tuple(float(cum[2 * i]) for i in range(5))
+        return tuple(float(cum[2 * i]) for i in range(_N_SPANS))
 
 
 # ----------------------------------------------------------------------------- construction
@@ -300,13 +303,14 @@ def _walk(unknowns, a: GeometryAssumptions) -> dict:
     """Lay out the loop from span-1 angle, idler wrap and sprocket wrap (rad)."""
     theta1, w_idler, w_sprocket = (float(u) for u in unknowns)
     radii = (a.roadwheel_radius_m,) + a.wheel_radii_m + (a.roadwheel_radius_m,)
-    turns = (None, w_idler, a.roller_deflection_rad[0], a.roller_deflection_rad[1], w_sprocket)
+    turn_on = {LAYOUT.idler: w_idler, LAYOUT.sprocket: w_sprocket, **dict(zip(LAYOUT.rollers, a.roller_deflection_rad))}
+    turns = tuple(turn_on[w] for w in LAYOUT.upper_wheels)   # turn on the wheel before span i + 1
     centres = [np.array([0.0, a.roadwheel_centre_height_m])]
     starts, ends, tangents = [], [], []
     heading = theta1
-    for i in range(5):
+    for i in range(_N_SPANS):
         if i > 0:
-            heading += turns[i]
+            heading += turns[i - 1]
         t = _unit(heading)
         start = centres[i] - radii[i] * _rot90(t)  # wheel on the left of the direction of travel
         end = start + a.span_lengths_m[i] * t
@@ -315,8 +319,8 @@ def _walk(unknowns, a: GeometryAssumptions) -> dict:
         ends.append(end)
         tangents.append(t)
     w_rear = _TWO_PI - heading  # turn back to the horizontal lower run (heading 0 mod 2 pi)
-    wraps = (theta1, w_idler, a.roller_deflection_rad[0], a.roller_deflection_rad[1], w_sprocket, w_rear)
-    lower_run = float(centres[0][0] - centres[5][0])
+    wraps = (theta1, *turns, w_rear)
+    lower_run = float(centres[0][0] - centres[-1][0])
     arcs = tuple(r * w for r, w in zip(radii, wraps))
     loop = float(sum(a.span_lengths_m) + lower_run + sum(arcs))
     return dict(centres=centres, radii=radii, starts=starts, ends=ends, tangents=tangents,
@@ -326,8 +330,8 @@ def _walk(unknowns, a: GeometryAssumptions) -> dict:
 def _residuals(unknowns, a: GeometryAssumptions) -> np.ndarray:
     w = _walk(unknowns, a)
     return np.array([
-        w["centres"][1][1] - a.idler_centre_height_m,            # idler at its assumed height
-        w["centres"][5][1] - a.roadwheel_centre_height_m,        # rear roadwheel on the ground run
+        w["centres"][_IDLER][1] - a.idler_centre_height_m,       # idler at its assumed height
+        w["centres"][-1][1] - a.roadwheel_centre_height_m,       # rear roadwheel on the ground run
         w["loop"] - a.pitch_count * a.pitch_length_m,            # integer number of pitches
     ])
 
@@ -354,7 +358,7 @@ def solve_geometry(assumptions: GeometryAssumptions | None = None) -> TrackGeome
 
     a = load_assumptions() if assumptions is None else assumptions
     rise = a.idler_centre_height_m - a.roadwheel_centre_height_m
-    reach = a.span_lengths_m[0] + a.wheel_radii_m[0] + a.roadwheel_radius_m
+    reach = a.span_lengths_m[_IDLER - 1] + a.wheel_radii_m[_IDLER - 1] + a.roadwheel_radius_m
     if abs(rise) >= reach:
         raise TrackvibError(f"track geometry cannot close: idler.centre_height_m {a.idler_centre_height_m:g} m is "
                             f"out of reach of span 1 (valid: within {reach:.4g} m of the roadwheel centre height "
@@ -394,13 +398,13 @@ def _validate(w: dict, a: GeometryAssumptions) -> None:
                 raise TrackvibError(f"track geometry cannot close: the {ni} and the {nj} intersect "
                                     f"(centre distance {np.hypot(*(ci - cj)):.4g} m <= {ri + rj:.4g} m)")
     segments = list(zip(w["starts"], w["ends"]))
-    segments.append((np.array([w["centres"][5][0], 0.0]), np.array([w["centres"][0][0], 0.0])))
+    segments.append((np.array([w["centres"][-1][0], 0.0]), np.array([w["centres"][0][0], 0.0])))
     for i in range(len(segments)):
         for j in range(i + 1, len(segments)):
             if j - i in (1, len(segments) - 1):
                 continue  # neighbours meet only through a wheel arc
             if _segments_cross(*segments[i], *segments[j]):
-                label = lambda k: f"span {k + 1}" if k < 5 else "the lower run"
+                label = lambda k: f"span {k + 1}" if k < _N_SPANS else "the lower run"
                 raise TrackvibError(f"track geometry cannot close: {label(i)} crosses {label(j)}")
 
 
@@ -419,6 +423,19 @@ def _upward_normal(t: np.ndarray) -> np.ndarray:
     return n if n[1] > 0 else -n
 
 
+#: loop indices of the polygonal-action sites (CLI spelling -> loop wheel)
+_SITE_WHEELS = tuple(LAYOUT.wheel_index(site.replace("-", "_")) for site in SITES)
+
+
+def _free_length_between(span_lengths_m, arcs_m, i: int, j: int) -> float:
+    """Track length from loop wheel i to loop wheel j (i < j) along the upper run: the spans
+    i+1 .. j and the wrap arcs of the wheels strictly between, summed in loop order, m."""
+    total = span_lengths_m[i]
+    for k in range(i + 1, j):
+        total = total + arcs_m[k] + span_lengths_m[k]
+    return total
+
+
 def _assemble(w: dict, a: GeometryAssumptions, residual: float) -> TrackGeometry:
     p = a.pitch_length_m
     spacing = w["lower_run"] / (a.roadwheel_count - 1)
@@ -428,27 +445,26 @@ def _assemble(w: dict, a: GeometryAssumptions, residual: float) -> TrackGeometry
     tangents = [np.asarray(t) for t in w["tangents"]]
     normals = [_upward_normal(t) for t in tangents]
     seg = []
-    for i in range(5):
+    for i in range(_N_SPANS):
         seg.append(a.span_lengths_m[i])
         seg.append(w["arcs"][i + 1])
     seg.append(w["lower_run"])
     seg.append(w["arcs"][0])
     seg_counts = tuple(s / p for s in seg)
-    site_counts = (a.span_lengths_m[0] / p,
-                   (a.span_lengths_m[1] + w["arcs"][2] + a.span_lengths_m[2] + w["arcs"][3] + a.span_lengths_m[3]) / p,
-                   a.span_lengths_m[4] / p)
+    site_counts = tuple(_free_length_between(a.span_lengths_m, w["arcs"], i, j) / p
+                        for i, j in zip(_SITE_WHEELS, _SITE_WHEELS[1:]))
     cum = np.concatenate([[0.0], np.cumsum(site_counts)])
     phases = tuple(float(_TWO_PI * (c - math.floor(c))) for c in cum)
     # roadarms: trailing arms, pivot forward of and above the wheel centre
     pivots, motions = [], []
-    for centre, length, beta in zip((w["centres"][0], w["centres"][5]), a.roadarm_length_m,
+    for centre, length, beta in zip((w["centres"][0], w["centres"][-1]), a.roadarm_length_m,
                                     a.roadarm_static_angle_rad):
         pivots.append(centre + length * np.array([math.cos(beta), math.sin(beta)]))
         motions.append(np.array([-math.sin(beta), math.cos(beta)]))  # perpendicular to the arm, upward
     k_u1 = a.roadarm_length_m[0] * float(motions[0] @ tangents[0])
     k_v1 = a.roadarm_length_m[0] * float(motions[0] @ normals[0])
-    k_u5 = a.roadarm_length_m[1] * float(motions[1] @ tangents[4])
-    k_v5 = a.roadarm_length_m[1] * float(motions[1] @ normals[4])
+    k_u5 = a.roadarm_length_m[1] * float(motions[1] @ tangents[-1])
+    k_v5 = a.roadarm_length_m[1] * float(motions[1] @ normals[-1])
     pair = lambda v: (float(v[0]), float(v[1]))
     return TrackGeometry(
         wheel_names=LOOP_WHEELS,
@@ -531,14 +547,13 @@ def _tuplify(v):
     return v
 
 
-def geometry_from_toml(table: dict) -> TrackGeometry:
+def geometry_from_toml(parsed: dict) -> TrackGeometry:
     """Build a :class:`TrackGeometry` from the parsed ``data/geometry.toml``."""
     try:
-        g = table["geometry"]
-        kwargs = {name: _tuplify(g[name]) for name in TrackGeometry.__dataclass_fields__}
-    except KeyError as exc:
-        raise TrackvibError(f"data file {data_dir() / GEOMETRY_FILE}: missing key {exc.args[0]!r}; "
-                            f"regenerate with {REGENERATE_COMMAND}") from None
+        g = Table(parsed, GEOMETRY_FILE, None).sub("geometry").require(*TrackGeometry.__dataclass_fields__)
+    except TrackvibError as exc:
+        raise TrackvibError(f"{exc}; regenerate with {REGENERATE_COMMAND}") from None
+    kwargs = {name: _tuplify(g[name]) for name in TrackGeometry.__dataclass_fields__}
     if tuple(g.get("wheel_names", ())) != LOOP_WHEELS or tuple(g.get("segment_names", ())) != SEGMENTS:
         raise TrackvibError(f"data file {data_dir() / GEOMETRY_FILE}: unexpected wheel or segment names; "
                             f"regenerate with {REGENERATE_COMMAND}")
@@ -567,14 +582,15 @@ def plot_geometry(g: TrackGeometry):
             ax.annotate(name, c, ha="center", va="center", fontsize=8, color="tab:blue")
     # track: spans, arcs, lower run
     ends = [np.array(e) for e in g.span_end_points_m]
-    for i in range(5):
+    for i in range(_N_SPANS):
+        upper = 0 < i < _N_SPANS - 1   # between two upper wheels (not a span to a roadwheel)
         s, e = np.array(g.span_start_points_m[i]), ends[i]
         ax.plot([s[0], e[0]], [s[1], e[1]], color="tab:red", lw=2)
-        side = np.array(g.span_normals[i]) * (1.0 if i in (1, 2, 3) else -1.0)  # outside the loop
+        side = np.array(g.span_normals[i]) * (1.0 if upper else -1.0)  # outside the loop
         mid = 0.5 * (s + e) + 0.1 * side
         ax.annotate(f"span {i + 1}: {g.span_lengths_m[i]:.2f} m, {math.degrees(g.span_inclinations_rad[i]):+.1f}°",
                     mid, ha="center", va="bottom" if side[1] > 0 else "top", fontsize=7, color="tab:red",
-                    rotation=0 if i in (1, 2, 3) else math.degrees(g.span_inclinations_rad[i]))
+                    rotation=0 if upper else math.degrees(g.span_inclinations_rad[i]))
     for k, (c, r, wrap) in enumerate(zip(g.wheel_centres_m, g.wheel_radii_m, g.wrap_angles_rad)):
         start = np.array(g.span_end_points_m[k - 1]) if k > 0 else np.array([c[0], 0.0])
         a0 = math.atan2(start[1] - c[1], start[0] - c[0])
@@ -583,7 +599,7 @@ def plot_geometry(g: TrackGeometry):
     xf, xr = g.roadwheel_centres_m[0][0], g.roadwheel_centres_m[-1][0]
     ax.plot([xr, xf], [0.0, 0.0], color="tab:red", lw=2)
     ax.axhline(0.0, color="0.6", lw=0.8, ls=":")
-    for pivot, centre in zip(g.roadarm_pivots_m, (g.wheel_centres_m[0], g.wheel_centres_m[5])):
+    for pivot, centre in zip(g.roadarm_pivots_m, (g.wheel_centres_m[0], g.wheel_centres_m[-1])):
         ax.plot([pivot[0], centre[0]], [pivot[1], centre[1]], color="tab:green", lw=3)
         ax.plot(*pivot, "o", color="tab:green")
     ax.set_title(f"Track geometry (solved from data/geometry_assumptions.toml): {g.pitch_count:.0f} pitches of "
@@ -631,7 +647,7 @@ def summary(g: TrackGeometry) -> str:
     for n, c, r, w in zip(g.wheel_names, g.wheel_centres_m, g.wheel_radii_m, g.wrap_angles_rad):
         rows.append(f"{n:<16}{c[0]:>9.4f}{c[1]:>9.4f}{r:>8.3f}{math.degrees(w):>12.3f}")
     rows.append(f"{'span':<6}{'L (m)':>8}{'theta (deg)':>13}{'pitches':>9}")
-    for i in range(5):
+    for i in range(_N_SPANS):
         rows.append(f"{i + 1:<6}{g.span_lengths_m[i]:>8.4f}{math.degrees(g.span_inclinations_rad[i]):>13.3f}"
                     f"{g.span_lengths_m[i] / g.pitch_length_m:>9.3f}")
     rows.append(f"loop {g.loop_length_m:.4f} m = {g.pitch_count:.6f} pitches; lower run {g.lower_run_length_m:.4f} m;"

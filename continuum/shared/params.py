@@ -5,8 +5,10 @@ hard-coded elsewhere.  The objects validate themselves on construction (SI units
 override such as ``dataclasses.replace(p, static_tension_n=-1)`` fails with a
 :class:`~continuum.shared.errors.TrackvibError` naming the parameter.
 
-This module (with :mod:`continuum.shared.errors` and :mod:`continuum.shared.geometry`) is the parameter layer
-shared by both models: :mod:`multibody` imports these three and nothing else of ``continuum``.
+This module is part of the shared parameter layer :mod:`continuum.shared` (errors, tables, layout,
+params, geometry, sweep) that both models import and that imports neither.  Every file is read
+through :mod:`continuum.shared.tables` (errors name the file and key); span and wheel counts come
+from the loop layout :data:`continuum.shared.layout.LAYOUT`.
 """
 from __future__ import annotations
 
@@ -15,14 +17,8 @@ from functools import lru_cache
 from pathlib import Path
 
 from .errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
+from .layout import LAYOUT
 from .tables import Table, table, csv_float, data_dir, read_csv, read_toml  # noqa: F401 (re-exported)
-
-
-def _get(table: dict, key: str, file: str):
-    return Table(table, file, None)[key]
-
-
-_float = csv_float
 
 
 # ----------------------------------------------------------------------------- parameter objects
@@ -66,9 +62,10 @@ class Wheel:
     Parameters
     ----------
     name : str
-        ``idler``, ``roller1``, ``roller2`` or ``sprocket``.
+        One of the upper loop wheels of ``data/layout.toml`` (``idler``, ``roller1``, ``roller2``,
+        ``sprocket``).
     index : int
-        Wheel number i of eqs (13)-(16): wheel i sits between span i and span i+1.
+        Wheel number i of eqs (13)-(16): wheel i sits between span i and span i+1 (1 .. n_spans - 1).
     radius_m : float
         Radius r_i at the track pitch line, m.
     inertia_kg_m2 : float
@@ -81,27 +78,27 @@ class Wheel:
     inertia_kg_m2: float
 
     def __post_init__(self):
-        check_int(f"wheel {self.name} index", self.index, 1, 4)
+        check_int(f"wheel {self.name} index", self.index, 1, len(LAYOUT.upper_wheels))
         check_positive(f"wheel {self.name} radius_m", self.radius_m, "m")
         check_positive(f"wheel {self.name} inertia_kg_m2", self.inertia_kg_m2, "kg m^2")
 
 
 @dataclass(frozen=True)
 class CircuitParameters:
-    """The upper track circuit of paper sec 4: five spans and four wheels (Table 3).
+    """The upper track circuit of paper sec 4: five spans and four wheels (Table 3; counts from ``data/layout.toml``).
 
     Parameters
     ----------
     track : TrackProperties
     static_tension_n : float
         Static tension P0 of the upper run, N.
-    span_lengths_m : tuple of 5 float
+    span_lengths_m : tuple of n_spans float
         Free span lengths L_1..L_5 between tangent points, m.
-    span_inclinations_rad : tuple of 5 float
+    span_inclinations_rad : tuple of n_spans float
         Chord inclination theta_i of each span to the horizontal, rad (from the geometry).
         The equilibrium curvature is K_i = rho g cos(theta_i) / P0.
-    wheels : tuple of 4 Wheel
-        Idler, roller 1, roller 2, sprocket (in circuit order).
+    wheels : tuple of n_spans - 1 Wheel
+        Idler, roller 1, roller 2, sprocket (the upper loop wheels, in circuit order).
     modal_damping_ratio : float
         Modal damping ratio zeta in [0, 1).
     """
@@ -117,14 +114,16 @@ class CircuitParameters:
         check_positive("static_tension_n (P0)", self.static_tension_n, "N")
         object.__setattr__(self, "span_lengths_m", tuple(float(x) for x in self.span_lengths_m))
         object.__setattr__(self, "span_inclinations_rad", tuple(float(x) for x in self.span_inclinations_rad))
-        if len(self.span_lengths_m) != 5 or len(self.span_inclinations_rad) != 5:
-            raise TrackvibError("a circuit needs exactly 5 span lengths and 5 span inclinations")
+        n = LAYOUT.n_spans
+        if len(self.span_lengths_m) != n or len(self.span_inclinations_rad) != n:
+            raise TrackvibError(f"a circuit needs exactly {n} span lengths and {n} span inclinations")
         for i, (length, theta) in enumerate(zip(self.span_lengths_m, self.span_inclinations_rad), 1):
             check_positive(f"span {i} length_m", length, "m")
             check_range(f"span {i} inclination_rad", theta, -1.5707963267948966, 1.5707963267948966,
                         low_open=True, high_open=True, unit="rad")
-        if len(self.wheels) != 4:
-            raise TrackvibError("a circuit needs exactly 4 wheels (idler, roller1, roller2, sprocket)")
+        if len(self.wheels) != len(LAYOUT.upper_wheels):
+            raise TrackvibError(f"a circuit needs exactly {len(LAYOUT.upper_wheels)} wheels "
+                                f"({', '.join(LAYOUT.upper_wheels)})")
         check_range("modal_damping_ratio (damping)", self.modal_damping_ratio, 0.0, 1.0)
 
     @property
@@ -225,36 +224,45 @@ MPH = 0.44704  # m/s per mph (exact)
 @lru_cache(maxsize=None)
 def load_track() -> TrackProperties:
     """Strand properties from ``data/track.toml`` (Table 3 + inferred pitch)."""
-    t = _get(read_toml("track.toml"), "track", "track.toml")
-    return TrackProperties(
-        ea_n=_get(t, "ea_n", "track.toml"),
-        density_kg_per_m=_get(t, "density_kg_per_m", "track.toml"),
-        pitch_length_m=_get(t, "pitch_length_m", "track.toml"),
-        gravity_m_s2=_get(t, "gravity_m_s2", "track.toml"),
-    )
+    t = table("track.toml", "track").require("ea_n", "density_kg_per_m", "pitch_length_m", "gravity_m_s2")
+    return TrackProperties(ea_n=t["ea_n"], density_kg_per_m=t["density_kg_per_m"],
+                           pitch_length_m=t["pitch_length_m"], gravity_m_s2=t["gravity_m_s2"])
+
+
+def _numbered_rows(file: str, column: str, numbers: tuple, required: tuple) -> list:
+    """Rows of ``data/<file>`` sorted by the integer ``column``, which must hold exactly ``numbers``."""
+    rows = read_csv(file, (column,) + required)
+    try:
+        rows = sorted(rows, key=lambda r: int(r[column]))
+        found = [int(r[column]) for r in rows]
+    except ValueError:
+        found = None
+    if found != list(numbers):
+        raise TrackvibError(f"data file {data_dir() / file}: column {column!r} must hold "
+                            f"{numbers[0]}..{numbers[-1]} (data/layout.toml)")
+    return rows
 
 
 @lru_cache(maxsize=None)
 def load_span_lengths() -> tuple:
-    """Table 3 span lengths L_1..L_5, m (``data/spans.csv``)."""
-    rows = read_csv("spans.csv", ("span", "length_m"))
-    rows = sorted(rows, key=lambda r: int(r["span"]))
-    if [int(r["span"]) for r in rows] != [1, 2, 3, 4, 5]:
-        raise TrackvibError(f"data file {data_dir() / 'spans.csv'}: column 'span' must hold 1..5")
-    return tuple(check_positive(f"spans.csv span {r['span']} length_m", _float(r, "length_m", "spans.csv"), "m")
+    """Table 3 span lengths L_1..L_5, m (``data/spans.csv``; spans of ``data/layout.toml``)."""
+    rows = _numbered_rows("spans.csv", "span", LAYOUT.spans, ("length_m",))
+    return tuple(check_positive(f"spans.csv span {r['span']} length_m", csv_float(r, "length_m", "spans.csv"), "m")
                  for r in rows)
 
 
 @lru_cache(maxsize=None)
 def load_wheels() -> tuple:
-    """Idler, rollers and sprocket from ``data/wheels.csv`` (Table 3)."""
-    rows = read_csv("wheels.csv", ("wheel", "index", "radius_m", "inertia_kg_m2"))
-    wheels = [Wheel(r["wheel"], int(r["index"]), _float(r, "radius_m", "wheels.csv"),
-                    _float(r, "inertia_kg_m2", "wheels.csv")) for r in rows]
-    wheels.sort(key=lambda w: w.index)
-    if [w.index for w in wheels] != [1, 2, 3, 4]:
-        raise TrackvibError(f"data file {data_dir() / 'wheels.csv'}: column 'index' must hold 1..4")
-    return tuple(wheels)
+    """Idler, rollers and sprocket from ``data/wheels.csv`` (Table 3): the upper loop wheels of
+    ``data/layout.toml``, in circuit order."""
+    indices = tuple(range(1, len(LAYOUT.upper_wheels) + 1))
+    rows = _numbered_rows("wheels.csv", "index", indices, ("wheel", "radius_m", "inertia_kg_m2"))
+    wheels = tuple(Wheel(r["wheel"], int(r["index"]), csv_float(r, "radius_m", "wheels.csv"),
+                         csv_float(r, "inertia_kg_m2", "wheels.csv")) for r in rows)
+    if tuple(w.name for w in wheels) != LAYOUT.upper_wheels:
+        raise TrackvibError(f"data file {data_dir() / 'wheels.csv'}: wheels by index must be "
+                            f"{', '.join(LAYOUT.upper_wheels)} (data/layout.toml)")
+    return wheels
 
 
 def load_circuit(span_inclinations_rad=None) -> CircuitParameters:
@@ -262,43 +270,41 @@ def load_circuit(span_inclinations_rad=None) -> CircuitParameters:
 
     Parameters
     ----------
-    span_inclinations_rad : sequence of 5 float, optional
+    span_inclinations_rad : sequence of n_spans float, optional
         Override the inclinations (rad); by default they come from ``data/geometry.toml``.
     """
-    c = _get(read_toml("track.toml"), "circuit", "track.toml")
+    c = table("track.toml", "circuit").require("static_tension_n", "modal_damping_ratio")
     if span_inclinations_rad is None:
         # the solved geometry file (data/geometry.toml, written by continuum.shared.geometry)
         span_inclinations_rad = table("geometry.toml", "geometry")["span_inclinations_rad"]
     return CircuitParameters(
         track=load_track(),
-        static_tension_n=_get(c, "static_tension_n", "track.toml"),
+        static_tension_n=c["static_tension_n"],
         span_lengths_m=load_span_lengths(),
         span_inclinations_rad=tuple(span_inclinations_rad),
         wheels=load_wheels(),
-        modal_damping_ratio=_get(c, "modal_damping_ratio", "track.toml"),
+        modal_damping_ratio=c["modal_damping_ratio"],
     )
 
 
 def load_test_span() -> TestSpanParameters:
     """The 7-pitch test span (``data/test_span.toml``)."""
-    t = _get(read_toml("test_span.toml"), "test_span", "test_span.toml")
-    return TestSpanParameters(
-        track=load_track(),
-        static_tension_n=_get(t, "static_tension_n", "test_span.toml"),
-        span_length_m=_get(t, "span_length_m", "test_span.toml"),
-        pitches=_get(t, "pitches", "test_span.toml"),
-        accelerometer_after_pitch=_get(t, "accelerometer_after_pitch", "test_span.toml"),
-    )
+    t = table("test_span.toml", "test_span").require("static_tension_n", "span_length_m", "pitches",
+                                                      "accelerometer_after_pitch")
+    return TestSpanParameters(track=load_track(), static_tension_n=t["static_tension_n"],
+                              span_length_m=t["span_length_m"], pitches=t["pitches"],
+                              accelerometer_after_pitch=t["accelerometer_after_pitch"])
 
 
-def load_test_span_meta() -> dict:
-    """Raw ``[test_span]`` table (tension range, 110 Hz longitudinal, accuracy claim...)."""
-    return dict(_get(read_toml("test_span.toml"), "test_span", "test_span.toml"))
+def load_test_span_meta() -> Table:
+    """Raw ``[test_span]`` table (tension range, 110 Hz longitudinal, accuracy claim...); a
+    :class:`~continuum.shared.tables.Table`, so a missing key names the file."""
+    return table("test_span.toml", "test_span")
 
 
-def load_circuit_meta() -> dict:
+def load_circuit_meta() -> Table:
     """Raw ``[circuit]`` table of ``data/track.toml`` (paper claims: 3.7 Hz, 8 modes to 12 Hz)."""
-    return dict(_get(read_toml("track.toml"), "circuit", "track.toml"))
+    return table("track.toml", "circuit")
 
 
 def load_table1():
@@ -316,22 +322,27 @@ def load_inconsistencies():
 
 
 def load_fig8() -> HarmonicExcitation:
-    e = _get(read_toml("excitations.toml"), "fig8", "excitations.toml")
+    """Fig 8 harmonic excitation (``[fig8]`` of ``data/excitations.toml``)."""
+    e = table("excitations.toml", "fig8").require("amplitude_m", "frequency_min_hz", "frequency_max_hz",
+                                                   "input", "direction")
     return HarmonicExcitation(e["amplitude_m"], e["frequency_min_hz"], e["frequency_max_hz"],
                               e["input"], e["direction"])
 
 
 def load_fig9() -> PolygonalExcitation:
-    e = _get(read_toml("excitations.toml"), "fig9", "excitations.toml")
+    """Fig 9 polygonal excitation (``[fig9]`` of ``data/excitations.toml``)."""
+    e = table("excitations.toml", "fig9").require("speed_min_mph", "speed_max_mph", "resonant_amplitude_min_m",
+                                                   "resonant_amplitude_max_m", "sites")
     return PolygonalExcitation(e["speed_min_mph"], e["speed_max_mph"], e["resonant_amplitude_min_m"],
                                e["resonant_amplitude_max_m"], tuple(e["sites"]))
 
 
 def load_bump_course() -> BumpCourse:
-    e = _get(read_toml("excitations.toml"), "bump", "excitations.toml")
+    """Figs 10-11 bump course (``[bump]`` of ``data/excitations.toml``)."""
     keys = ("speed_mph", "obstacle_heights_m", "obstacle_spacing_m", "obstacle_top_length_m",
             "obstacle_ramp_length_m", "duration_s", "span3_peak_m", "fundamental_hz",
             "pitch_passing_hz", "hull_clearance_m")
-    vals = {k: _get(e, k, "excitations.toml") for k in keys}
+    e = table("excitations.toml", "bump").require(*keys)
+    vals = {k: e[k] for k in keys}
     vals["obstacle_heights_m"] = tuple(vals["obstacle_heights_m"])
     return BumpCourse(**vals)
