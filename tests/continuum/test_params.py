@@ -67,3 +67,54 @@ def test_missing_column_names_file_and_column(tmp_path, monkeypatch):
     monkeypatch.setattr(tables, "data_dir", lambda: tmp_path)
     with pytest.raises(TrackvibError, match=r"spans.csv.*length_m"):
         tables.read_csv("spans.csv", ("span", "length_m"))
+
+
+@pytest.fixture
+def data_copy(tmp_path, monkeypatch):
+    """A writable copy of data/ that every table reader reads from."""
+    import shutil
+
+    from continuum.shared import tables
+    folder = tmp_path / "data"
+    shutil.copytree(tables.data_dir(), folder)
+    monkeypatch.setattr(tables, "data_dir", lambda: folder)
+    return folder
+
+
+def _drop_line(path, start):
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text("".join(line for line in lines if not line.startswith(start)))
+
+
+def test_missing_toml_key_names_file_section_and_key(data_copy):
+    _drop_line(data_copy / "track.toml", "static_tension_n")
+    with pytest.raises(TrackvibError, match=r"track\.toml in \[circuit\]: missing key 'static_tension_n'"):
+        params.load_circuit()
+    _drop_line(data_copy / "excitations.toml", "amplitude_m")
+    with pytest.raises(TrackvibError, match=r"excitations\.toml in \[fig8\]: missing key 'amplitude_m'"):
+        params.load_fig8()
+
+
+def test_missing_geometry_assumption_names_file_section_and_key(data_copy):
+    from continuum.shared import geometry
+    _drop_line(data_copy / "geometry_assumptions.toml", "pitch_count =")
+    with pytest.raises(TrackvibError, match=r"geometry_assumptions\.toml in \[loop\]: missing key 'pitch_count'"):
+        geometry.load_assumptions()
+
+
+def test_wheels_must_match_the_layout(data_copy):
+    path = data_copy / "wheels.csv"
+    path.write_text(path.read_text().replace("roller1,2", "roller9,2"))
+    with pytest.raises(TrackvibError, match=r"wheels\.csv.*idler, roller1, roller2, sprocket"):
+        params.load_wheels.__wrapped__()
+    path.write_text(path.read_text().replace("roller9,2", "roller1,7"))
+    with pytest.raises(TrackvibError, match=r"wheels\.csv: column 'index' must hold 1\.\.4"):
+        params.load_wheels.__wrapped__()
+
+
+def test_span_numbers_must_match_the_layout(data_copy):
+    path = data_copy / "spans.csv"
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text("".join(lines[:-1]))     # drop span 5
+    with pytest.raises(TrackvibError, match=r"spans\.csv: column 'span' must hold 1\.\.5"):
+        params.load_span_lengths.__wrapped__()
