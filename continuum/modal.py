@@ -100,7 +100,7 @@ class ModalBasis:
         """``K(psi_j, Phi_b) = sum_i EA L_i eps_i(psi_j) eps_i(Phi_b)``, shape (N, n_inputs) (N/m per unit amplitude).
 
         The P0 part vanishes: Phi is linear plus, for the static lifting, a parabola whose
-        P0 work is cancelled exactly by the EA K term (module docstring).  Only valid for the
+        P0 work is cancelled exactly by the EA K term (:mod:`continuum.lifting`).  Only valid for the
         App. A lifting (bulge 0); for the static lifting the product is identically zero.
         """
         if lifting.kind == "static":
