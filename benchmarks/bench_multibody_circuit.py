@@ -15,7 +15,7 @@ def _case(pitches):
         options = cc.CircuitOptions(pitches=pitches)
 
         def run():
-            model = cc.build_circuit(options)
+            model = cc.build_circuit(options=options)
             cc.solve_static(model)
             return cc.modes(model, 20.0)
         return run

@@ -1,4 +1,4 @@
-"""Benchmark: exudyn test span, build + statics + linearised modes (multibody/test_span.py).
+"""Benchmark: exudyn test span, build + statics + linearised modes (multibody/rig.py, the test-span rig).
 
 Each case times one full ``build_test_span`` (assemble, static solve, tension/sag checks) plus
 ``span_modes`` (ComputeLinearizedSystem, banded eigen-solution of all modes below 150 Hz,
@@ -9,7 +9,7 @@ Target: <= 0.05 s at N = 80 (issue 4).
 
 def _case(n):
     def setup():
-        from multibody import test_span as ts
+        from multibody import rig as ts
 
         def run():
             model = ts.build_test_span(pitches=n)

@@ -34,6 +34,44 @@ def circuit(static_tension_n=None, span_inclinations_rad=None, **track_changes) 
     return base
 
 
+#: CLI flags that only the multibody circuit takes (flag attribute -> CircuitOptions field).
+CIRCUIT_OPTION_FLAGS = {"pitches": "pitches", "bending_stiffness": "bending_stiffness_nm_per_rad"}
+
+
+def circuit_from_flags(args) -> tuple:
+    """The circuit case and the multibody options of the CLI flags: the one mapping of every command.
+
+    ``--tension`` (N) replaces P0 of :func:`circuit`, the same object the continuum and the
+    multibody circuit take; ``--pitches`` and ``--bending-stiffness`` (N m/rad) are multibody
+    choices (keyword arguments of :class:`multibody.circuit.CircuitOptions`); ``--span-length``
+    is refused (the circuit's spans come from the geometry).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Absent attributes and ``None`` mean "default".
+
+    Returns
+    -------
+    (CircuitParameters, dict)
+        The case and the ``CircuitOptions`` keyword arguments.
+    """
+    from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive
+
+    if getattr(args, "span_length", None) is not None:
+        raise TrackvibError("--span-length applies to --case test-span only (the circuit's spans come from "
+                            "data/geometry.toml)")
+    tension = getattr(args, "tension", None)
+    case = circuit(static_tension_n=None if tension is None else check_positive("--tension", tension, "N"))
+    options = {}
+    if getattr(args, "pitches", None) is not None:
+        options["pitches"] = check_int("--pitches", args.pitches, 20, 5000)
+    if getattr(args, "bending_stiffness", None) is not None:
+        options["bending_stiffness_nm_per_rad"] = check_nonnegative("--bending-stiffness", args.bending_stiffness,
+                                                                    "N m/rad")
+    return case, options
+
+
 def fig8() -> params.HarmonicExcitation:
     """Fig 8: 3.05 cm harmonic longitudinal input at the front roadwheel, 0-14 Hz."""
     return params.load_fig8()

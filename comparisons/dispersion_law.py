@@ -1,7 +1,7 @@
 """Dispersion law of a periodic chain of rigid pinned pitches, and the lambda/L_pitch crossing.
 
 The closed form (issue 4, "Checks"; also verified against the exudyn chain in
-``tests/multibody/test_test_span.py::test_dispersion_law_of_the_periodic_chain``, which carries its
+``tests/multibody/test_rig.py::test_dispersion_law_of_the_periodic_chain``, which carries its
 own copy) for a straight (g = 0) chain of rigid uniform pitches of mass m and pin spacing p, pinned
 to each other with bending (torsional) springs k_t, under tension T::
 

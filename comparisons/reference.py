@@ -155,7 +155,7 @@ def continuum_forced() -> tuple:
 
 def multibody_test_span() -> tuple:
     """The 7-pitch test span, exudyn chain: statics and modes at k_t = 0 and k_t = 2000 N m/rad."""
-    from multibody.test_span import build_test_span, span_modes
+    from multibody.rig import build_test_span, span_modes
 
     values = {}
     for label, kt in (("kt0", 0.0), ("kt2000", 2000.0)):

@@ -48,14 +48,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
 
 import numpy as np
 
 from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive
-from continuum.shared.params import TrackProperties, read_toml
+from continuum.shared.params import TrackProperties
+from continuum.shared.tables import table
 
 _BUSHING_FILE = "bushing.toml"
+
+
+def hidden() -> dict:
+    """exudyn visualisation settings of an item that is never drawn (the models run headless)."""
+    return {"show": False, "drawSize": -1.0, "color": [-1.0, -1.0, -1.0, -1.0]}
+
+
+_HIDDEN = hidden()
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -93,14 +101,6 @@ class Bushing:
                        radial_damping_n_s_per_m=self.radial_damping_n_s_per_m * radial_factor)
 
 
-@lru_cache(maxsize=None)
-def _bushing_table() -> tuple:
-    t = read_toml(_BUSHING_FILE)
-    if "bushing" not in t:
-        raise TrackvibError(f"data file {_BUSHING_FILE}: missing table [bushing]")
-    return tuple(sorted(t["bushing"].items()))
-
-
 def load_bushing_defaults() -> dict:
     """Numeric defaults of ``data/bushing.toml`` (keys without ``_source``).
 
@@ -111,14 +111,10 @@ def load_bushing_defaults() -> dict:
         ``bending_rest_angle_rad`` (rad), ``radial_damping_time_constant_s`` (s),
         ``bending_damping_time_constant_s`` (s), ``radial_stiffness_rule`` (str).
     """
-    table = dict(_bushing_table())
     keys = ("radial_stiffness_rule", "end_pin_stiffness_factor", "bending_stiffness_nm_per_rad",
             "bending_rest_angle_rad", "radial_damping_time_constant_s", "bending_damping_time_constant_s")
-    out = {}
-    for k in keys:
-        if k not in table:
-            raise TrackvibError(f"data file {_BUSHING_FILE}: missing key {k!r}")
-        out[k] = table[k]
+    t = table(_BUSHING_FILE, "bushing").require(*keys)
+    out = {k: t[k] for k in keys}
     if out["radial_stiffness_rule"] != "ea_over_pitch":
         raise TrackvibError(f"data file {_BUSHING_FILE}: unknown radial_stiffness_rule "
                             f"{out['radial_stiffness_rule']!r}; valid: ea_over_pitch")
@@ -160,6 +156,75 @@ def bushing_from_track(track: TrackProperties, pitch_length_m: float,
                    radial_damping_n_s_per_m=d["radial_damping_time_constant_s"] * k,
                    bending_stiffness_nm_per_rad=kt,
                    bending_damping_nm_s_per_rad=d["bending_damping_time_constant_s"] * kt)
+
+
+def joint_bushing(track: TrackProperties, pitch_a_m: float, pitch_b_m: float,
+                  bending_stiffness_nm_per_rad: float | None = None) -> Bushing:
+    """Bushing of the pin shared by two chains of pitch lengths ``pitch_a_m`` and ``pitch_b_m`` (m).
+
+    Each adjoining pitch contributes half its compliance, so the pin is the bushing of a pitch of
+    the mean length: k = 2 EA / (l_a + l_b) (the rule of :func:`bushing_from_track`).
+    """
+    return bushing_from_track(track, 0.5 * (pitch_a_m + pitch_b_m), bending_stiffness_nm_per_rad)
+
+
+@dataclass(frozen=True)
+class PinJoint:
+    """Connectors of one bushing: radial ``CartesianSpringDamper`` and bending spring (None if k_t = 0)."""
+
+    radial: int
+    bending: int | None = None
+
+
+def join_pitch_ends(mbs, bushing: Bushing, end_a: tuple, end_b: tuple, rest_angle_rad: float | None = None) -> PinJoint:
+    """Join two pitch ends by a bushing: the one place where a pin joint is made.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+    bushing : Bushing
+    end_a, end_b : tuple (position marker, rotation marker, reference angle in rad)
+        The pitch end before / after the pin: its ``MarkerBodyPosition`` at the pin, the
+        ``MarkerNodeCoordinate`` of the pitch rotation and the pitch's reference angle.
+    rest_angle_rad : float, optional
+        Relative angle phi_rest at which the bending spring is unstressed (default data/bushing.toml).
+
+    Returns
+    -------
+    PinJoint
+        Radial connector (marker order [a, b]) and the bending spring, moment
+        k_t (phi - phi_rest) with phi the angle of pitch b relative to pitch a (omitted when
+        k_t = c_t = 0).
+    """
+    import exudyn.itemInterface as ei
+    (pos_a, rot_a, angle_a), (pos_b, rot_b, angle_b) = end_a, end_b
+    k, c = bushing.radial_stiffness_n_per_m, bushing.radial_damping_n_s_per_m
+    kt, ct = bushing.bending_stiffness_nm_per_rad, bushing.bending_damping_nm_s_per_rad
+    radial = mbs.AddObject(ei.ObjectConnectorCartesianSpringDamper(
+        markerNumbers=[pos_a, pos_b], stiffness=[k, k, 0.0], damping=[c, c, 0.0], visualization=_HIDDEN))
+    if kt == 0 and ct == 0:
+        return PinJoint(radial)
+    rest = load_bushing_defaults()["bending_rest_angle_rad"] if rest_angle_rad is None else rest_angle_rad
+    # coordinate markers measure displacements from the reference:
+    # phi = (theta_ref_b - theta_ref_a) + (q_b - q_a)
+    d_ref = float(wrap_angle(angle_b - angle_a))
+    bend = mbs.AddObject(ei.ObjectConnectorCoordinateSpringDamper(
+        markerNumbers=[rot_a, rot_b], stiffness=kt, damping=ct, offset=float(rest) - d_ref, visualization=_HIDDEN))
+    return PinJoint(radial, bend)
+
+
+def join_chains(mbs, chain_a: "Chain", chain_b: "Chain", bushing: Bushing,
+                rest_angle_rad: float | None = None) -> PinJoint:
+    """Join the last pin of open chain ``chain_a`` to pin 0 of open chain ``chain_b`` by ``bushing``.
+
+    The radial connector is recorded as a support of ``chain_b``'s pin 0 (see
+    :meth:`Chain.bushing_forces`).  Use :func:`joint_bushing` for the bushing of the shared pin.
+    """
+    end_a = (chain_a.right_markers[-1], chain_a.rotation_markers[-1], chain_a.reference_poses[-1, 2])
+    end_b = (chain_b.pin_marker(0), chain_b.rotation_markers[0], chain_b.reference_poses[0, 2])
+    joint = join_pitch_ends(mbs, bushing, end_a, end_b, rest_angle_rad)
+    chain_b.supports.setdefault(0, []).append(joint.radial)
+    return joint
 
 
 # ----------------------------------------------------------------------------- the chain
@@ -344,9 +409,6 @@ def wrap_angle(a):
     return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
 
 
-_wrap_angle = wrap_angle  # kept: used by multibody.circuit
-
-
 def add_chain(mbs, pin_positions, track: TrackProperties, bushing: Bushing, *, closed: bool = False,
               pitch_length_m: float | None = None, pitch_mass_kg: float | None = None,
               pitch_inertia_kg_m2: float | None = None, gravity_m_s2: float | None = None,
@@ -441,24 +503,16 @@ def add_chain(mbs, pin_positions, track: TrackProperties, bushing: Bushing, *, c
         if g > 0:
             mbs.AddLoad(ei.LoadMassProportional(markerNumber=mm, loadVector=[0.0, -g, 0.0]))
 
-    k, c = bushing.radial_stiffness_n_per_m, bushing.radial_damping_n_s_per_m
-    kt, ct = bushing.bending_stiffness_nm_per_rad, bushing.bending_damping_nm_s_per_rad
     bushings, bending = {}, {}
     joints = [(j, j - 1, j) for j in range(1, n)]  # (pin, pitch before, pitch after)
     if closed:
         joints = [(0, n - 1, 0)] + joints
-    for idx, (pin, a, b) in enumerate(joints):
-        bushings[pin] = mbs.AddObject(ei.ObjectConnectorCartesianSpringDamper(
-            markerNumbers=[rm[a], lm[b]], stiffness=[k, k, 0.0], damping=[c, c, 0.0],
-            visualization={"show": False, "drawSize": -1.0, "color": [-1.0, -1.0, -1.0, -1.0]}))
-        if kt > 0 or ct > 0:
-            # moment kt*(phi - phi_rest); coordinate markers measure displacements from the
-            # reference, phi = (theta_ref_b - theta_ref_a) + (q_b - q_a)
-            d_ref = float(wrap_angle(poses[b, 2] - poses[a, 2]))
-            rest_j = float(rest[pin - 1] if not closed else rest[pin])  # pin order
-            bending[pin] = mbs.AddObject(ei.ObjectConnectorCoordinateSpringDamper(
-                markerNumbers=[rotm[a], rotm[b]], stiffness=kt, damping=ct, offset=rest_j - d_ref,
-                visualization={"show": False, "drawSize": -1.0, "color": [-1.0, -1.0, -1.0, -1.0]}))
+    for pin, a, b in joints:
+        joint = join_pitch_ends(mbs, bushing, (rm[a], rotm[a], poses[a, 2]), (lm[b], rotm[b], poses[b, 2]),
+                                rest_angle_rad=float(rest[pin - 1] if not closed else rest[pin]))  # pin order
+        bushings[pin] = joint.radial
+        if joint.bending is not None:
+            bending[pin] = joint.bending
     return Chain(nodes=nodes, bodies=bodies, left_markers=lm, right_markers=rm, rotation_markers=rotm,
                  mass_markers=massm, bushings=bushings, bending_springs=bending, supports={},
                  reference_poses=poses, pitch_length_m=ell, pitch_mass_kg=mass, pitch_inertia_kg_m2=inertia,
@@ -467,7 +521,6 @@ def add_chain(mbs, pin_positions, track: TrackProperties, bushing: Bushing, *, c
 
 
 # ----------------------------------------------------------------------------- supports
-_HIDDEN = {"show": False, "drawSize": -1.0, "color": [-1.0, -1.0, -1.0, -1.0]}
 
 
 def ground_marker(mbs, position) -> int:

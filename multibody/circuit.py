@@ -60,37 +60,54 @@ import numpy as np
 
 from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive
 from continuum.shared.geometry import TrackGeometry, load_geometry
-from continuum.shared.params import CircuitParameters, load_circuit, load_track, load_wheels, read_toml
+from continuum.shared.layout import LAYOUT
+from continuum.shared.params import CircuitParameters, load_circuit
+from continuum.shared.tables import Table, table
 
 from . import chain as ch
 from . import linear as li
+from . import tensioner as tn
+from .wheels import add_wheel
 
 _DATA_FILE = "circuit_multibody.toml"
-SPANS = (1, 2, 3, 4, 5)
-WHEELS = ("idler", "roller1", "roller2", "sprocket")
-ROADWHEELS = ("front_roadwheel", "rear_roadwheel")
+#: free spans 1..n, the circuit's free wheels and the roadwheels (aliases of data/layout.toml)
+SPANS = LAYOUT.spans
+WHEELS = LAYOUT.upper_wheels
+ROADWHEELS = LAYOUT.roadwheels
+ROLLERS = LAYOUT.rollers
+
+
+def _segments() -> tuple:
+    """Loop segments in loop order: free spans, the wrap arcs of the wrapped (non-roller) wheels,
+    the rear roadwheel, the lower run, the front roadwheel.  A roller carries the pin between the
+    spans it separates."""
+    out = []
+    for span in SPANS:
+        out.append(f"span{span}")
+        end = LAYOUT.span_ends(span)[1]
+        if end not in ROLLERS and end != LAYOUT.roadwheels[1]:
+            out.append(end)
+    return (*out, LAYOUT.roadwheels[1], "lower_run", LAYOUT.roadwheels[0])
+
+
 #: loop segments in loop order (the rollers carry one pin each, between spans 2/3 and 3/4)
-SEGMENTS = ("span1", "idler", "span2", "span3", "span4", "sprocket", "span5", "rear_roadwheel",
-            "lower_run", "front_roadwheel")
+SEGMENTS = _segments()
 
 
 # ----------------------------------------------------------------------------- options
-def load_circuit_multibody_defaults() -> dict:
+def load_circuit_multibody_defaults() -> Table:
     """Numeric modelling choices of ``data/circuit_multibody.toml`` (keys without ``_source``)."""
-    t = read_toml(_DATA_FILE)
-    if "circuit_multibody" not in t:
-        raise TrackvibError(f"data file {_DATA_FILE}: missing table [circuit_multibody]")
-    d = {k: v for k, v in t["circuit_multibody"].items() if not k.endswith("_source")}
-    for key in ("attachment_stiffness_factor", "wheel_translational_mass_kg", "tensioner_direction",
-                "tensioner_travel_m", "tension_relative_tolerance", "tensioner_max_iterations"):
-        if key not in d:
-            raise TrackvibError(f"data file {_DATA_FILE}: missing key {key!r}")
-    return d
+    t = table(_DATA_FILE, "circuit_multibody")
+    t.require("attachment_stiffness_factor", "wheel_translational_mass_kg", *tn.KEYS)
+    return Table(t.numbers(), t.file, t.section)
 
 
 @dataclass(frozen=True)
 class CircuitOptions:
-    """Inputs of the multibody circuit (defaults from ``data/``).
+    """Multibody-only choices of the circuit (defaults from ``data/``).
+
+    The physics (P0, EA, rho, g, wheel inertias) is the :class:`CircuitParameters` that the
+    continuum takes too; see :func:`build_circuit`.
 
     Parameters
     ----------
@@ -99,13 +116,6 @@ class CircuitOptions:
         2x and 4x (pitch halved, quartered) on the same geometry.
     bending_stiffness_nm_per_rad : float, optional
         Bushing bending stiffness k_t, N m/rad (default data/bushing.toml).
-    static_tension_n : float, optional
-        Target static tension P0, N (default Table 3); 0 builds an untensioned loop (no
-        tensioner; use with ``gravity_m_s2=0``).
-    gravity_m_s2 : float, optional
-        Default data/track.toml; 0 switches gravity off.
-    wheel_inertias_kg_m2 : tuple of 4 float, optional
-        Idler, roller 1, roller 2, sprocket inertias (default Table 3).
     tensioner : bool
         Run the tensioner iteration (else the loop keeps the reference pre-stretch).
     start_perturbation_m : float
@@ -117,9 +127,6 @@ class CircuitOptions:
 
     pitches: int | None = None
     bending_stiffness_nm_per_rad: float | None = None
-    static_tension_n: float | None = None
-    gravity_m_s2: float | None = None
-    wheel_inertias_kg_m2: tuple | None = None
     tensioner: bool = True
     start_perturbation_m: float = 0.0
     seed: int = 0
@@ -129,17 +136,6 @@ class CircuitOptions:
             check_int("pitches", self.pitches, 20, 5000)
         if self.bending_stiffness_nm_per_rad is not None:
             check_nonnegative("bending stiffness (k_t)", self.bending_stiffness_nm_per_rad, "N m/rad")
-        if self.static_tension_n is not None:
-            check_nonnegative("static_tension_n (P0)", self.static_tension_n, "N")
-        if self.gravity_m_s2 is not None:
-            check_nonnegative("gravity_m_s2", self.gravity_m_s2, "m/s^2")
-        if self.wheel_inertias_kg_m2 is not None:
-            vals = tuple(float(v) for v in self.wheel_inertias_kg_m2)
-            if len(vals) != 4:
-                raise TrackvibError("wheel_inertias_kg_m2 needs 4 values (idler, roller1, roller2, sprocket)")
-            for name, v in zip(WHEELS, vals):
-                check_positive(f"{name} inertia_kg_m2", v, "kg m^2")
-            object.__setattr__(self, "wheel_inertias_kg_m2", vals)
         check_nonnegative("start_perturbation_m", self.start_perturbation_m, "m")
 
 
@@ -287,6 +283,7 @@ class CircuitModel:
     system_container: object
     mbs: object
     options: CircuitOptions
+    circuit: CircuitParameters
     geometry: TrackGeometry
     segments: list
     chains: list
@@ -363,26 +360,10 @@ def prescribe_roadarm(model: CircuitModel, side: str, alpha_of_t) -> None:
             lambda mbs_, t, item, off, k=k: float(model.roadwheel_offset(side, float(alpha_of_t(t)))[k]))
 
 
-def _hidden():
-    return {"show": False, "drawSize": -1.0, "color": [-1.0, -1.0, -1.0, -1.0]}
-
-
 def _add_wheel(mbs, name, centre, inertia, radius, mass, hold_rotation):
-    import exudyn.itemInterface as ei
-    nd = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[float(centre[0]), float(centre[1]), 0.0],
-                                        visualization=_hidden()))
-    body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=nd, mass=float(mass), inertia=float(inertia),
-                                              visualization={"show": False, "graphicsDataUserFunction": 0,
-                                                             "graphicsData": []}))
-    gnode = mbs.AddNode(ei.NodePointGround(referenceCoordinates=[float(centre[0]), float(centre[1]), 0.0],
-                                           visualization=_hidden()))
-    cons = []
-    for coord in ((0, 1, 2) if hold_rotation else (0, 1)):
-        mg = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=coord))
-        mw = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nd, coordinate=coord))
-        cons.append(mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[mg, mw], offset=0.0,
-                                                               visualization=_hidden())))
-    return Wheel(name=name, node=nd, body=body, constraints=tuple(cons), centre=np.array(centre, float),
+    body = add_wheel(mbs, centre, inertia, mass, rotation="held" if hold_rotation else "free")
+    cons = body.axle + ((body.rotation,) if hold_rotation else ())
+    return Wheel(name=name, node=body.node, body=body.body, constraints=cons, centre=body.centre,
                  inertia_kg_m2=float(inertia), radius_m=float(radius))
 
 
@@ -412,12 +393,48 @@ def _sagged(pins: np.ndarray, weight_n_per_m: float, tension_n: float) -> np.nda
     return pins + np.outer(v, n)
 
 
-def build_circuit(options: CircuitOptions | None = None, geometry: TrackGeometry | None = None) -> CircuitModel:
+def untensioned(circuit: CircuitParameters | None = None) -> CircuitParameters:
+    """``circuit`` with P0 = 0: the stress-free reference loop of the multibody's zero-tension checks.
+
+    :class:`CircuitParameters` refuses P0 <= 0 (the continuum needs P0 > 0); the multibody circuit
+    can be built stress-free (rigid pitches of the loaded length, no tensioner, gravity 0, see
+    :func:`build_circuit`), so this copy bypasses that one check.  Use it only with
+    :func:`build_circuit`.
+    """
+    import copy
+    out = copy.copy(load_circuit() if circuit is None else circuit)
+    object.__setattr__(out, "static_tension_n", 0.0)
+    return out
+
+
+def _check_circuit(c: CircuitParameters) -> tuple:
+    """(P0, g) of the circuit, validated for the multibody: 0 <= P0 < EA/2, no slack loop under gravity."""
+    p0 = check_nonnegative("static_tension_n (P0)", c.static_tension_n, "N")
+    grav = c.track.gravity_m_s2
+    if p0 >= 0.5 * c.track.ea_n:
+        raise TrackvibError(f"static_tension_n (P0) must be < EA/2 = {0.5 * c.track.ea_n:g} N, got {p0:g}")
+    if p0 == 0 and grav > 0:
+        raise TrackvibError("static_tension_n (P0) = 0 with gravity: a slack track has no static state near the "
+                            "reference; use a track with gravity_m_s2=0 for the zero-tension check")
+    if len(c.wheels) != len(WHEELS):
+        raise TrackvibError(f"the multibody circuit needs {len(WHEELS)} wheels ({', '.join(WHEELS)}), "
+                            f"got {len(c.wheels)}")
+    return float(p0), float(grav)
+
+
+def build_circuit(circuit: CircuitParameters | None = None, options: CircuitOptions | None = None,
+                  geometry: TrackGeometry | None = None) -> CircuitModel:
     """Build and assemble the closed circuit (reference: tensioned at P0, spans on their parabolic sag).
 
     Parameters
     ----------
+    circuit : CircuitParameters, optional
+        The case, as the continuum takes it (default :func:`continuum.shared.params.load_circuit`):
+        P0 = ``circuit.static_tension_n`` (0 allowed with gravity 0, see :func:`untensioned`),
+        EA, rho and g from ``circuit.track``, wheel inertias from ``circuit.wheels``.  The span
+        lengths and inclinations come from ``geometry`` (the multibody realises the geometry).
     options : CircuitOptions, optional
+        Multibody-only choices (pitches, k_t, tensioner, start perturbation).
     geometry : TrackGeometry, optional
         Default :func:`continuum.shared.geometry.load_geometry`.
 
@@ -429,20 +446,14 @@ def build_circuit(options: CircuitOptions | None = None, geometry: TrackGeometry
     import exudyn as exu
     import exudyn.itemInterface as ei
 
+    c = load_circuit() if circuit is None else circuit
     o = CircuitOptions() if options is None else options
     g = load_geometry() if geometry is None else geometry
-    track = load_track()
-    circuit = load_circuit(span_inclinations_rad=g.span_inclinations_rad)
-    p0 = circuit.static_tension_n if o.static_tension_n is None else float(o.static_tension_n)
-    grav = track.gravity_m_s2 if o.gravity_m_s2 is None else float(o.gravity_m_s2)
-    inertias = o.wheel_inertias_kg_m2 or tuple(w.inertia_kg_m2 for w in load_wheels())
+    p0, grav = _check_circuit(c)
+    track = c.track
+    inertias = c.wheel_inertias_kg_m2
     defaults = load_circuit_multibody_defaults()
     pitches = g.pitch_count_int if o.pitches is None else o.pitches
-    if p0 >= 0.5 * track.ea_n:
-        raise TrackvibError(f"static_tension_n (P0) must be < EA/2 = {0.5 * track.ea_n:g} N, got {p0:g}")
-    if p0 == 0 and grav > 0:
-        raise TrackvibError("static_tension_n (P0) = 0 with gravity: a slack track has no static state near the "
-                            "reference; use gravity_m_s2=0 for the zero-tension check")
     segments = loop_layout(g, pitches)
 
     sc = exu.SystemContainer()
@@ -475,30 +486,19 @@ def build_circuit(options: CircuitOptions | None = None, geometry: TrackGeometry
         bushing = ch.bushing_from_track(track, seg.loaded_pitch_m, o.bending_stiffness_nm_per_rad)
         rigid = seg.loaded_pitch_m - p0 / bushing.radial_stiffness_n_per_m
         chains.append(ch.add_chain(mbs, pins, track, bushing, pitch_length_m=rigid,
-                                   pitch_mass_kg=track.density_kg_per_m * seg.loaded_pitch_m,
-                                   gravity_m_s2=grav))
+                                   pitch_mass_kg=track.density_kg_per_m * seg.loaded_pitch_m))
 
-    # joints between consecutive segments (closing the loop)
+    # joints between consecutive segments (closing the loop): the chain's bushing of a pitch of
+    # the mean length of the two adjoining pitches
     joints = []
     n_seg = len(segments)
     for a in range(n_seg):
         b = (a + 1) % n_seg
-        ca, cb = chains[a], chains[b]
-        la, lb = segments[a].loaded_pitch_m, segments[b].loaded_pitch_m
-        kj = 2.0 * track.ea_n / (la + lb)
-        cj = 0.5 * (ca.bushing.radial_damping_n_s_per_m / ca.bushing.radial_stiffness_n_per_m
-                    + cb.bushing.radial_damping_n_s_per_m / cb.bushing.radial_stiffness_n_per_m) * kj
-        conn = ch.attach_pin_to_marker(mbs, cb, 0, ca.right_markers[-1], stiffness_n_per_m=kj, damping_n_s_per_m=cj)
-        bend = None
-        kt = ca.bushing.bending_stiffness_nm_per_rad
-        if kt > 0:
-            d_ref = float(ch._wrap_angle(cb.reference_poses[0, 2] - ca.reference_poses[-1, 2]))
-            ct = ca.bushing.bending_damping_nm_s_per_rad
-            rest = float(ch.load_bushing_defaults()["bending_rest_angle_rad"])
-            bend = mbs.AddObject(ei.ObjectConnectorCoordinateSpringDamper(
-                markerNumbers=[ca.rotation_markers[-1], cb.rotation_markers[0]], stiffness=kt, damping=ct,
-                offset=rest - d_ref, visualization=_hidden()))
-        joints.append(Joint(a=a, b=b, connector=conn, stiffness_n_per_m=kj, bending=bend))
+        bushing = ch.joint_bushing(track, segments[a].loaded_pitch_m, segments[b].loaded_pitch_m,
+                                   o.bending_stiffness_nm_per_rad)
+        joint = ch.join_chains(mbs, chains[a], chains[b], bushing)
+        joints.append(Joint(a=a, b=b, connector=joint.radial, stiffness_n_per_m=bushing.radial_stiffness_n_per_m,
+                            bending=joint.bending))
 
     # wrapped pins to their wheels, ground-run pins to the ground (no slip)
     factor = float(defaults["attachment_stiffness_factor"])
@@ -522,7 +522,8 @@ def build_circuit(options: CircuitOptions | None = None, geometry: TrackGeometry
         if seg.support is not None:
             for pin in range(chain_.n_pitches + 1):
                 hold(chain_, pin, seg.support)
-    for span, roller in ((3, "roller1"), (4, "roller2")):
+    for roller in ROLLERS:
+        span = LAYOUT.spans_over(roller)[1]
         # the roller holds the left end of the span's first pitch, placed from the unperturbed
         # pins so that a perturbed start has the same supports
         k = SEGMENTS.index(f"span{span}")
@@ -530,7 +531,7 @@ def build_circuit(options: CircuitOptions | None = None, geometry: TrackGeometry
         e = (p_b - p_a) / np.hypot(*(p_b - p_a))
         hold(chains[k], 0, roller, 0.5 * (p_a + p_b) - 0.5 * chains[k].pitch_length_m * e)
     mbs.Assemble()
-    return CircuitModel(system_container=sc, mbs=mbs, options=o, geometry=g, segments=segments, chains=chains,
+    return CircuitModel(system_container=sc, mbs=mbs, options=o, circuit=c, geometry=g, segments=segments, chains=chains,
                         joints=joints, wheels=wheels, static_tension_n=p0, gravity_m_s2=grav)
 
 
@@ -598,8 +599,8 @@ def span_end_forces(model: CircuitModel, span: int):
     """
     k = SEGMENTS.index(f"span{span}")
     f_in = _force(model.mbs, model.joints[k - 1].connector)
-    roller = {3: "roller1", 4: "roller2"}.get(span)
-    if roller is not None:
+    roller = LAYOUT.span_ends(span)[0]
+    if roller in ROLLERS:
         f_in = f_in + _force(model.mbs, model.wheels[roller].attachments[0][0])
     return f_in, _force(model.mbs, model.joints[k].connector)
 
@@ -617,7 +618,7 @@ def span_pins_and_tension(model: CircuitModel, span: int):
 
 def _static_summary(model: CircuitModel, iterations: int) -> StaticState:
     tension, positions, lengths, incl, sag, parab = {}, {}, [], [], [], []
-    weight = load_track().density_kg_per_m * model.gravity_m_s2
+    weight = model.circuit.track.density_kg_per_m * model.gravity_m_s2
     for span in SPANS:
         pins, t = span_pins_and_tension(model, span)
         tension[span], positions[span] = t, pins
@@ -643,7 +644,7 @@ def _static_summary(model: CircuitModel, iterations: int) -> StaticState:
 
 
 def _set_tensioner(model: CircuitModel, offset_m: float, direction) -> None:
-    idler = model.wheels["idler"]
+    idler = model.wheels[LAYOUT.idler]
     for con, d in zip(idler.constraints, direction):
         model.mbs.SetObjectParameter(con, "offset", float(offset_m * d))
     model.tensioner_offset_m = float(offset_m)
@@ -675,7 +676,7 @@ def solve_static(model: CircuitModel) -> StaticState:
     The idler slide offset d is iterated (secant, first slope from the belt-length derivative
     EA (t_1 - t_2).s / L_upper) until the target tension equals P0 within the relative tolerance
     of ``data/circuit_multibody.toml``.  The state is then validated: every free-span tension
-    positive and within 10 % of the target, mid-span sag of each span within 30 % of the
+    positive and within ``span_tension_spread`` (10 %) of the target, mid-span sag of each span within 30 % of the
     parabolic closed form and below the chord (with k_t > 0 the bushing moments at the wraps bend
     the span ends, and only |sag| < 10 x parabolic + 5 cm is required).
 
@@ -685,12 +686,7 @@ def solve_static(model: CircuitModel) -> StaticState:
         Static solve failure, a tensioner that cannot reach P0 within its travel, or a state that
         fails the validation (a spurious equilibrium).
     """
-    defaults = load_circuit_multibody_defaults()
-    direction = np.asarray(defaults["tensioner_direction"], float)
-    direction = direction / np.linalg.norm(direction)
-    travel = float(defaults["tensioner_travel_m"])
-    rtol = float(defaults["tension_relative_tolerance"])
-    max_iter = int(defaults["tensioner_max_iterations"])
+    tensioner = tn.Tensioner.from_table(load_circuit_multibody_defaults())
     p0 = model.static_tension_n
     if p0 == 0 and model.gravity_m_s2 == 0:
         # stress-free, weightless reference: it is the equilibrium (the stiffness is singular there)
@@ -700,30 +696,22 @@ def solve_static(model: CircuitModel) -> StaticState:
         model.static = _static_summary(model, 0)
         model._frame_cache = None
         return model.static
-    _statics(model)
     iterations = 0
     if model.options.tensioner and p0 > 0:
+        direction = np.array(tensioner.direction)
+
+        def tension_at(offset_m):
+            _set_tensioner(model, offset_m, direction)
+            _statics(model)
+            return _target_tension(model)
+
         g = model.geometry
         t1, t2 = np.array(g.span_tangents[0]), np.array(g.span_tangents[1])
         upper = sum(g.span_lengths_m) + sum(g.wrap_arc_lengths_m[1:5])
-        slope = load_track().ea_n * float((t1 - t2) @ direction) / upper  # N per m of slide
-        d0, f0 = 0.0, _target_tension(model) - p0
-        d1 = d0 - f0 / slope
-        while abs(f0) > rtol * p0:
-            if iterations >= max_iter:
-                raise TrackvibError(f"tensioner did not converge to P0 = {p0:g} N in {max_iter} iterations "
-                                    f"(mean span tension {f0 + p0:.6g} N)")
-            if abs(d1) > travel:
-                raise TrackvibError(f"tensioner cannot reach P0 = {p0:g} N: the idler would have to move "
-                                    f"{d1:+.4g} m along its slide (travel +-{travel:g} m)")
-            _set_tensioner(model, d1, direction)
-            _statics(model)
-            iterations += 1
-            f1 = _target_tension(model) - p0
-            if abs(f1) <= rtol * p0:
-                break
-            slope = (f1 - f0) / (d1 - d0) if d1 != d0 else slope
-            d0, f0, d1 = d1, f1, d1 - f1 / slope
+        slope = model.circuit.track.ea_n * float((t1 - t2) @ direction) / upper  # N per m of slide
+        iterations = tn.tension_to_target(tension_at, p0, slope, tensioner, who="multibody circuit").iterations
+    else:
+        _statics(model)
     state = _static_summary(model, iterations)
     _validate_static(model, state)
     model.static = state
@@ -733,14 +721,16 @@ def solve_static(model: CircuitModel) -> StaticState:
 
 def _validate_static(model: CircuitModel, state: StaticState) -> None:
     p_ref = state.target_tension_n
+    spread = float(load_circuit_multibody_defaults()["span_tension_spread"])
     for i, span in enumerate(SPANS):
         t = state.tension_n[span]
         if not np.all(np.isfinite(t)) or np.min(t) <= 0:
             raise TrackvibError(f"multibody static solve landed on a wrong state: span {span} is not in tension "
                                 f"(min {np.min(t):.4g} N)")
-        if model.static_tension_n > 0 and (np.max(np.abs(t - p_ref)) > 0.1 * p_ref):
+        if model.static_tension_n > 0 and (np.max(np.abs(t - p_ref)) > spread * p_ref):
             raise TrackvibError(f"multibody static solve landed on a wrong state: span {span} tension "
-                                f"{np.min(t):.5g}..{np.max(t):.5g} N differs from {p_ref:.5g} N by more than 10 %")
+                                f"{np.min(t):.5g}..{np.max(t):.5g} N differs from {p_ref:.5g} N by more than "
+                                f"{100 * spread:g} % (span_tension_spread)")
         if model.gravity_m_s2 > 0 and model.static_tension_n > 0:
             sag, parab = state.midspan_sag_m[i], state.parabolic_sag_m[i]
             if model.chains[0].bushing.bending_stiffness_nm_per_rad > 0:
@@ -992,10 +982,12 @@ def lowest_modes(system: li.LinearSystem, fmax_hz: float) -> li.Modes:
     return li.Modes(frequencies_hz=np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi), omega2=w2, shapes=full)
 
 
-def circuit_modes(options: CircuitOptions | None = None, fmax_hz: float = 20.0) -> CircuitModes:
-    """Build the circuit, solve statics (tensioner), linearise and return the modes below ``fmax_hz``."""
+def circuit_modes(circuit: CircuitParameters | None = None, options: CircuitOptions | None = None,
+                  fmax_hz: float = 20.0) -> CircuitModes:
+    """Build the circuit of ``circuit`` (see :func:`build_circuit`), solve statics (tensioner),
+    linearise and return the modes below ``fmax_hz``."""
     check_positive("fmax (Hz)", fmax_hz, "Hz")
-    model = build_circuit(options)
+    model = build_circuit(circuit, options)
     solve_static(model)
     return modes(model, fmax_hz)
 
@@ -1033,17 +1025,19 @@ def layout_span_chords(geometry: TrackGeometry | None = None) -> tuple:
     return tuple(lengths), tuple(incl)
 
 
-def continuous_wrapped_inertias_kg_m2(geometry: TrackGeometry | None = None) -> tuple:
+def continuous_wrapped_inertias_kg_m2(geometry: TrackGeometry | None = None,
+                                      density_kg_per_m: float | None = None) -> tuple:
     """rho r^3 w: rotary inertia of the track wrapped on idler, rollers, sprocket (continuous limit), kg m^2.
 
-    The rollers carry a single pin in the multibody model: 0.
+    The rollers carry a single pin in the multibody model: 0.  ``density_kg_per_m`` defaults to
+    the track of data/track.toml.
     """
     g = load_geometry() if geometry is None else geometry
-    rho = load_track().density_kg_per_m
+    rho = load_circuit().track.density_kg_per_m if density_kg_per_m is None else density_kg_per_m
     out = []
     for name in WHEELS:
         k = g.wheel_names.index(name)
-        out.append(0.0 if name.startswith("roller") else rho * g.wheel_radii_m[k] ** 3 * g.wrap_angles_rad[k])
+        out.append(0.0 if name in ROLLERS else rho * g.wheel_radii_m[k] ** 3 * g.wrap_angles_rad[k])
     return tuple(out)
 
 
@@ -1056,7 +1050,7 @@ def equivalent_circuit_parameters(model: CircuitModel | None = None, *, geometry
     Parameters
     ----------
     model : CircuitModel, optional
-        Needed for ``geometry="static"``; its options supply gravity, tension and inertias.
+        Needed for ``geometry="static"``; its circuit supplies gravity, tension and inertias.
     geometry : {"layout", "static"}
         ``layout``: the reference pin-to-pin chords (:func:`layout_span_chords`, independent of
         the pitch count: the fixed target of a pitch-refinement study); ``static``: the chords
@@ -1066,9 +1060,10 @@ def equivalent_circuit_parameters(model: CircuitModel | None = None, *, geometry
         Add the rotary inertia of the wrapped track (continuous limit rho r^3 w), which the
         paper's eq (14) omits but the multibody carries.
     gravity_m_s2, static_tension_n, wheel_inertias_kg_m2 : optional
-        Overrides (default: the model's options, else data/).
+        Overrides (default: the model's circuit, else data/); a zero override is kept (and then
+        refused by :class:`CircuitParameters` where the continuum cannot take it).
     """
-    o = model.options if model is not None else CircuitOptions()
+    base = model.circuit if model is not None else load_circuit()
     if geometry == "static":
         if model is None:
             raise TrackvibError("equivalent_circuit_parameters: geometry 'static' needs a model")
@@ -1079,14 +1074,12 @@ def equivalent_circuit_parameters(model: CircuitModel | None = None, *, geometry
         lengths, incl = layout_span_chords(model.geometry if model is not None else None)
     else:
         raise TrackvibError(f"unknown geometry {geometry!r}; valid: layout, static")
-    base = load_circuit(span_inclinations_rad=incl)
-    inertias = wheel_inertias_kg_m2 or o.wheel_inertias_kg_m2 or tuple(w.inertia_kg_m2 for w in base.wheels)
+    inertias = base.wheel_inertias_kg_m2 if wheel_inertias_kg_m2 is None else tuple(wheel_inertias_kg_m2)
     if include_wrapped_inertia:
         inertias = [i + j for i, j in zip(inertias, continuous_wrapped_inertias_kg_m2(
-            model.geometry if model is not None else None))]
+            model.geometry if model is not None else None, base.track.density_kg_per_m))]
     wheels = tuple(replace(w, inertia_kg_m2=float(i)) for w, i in zip(base.wheels, inertias))
-    grav = gravity_m_s2 if gravity_m_s2 is not None else (o.gravity_m_s2 if o.gravity_m_s2 is not None
-                                                          else base.track.gravity_m_s2)
-    tension = static_tension_n or o.static_tension_n or base.static_tension_n
+    grav = base.track.gravity_m_s2 if gravity_m_s2 is None else gravity_m_s2
+    tension = base.static_tension_n if static_tension_n is None else static_tension_n
     return replace(base, track=replace(base.track, gravity_m_s2=float(grav)), static_tension_n=float(tension),
                    span_lengths_m=tuple(lengths), span_inclinations_rad=tuple(incl), wheels=wheels)

@@ -27,10 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from continuum.shared.errors import TrackvibError, check_band, check_choice, check_int, check_positive, check_range
-from continuum.shared.params import load_fig8
+from continuum.shared.params import CircuitParameters, load_fig8
 
 from . import circuit as cc
 from . import linear as li
+from .chain import hidden
+from .wheels import ground_coordinate_markers
 
 INPUTS = ("front-roadwheel", "rear-roadwheel")
 DIRECTIONS = ("longitudinal", "transverse")
@@ -205,21 +207,20 @@ def _add_mass_damping(model: cc.CircuitModel, alpha: float) -> None:
     """Dashpots to ground on every pitch and wheel coordinate: damping matrix alpha * M."""
     import exudyn.itemInterface as ei
     mbs = model.mbs
-    gnode = mbs.AddNode(ei.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0], visualization=cc._hidden()))
-    gm = [mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=c)) for c in range(3)]
+    gm = ground_coordinate_markers(mbs)
     for chain_ in model.chains:
         for nd in chain_.nodes:
             for c, weight in ((0, chain_.pitch_mass_kg), (1, chain_.pitch_mass_kg), (2, chain_.pitch_inertia_kg_m2)):
                 mk = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nd, coordinate=c))
                 mbs.AddObject(ei.ObjectConnectorCoordinateSpringDamper(markerNumbers=[gm[c], mk], stiffness=0.0,
                                                                        damping=alpha * weight,
-                                                                       visualization=cc._hidden()))
+                                                                       visualization=hidden()))
     for name in cc.WHEELS:
         w = model.wheels[name]
         mk = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=w.node, coordinate=2))
         mbs.AddObject(ei.ObjectConnectorCoordinateSpringDamper(markerNumbers=[gm[2], mk], stiffness=0.0,
                                                                damping=alpha * w.inertia_kg_m2,
-                                                               visualization=cc._hidden()))
+                                                               visualization=hidden()))
 
 
 def _midspan_point(model, span):
@@ -235,7 +236,8 @@ def _midspan_point(model, span):
 
 
 def time_domain_check(frequency_hz: float, amplitude_m: float = 1.0e-3, *, zeta_at_drive: float = 0.05,
-                      options: cc.CircuitOptions | None = None, periods_settle: float | None = None,
+                      circuit: CircuitParameters | None = None, options: cc.CircuitOptions | None = None,
+                      periods_settle: float | None = None,
                       periods_measure: int = 2, steps_per_period: int = 200,
                       input: str = "front-roadwheel", direction: str = "longitudinal") -> TimeDomainCheck:
     """Integrate the nonlinear circuit under harmonic roadwheel motion and compare with the linear model.
@@ -248,6 +250,8 @@ def time_domain_check(frequency_hz: float, amplitude_m: float = 1.0e-3, *, zeta_
         Roadwheel amplitude, m (<= 1 mm for the linearity check; 0.0305 m for the paper's input).
     zeta_at_drive : float
         Mass-proportional damping alpha = 2 zeta omega (damping ratio zeta at the drive frequency).
+    circuit, options : optional
+        The case and the multibody choices (see :func:`multibody.circuit.build_circuit`).
     periods_settle : float, optional
         Periods integrated before measuring (default: 6 decay times 2/alpha, at least 10 periods).
     periods_measure : int
@@ -268,7 +272,7 @@ def time_domain_check(frequency_hz: float, amplitude_m: float = 1.0e-3, *, zeta_
     check_int("periods_measure", periods_measure, 1)
     w = 2 * math.pi * f
     alpha = 2 * zeta * w
-    model = cc.build_circuit(options)
+    model = cc.build_circuit(circuit, options)
     _add_mass_damping(model, alpha)
     model.mbs.Assemble()
     cc.solve_static(model)
@@ -344,30 +348,3 @@ def time_domain_check(frequency_hz: float, amplitude_m: float = 1.0e-3, *, zeta_
                            time_tension_amplitude_n=t_time,
                            linear_tension_amplitude_n={sp: float(np.abs(t_lin[sp][0])) for sp in cc.SPANS},
                            time_mean_shift_m=shift, duration_s=duration, step_s=step)
-
-
-def linearity_study(frequencies_hz=(2.0, 3.71, 7.4), amplitudes_m=(1.0e-3, 0.0305), **kwargs):
-    """Time-domain vs linear response for several drive frequencies and amplitudes (a DataFrame).
-
-    One row per (frequency, amplitude, span): time-domain and linear mid-span amplitudes and
-    mid-span tension amplitudes and their relative differences.  With the paper's 3.05 cm input
-    the dynamic tension is about half of P0, so the response departs strongly from linear
-    (sag stiffening/softening, harmonics, parametric excitation of span 3 when driven near twice
-    its natural frequency).  ``kwargs`` go to :func:`time_domain_check`.
-    """
-    import pandas as pd
-    rows = []
-    for f in frequencies_hz:
-        for a in amplitudes_m:
-            r = time_domain_check(f, a, **kwargs)
-            dv, dt = r.relative_difference("midspan"), r.relative_difference("tension")
-            for s in cc.SPANS:
-                rows.append({"frequency_hz": f, "amplitude_m": a, "span": s,
-                             "time_midspan_amplitude_m": r.time_midspan_amplitude_m[s],
-                             "linear_midspan_amplitude_m": r.linear_midspan_amplitude_m[s],
-                             "midspan_relative_difference": dv[s],
-                             "time_tension_amplitude_n": r.time_tension_amplitude_n[s],
-                             "linear_tension_amplitude_n": r.linear_tension_amplitude_n[s],
-                             "tension_relative_difference": dt[s],
-                             "time_mean_shift_m": r.time_mean_shift_m[s]})
-    return pd.DataFrame(rows)

@@ -26,8 +26,9 @@ Model
   the lower run lying on the terrain under the wheels, so a rebounding roadwheel does not press
   the chain into a hull-fixed ground.
 * Pretension: the initial polygon is the taut chain (uniform chord L_b (1 + P0/EA)) around the
-  belt path, closed by sliding the idler (tensioner); statics with gravity and a secant
-  iteration of the idler position set the length-weighted mean free-span tension to P0, then the
+  belt path, closed by sliding the idler (tensioner); statics with gravity and the secant
+  iteration of the idler position (:mod:`multibody.tensioner`, shared with the closed circuit) set
+  the length-weighted mean free-span tension to P0, then the
   idler is locked.  In the running state an integral tensioner re-adjusts the idler during the
   first seconds (``tensioner_lock_time_s``) so that the *running* mean free-span tension is P0,
   then locks it (the recalibration the issue asks for).
@@ -59,7 +60,8 @@ without a trend in the step (transient beat in the fit window), hence ``window_m
 Public API
 ----------
 ``load_running_parameters() -> RunningParameters``;
-``build_running_track(params=None, *, bending_stiffness_nm_per_rad=None) -> RunningTrack``;
+``build_running_track(circuit=None, params=None, *, bending_stiffness_nm_per_rad=None) -> RunningTrack``
+(``circuit``: the :class:`~continuum.shared.params.CircuitParameters` the continuum takes; P0 from it);
 ``simulate(track, speed_m_s, duration_s, *, roadarm_front=None, roadarm_rear=None, progress=False,
 ramp_time_s=None, tensioner_lock_time_s=None) -> RunningResult``;
 ``steady_amplitudes(result, start_s) -> dict``; ``run_speed_case(case: dict) -> dict``;
@@ -77,19 +79,28 @@ from functools import lru_cache
 import numpy as np
 
 from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
-from continuum.shared.params import MPH, load_circuit, load_track, load_wheels, read_toml
+from continuum.shared.layout import LAYOUT
+from continuum.shared.params import MPH, CircuitParameters, load_circuit, load_track
+from continuum.shared.tables import table
 
+from . import tensioner as tn
 from .chain import Bushing, add_chain, bushing_from_track
+from .chain import hidden as _hidden
 from .engagement import SeatState, belt_path, link_contacts, polygon_pins, update_seats
 from .linear import linear_modes, linearized_system, quiet_exudyn, quiet_settings, solve_statics
+from .wheels import add_wheel, ground_coordinate_markers
 
 _FILE = "running.toml"
-SPANS = (1, 2, 3, 4, 5)
-#: loop wheels (data/geometry.toml order); line i of the belt runs from wheel i to wheel i+1
-WHEELS = ("front_roadwheel", "idler", "roller1", "roller2", "sprocket", "rear_roadwheel")
-IDLER, SPROCKET, FRONT_RW, REAR_RW = 1, 4, 0, 5
-ROLLERS = (2, 3)
-LOWER_RUN_LINE = 5
+#: free spans 1..n (data/layout.toml)
+SPANS = LAYOUT.spans
+#: loop wheels (data/layout.toml order = data/geometry.toml order); line i of the belt runs from
+#: wheel i to wheel i+1
+WHEELS = LAYOUT.loop_wheels
+IDLER, SPROCKET = LAYOUT.wheel_index(LAYOUT.idler), LAYOUT.wheel_index(LAYOUT.sprocket)
+FRONT_RW, REAR_RW = LAYOUT.wheel_index(LAYOUT.roadwheels[0]), LAYOUT.wheel_index(LAYOUT.roadwheels[1])
+ROLLERS = LAYOUT.roller_indices
+#: the belt line from the rear to the front roadwheel (after the free spans)
+LOWER_RUN_LINE = LAYOUT.n_spans
 
 #: Measured time-step convergence (``python -m multibody.running --convergence [--speeds ..]
 #: [--steps ..]``, 2026-12-17, this machine, steady window of data/running.toml ``window_min_s``
@@ -134,6 +145,8 @@ class RunningParameters:
     tensioner_direction: tuple
     tensioner_travel_m: float
     tension_relative_tolerance: float
+    tensioner_max_iterations: int
+    span_tension_spread: float
     running_tensioner_time_constant_s: float
     damping_ratio: float
     damper_lever_m: float
@@ -149,7 +162,8 @@ class RunningParameters:
     def __post_init__(self):
         for name in ("roadwheel_inertia_kg_m2", "wheel_translational_mass_kg", "seat_stiffness_factor",
                      "ground_longitudinal_damping_n_s_per_m",
-                     "tensioner_travel_m", "tension_relative_tolerance", "running_tensioner_time_constant_s",
+                     "tensioner_travel_m", "tension_relative_tolerance", "span_tension_spread",
+                     "running_tensioner_time_constant_s",
                      "damper_lever_m", "time_step_s", "ramp_time_s", "settle_time_s", "window_min_s",
                      "sample_rate_hz", "pin_path_band_m"):
             check_positive(name, getattr(self, name))
@@ -157,6 +171,7 @@ class RunningParameters:
                      "rearm_distance_m", "engagement_margin_pitch_angles",
                      "tensioner_lock_time_s"):
             check_nonnegative(name, getattr(self, name))
+        check_int("tensioner_max_iterations", self.tensioner_max_iterations, 1)
         check_range("damping_ratio", self.damping_ratio, 0.0, 0.5)
         check_range("spectral_radius", self.spectral_radius, 0.0, 1.0)
         d = np.asarray(self.tensioner_direction, float)
@@ -167,20 +182,22 @@ class RunningParameters:
         from dataclasses import replace
         return replace(self, **kw)
 
+    @property
+    def tensioner(self) -> tn.Tensioner:
+        """The static tensioner settings (:mod:`multibody.tensioner`)."""
+        return tn.Tensioner(direction=self.tensioner_direction, travel_m=self.tensioner_travel_m,
+                            relative_tolerance=self.tension_relative_tolerance,
+                            max_iterations=self.tensioner_max_iterations, span_tension_spread=self.span_tension_spread)
+
 
 @lru_cache(maxsize=None)
 def load_running_parameters() -> RunningParameters:
     """The defaults of ``data/running.toml``."""
-    t = read_toml(_FILE)
-    if "running" not in t:
-        raise TrackvibError(f"data file {_FILE}: missing table [running]")
-    tab = {k: v for k, v in t["running"].items() if not k.endswith("_source")}
-    names = RunningParameters.__dataclass_fields__.keys()
-    missing = [n for n in names if n not in tab]
-    if missing:
-        raise TrackvibError(f"data file {_FILE}: missing keys {', '.join(missing)}")
-    tab["tensioner_direction"] = tuple(float(v) for v in tab["tensioner_direction"])
-    return RunningParameters(**{n: tab[n] for n in names})
+    names = tuple(RunningParameters.__dataclass_fields__)
+    tab = table(_FILE, "running").require(*names)
+    values = {n: tab[n] for n in names}
+    values["tensioner_direction"] = tuple(float(v) for v in values["tensioner_direction"])
+    return RunningParameters(**values)
 
 
 # ----------------------------------------------------------------------------- the model
@@ -310,43 +327,32 @@ def bushing_tensions(track, q) -> np.ndarray:
     return k * np.hypot(*(left - np.roll(right, 1, axis=0)).T)
 
 
-def _wheel_state(track, q, v):
-    wi = track.indices()["wheel"]
-    ref = track.wheel_centres_m
-    centres = ref + q[wi[:, :2]]
-    cvel = v[wi[:, :2]]
-    ang = q[wi[:, 2]]
-    return centres, cvel, ang
-
-
 def _rot(a):
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s], [s, c]])
 
 
-def _hidden():
-    return {"show": False, "drawSize": -1.0, "color": [-1.0, -1.0, -1.0, -1.0]}
+def _wheel_inertias(circuit: CircuitParameters, params: RunningParameters) -> list:
+    """Inertias (kg m^2) of the loop wheels in loop order: roadwheels from ``params``, the circuit's
+    wheels (idler, rollers, sprocket) from ``circuit.wheels``."""
+    upper = dict(zip(LAYOUT.upper_wheels, circuit.wheel_inertias_kg_m2))
+    return [upper.get(name, params.roadwheel_inertia_kg_m2) for name in WHEELS]
 
 
-def _wheel_inertias(params):
-    w = {x.name: x.inertia_kg_m2 for x in load_wheels()}
-    return [params.roadwheel_inertia_kg_m2, w["idler"], w["roller1"], w["roller2"], w["sprocket"],
-            params.roadwheel_inertia_kg_m2]
-
-
-def build_running_track(params: RunningParameters | None = None, *,
-                        bending_stiffness_nm_per_rad: float | None = None,
-                        tension_n: float | None = None) -> RunningTrack:
+def build_running_track(circuit: CircuitParameters | None = None, params: RunningParameters | None = None, *,
+                        bending_stiffness_nm_per_rad: float | None = None) -> RunningTrack:
     """Build the running circuit, tension it to P0 statically and lock the idler.
 
     Parameters
     ----------
+    circuit : CircuitParameters, optional
+        The case, as the continuum takes it (default :func:`continuum.shared.params.load_circuit`):
+        P0 = ``circuit.static_tension_n``, EA, rho, pitch and g from ``circuit.track``, the
+        idler / roller / sprocket inertias from ``circuit.wheels``.
     params : RunningParameters, optional
-        Default :func:`load_running_parameters`.
+        Running-track choices, default :func:`load_running_parameters`.
     bending_stiffness_nm_per_rad : float, optional
         Bushing bending stiffness k_t (default data/bushing.toml).
-    tension_n : float, optional
-        Target static tension (default P0 of Table 3), N.
 
     Returns
     -------
@@ -362,11 +368,11 @@ def build_running_track(params: RunningParameters | None = None, *,
     import exudyn as exu
     from continuum.shared.geometry import load_geometry
 
+    c = load_circuit() if circuit is None else circuit
     p = load_running_parameters() if params is None else params
     geo = load_geometry()
-    track = load_track()
-    circuit = load_circuit()
-    p0 = circuit.static_tension_n if tension_n is None else check_positive("tension_n", tension_n, "N")
+    track = c.track
+    p0 = check_positive("static_tension_n (P0)", c.static_tension_n, "N")
     n = geo.pitch_count_int
     pitch = track.pitch_length_m
     centres0 = np.array(geo.wheel_centres_m, float)
@@ -400,7 +406,7 @@ def build_running_track(params: RunningParameters | None = None, *,
     if bushing.bending_stiffness_nm_per_rad == 0.0:
         bushing = Bushing(bushing.radial_stiffness_n_per_m, bushing.radial_damping_n_s_per_m, 0.0, 0.0)
     chain = add_chain(mbs, pins, track, bushing, closed=True, pitch_length_m=pitch)
-    track_rw = _add_wheels(mbs, p, centres, radii)
+    track_rw = _add_wheels(mbs, p, centres, _wheel_inertias(c, p))
     tr = _add_contacts(mbs, p, chain, track_rw, path, pins, s_pins, radii, centres, geo)
     tr.system_container = SC
     tr.idler_offset_m = float(offset)
@@ -410,34 +416,22 @@ def build_running_track(params: RunningParameters | None = None, *,
     return tr
 
 
-def _add_wheels(mbs, p, centres, radii):
-    import exudyn.itemInterface as ei
-    inertias = _wheel_inertias(p)
-    gnode = mbs.AddNode(ei.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0], visualization=_hidden()))
+def _add_wheels(mbs, p, centres, inertias):
+    """Loop wheels on held axles (one ground node): the sprocket's rotation held (it is driven),
+    the others' lockable (statics locks wheels that carry no pin)."""
+    gm = ground_coordinate_markers(mbs)
     nodes, bodies, axles, locks = [], [], [], {}
     sprocket = None
-    gm = [mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=c)) for c in (0, 1, 2)]
     for w, (c, inertia) in enumerate(zip(centres, inertias)):
-        nd = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[float(c[0]), float(c[1]), 0.0],
-                                            visualization=_hidden()))
-        body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=nd, mass=p.wheel_translational_mass_kg,
-                                                  inertia=float(inertia),
-                                                  visualization={"show": False, "graphicsDataUserFunction": 0, "graphicsData": []}))
-        nodes.append(nd)
-        bodies.append(body)
-        cons = []
-        for k in (0, 1):
-            mk = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nd, coordinate=k))
-            cons.append(mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[k], mk], offset=0.0,
-                                                                   visualization=_hidden())))
-        axles.append(tuple(cons))
-        mr = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nd, coordinate=2))
+        wheel = add_wheel(mbs, c, inertia, p.wheel_translational_mass_kg,
+                          rotation="held" if w == SPROCKET else "lockable", ground_markers=gm)
+        nodes.append(wheel.node)
+        bodies.append(wheel.body)
+        axles.append(wheel.axle)
         if w == SPROCKET:
-            sprocket = mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[2], mr], offset=0.0,
-                                                                  visualization=_hidden()))
+            sprocket = wheel.rotation
         else:
-            locks[w] = mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[2], mr], offset=0.0,
-                                                                  activeConnector=False, visualization=_hidden()))
+            locks[w] = wheel.rotation
     return dict(nodes=nodes, bodies=bodies, axles=axles, sprocket=sprocket, locks=locks)
 
 
@@ -504,9 +498,9 @@ def _add_contacts(mbs, p, chain, wh, path, pins, s_pins, radii, centres, geo):
     ground_c = np.array([mbs.AddObject(ei.ObjectConnectorCartesianSpringDamper(
         markerNumbers=[g0, chain.pin_marker(j)], stiffness=[0.0, ks, 0.0], damping=[0.0, cs, 0.0],
         activeConnector=bool(state.ground[j]), visualization=_hidden())) for j in range(n)])
-    # stations, spans (lines 0..4 of the belt)
+    # stations, spans (the first lines of the belt)
     stations, tangents, normals, lengths = [], [], [], []
-    for i in range(5):
+    for i in range(len(SPANS)):
         a, b = path.lines[i]
         t = (b - a) / np.hypot(*(b - a))
         nrm = np.array([-t[1], t[0]])
@@ -561,7 +555,7 @@ def _add_contacts(mbs, p, chain, wh, path, pins, s_pins, radii, centres, geo):
 def span_of_points(track, pts) -> np.ndarray:
     """Free span (1..5) whose chord region contains each point, 0 if none (on a wheel/ground)."""
     out = np.zeros(len(pts), dtype=int)
-    for i in range(5):
+    for i in range(len(SPANS)):
         rel = pts - track.stations_m[i]
         a = rel @ track.span_tangents[i]
         b = rel @ track.span_normals[i]
@@ -576,9 +570,9 @@ def station_crossings(track, pins) -> np.ndarray:
     The chain polygon (pins joined by straight pitches) is intersected with the line through the
     station along the span normal.
     """
-    out = np.full(5, np.nan)
+    out = np.full(len(SPANS), np.nan)
     nxt = np.roll(pins, -1, axis=0)
-    for i in range(5):
+    for i in range(len(SPANS)):
         c, t, nrm = track.stations_m[i], track.span_tangents[i], track.span_normals[i]
         a0, a1 = (pins - c) @ t, (nxt - c) @ t
         b0, b1 = (pins - c) @ nrm, (nxt - c) @ nrm
@@ -594,8 +588,8 @@ def station_crossings(track, pins) -> np.ndarray:
 def station_tensions(track, q, pins) -> np.ndarray:
     """Bushing tension (N) at each span station: mean of the two bushings of the crossing pitch."""
     ten = bushing_tensions(track, q)
-    out = np.full(5, np.nan)
-    for i in range(5):
+    out = np.full(len(SPANS), np.nan)
+    for i in range(len(SPANS)):
         a = (pins - track.stations_m[i]) @ track.span_tangents[i]
         b = (pins - track.stations_m[i]) @ track.span_normals[i]
         near = np.abs(b) < 0.5
@@ -615,45 +609,36 @@ def _span_mean_tension(track, q, pins) -> float:
 
 # ----------------------------------------------------------------------------- statics
 def _static_tensioner(tr, p0, ea):
-    """Secant iteration of the idler position until the mean static free-span tension is P0."""
-    import exudyn as exu
+    """Tension the static chain to P0 (:func:`multibody.tensioner.tension_to_target`), then free the wheels."""
     mbs = tr.mbs
     p = tr.params
     # lock wheels that carry no pin (free rotation would be singular in statics)
     for w, con in tr.static_locks.items():
         mbs.SetObjectParameter(con, "activeConnector", not np.any(tr.state.wheel == w))
-    cx = tr.axle_constraints[IDLER][0]
-    cy = tr.axle_constraints[IDLER][1]
+    cx, cy = tr.axle_constraints[IDLER]
     tdir = np.array(p.tensioner_direction)
-    x = 0.0
     k_est = 2.0 * ea / (tr.chain.n_pitches * tr.chain.pitch_length_m)  # idler slide -> tension, N/m
-    hist = []
-    for it in range(10):
+    last = {}
+
+    def tension_at(x):
         mbs.SetObjectParameter(cx, "offset", float(x * tdir[0]))
         mbs.SetObjectParameter(cy, "offset", float(x * tdir[1]))
         solve_statics(mbs, relative_tolerance=1e-9)
         q = np.asarray(mbs.systemData.GetODE2Coordinates())
         pins = tr.pin_positions(q)
         t_mean, means = _span_mean_tension(tr, q, pins)
-        hist.append((x, t_mean))
-        if abs(t_mean - p0) <= p.tension_relative_tolerance * p0:
-            break
-        if len(hist) >= 2 and hist[-1][1] != hist[-2][1]:
-            k_est = (hist[-1][1] - hist[-2][1]) / (hist[-1][0] - hist[-2][0])
-        x = x + (p0 - t_mean) / k_est
-        if abs(tr.idler_offset_m + x) > p.tensioner_travel_m:
-            raise TrackvibError(f"running track: the tensioner cannot reach the tension {p0:.0f} N within "
-                                f"+-{p.tensioner_travel_m} m of idler travel (tensioner_travel_m)")
-    else:
-        raise TrackvibError(f"running track: static tensioner did not converge (mean span tension "
-                            f"{t_mean:.0f} N, target {p0:.0f} N)")
-    if not np.all(np.isfinite(means)) or np.any(np.abs(means / p0 - 1.0) > 0.1):
-        raise TrackvibError(f"running track: spurious static state (span tensions {np.round(means)} N)")
+        last.update(pins=pins, means=means)
+        return t_mean
+
+    result = tn.tension_to_target(tension_at, p0, k_est, p.tensioner, base_offset_m=tr.idler_offset_m,
+                                  who="running track")
+    x, means, pins = result.offset_m, last["means"], last["pins"]
+    tn.check_span_tensions(means, p0, p.tensioner, who="running track")
     for con in tr.static_locks.values():
         mbs.SetObjectParameter(con, "activeConnector", False)
     tr.idler_offset_m += x
     tr.idler_axle_offset_m = x * tdir
-    tr.tension_stiffness_n_per_m = float(k_est)
+    tr.tension_stiffness_n_per_m = float(result.slope_n_per_m)
     tr.static_tension_n = means
     off = station_crossings(tr, pins)
     if not np.all(np.isfinite(off)):
@@ -1268,7 +1253,7 @@ def run_speed_case(case: dict) -> dict:
     over = {k: case[k] for k in ("time_step_s", "settle_time_s", "window_min_s", "release_force_n",
                                  "seat_stiffness_factor", "spectral_radius") if k in case}
     p = load_running_parameters().replace(**over) if over else load_running_parameters()
-    tr = build_running_track(p, bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad"))
+    tr = build_running_track(params=p, bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad"))
     duration, start = case_duration_s(speed, p, tr.running_pitch_m)
     res = simulate(tr, speed, duration, progress=bool(case.get("progress", False)))
     st = steady_amplitudes(res, start)

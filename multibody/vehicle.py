@@ -49,7 +49,8 @@ from functools import lru_cache
 import numpy as np
 
 from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
-from continuum.shared.params import BumpCourse, load_bump_course, load_track, read_toml
+from continuum.shared.params import BumpCourse, load_bump_course, load_track
+from continuum.shared.tables import table
 
 from .terrain import TerrainProfile, bump_course_profile
 
@@ -203,13 +204,6 @@ def _points(name, pts) -> tuple:
     return tuple(out)
 
 
-def _value(table, key):
-    try:
-        return table[key]
-    except KeyError:
-        raise TrackvibError(f"data file {VEHICLE_FILE}: missing key {key!r}") from None
-
-
 @lru_cache(maxsize=None)
 def load_vehicle() -> VehicleParameters:
     """The vehicle of ``data/vehicle.toml`` on the track geometry of ``data/geometry.toml``.
@@ -220,9 +214,8 @@ def load_vehicle() -> VehicleParameters:
     """
     from continuum.shared.geometry import load_geometry
 
-    data = read_toml(VEHICLE_FILE)
-    hull, station = _value(data, "hull"), _value(data, "station")
-    course, solver = _value(data, "course"), _value(data, "solver")
+    hull, station = table(VEHICLE_FILE, "hull"), table(VEHICLE_FILE, "station")
+    course, solver = table(VEHICLE_FILE, "course"), table(VEHICLE_FILE, "solver")
     geo = load_geometry()
     wheels = np.array(geo.roadwheel_centres_m, dtype=float)
     n = len(wheels)
@@ -231,32 +224,32 @@ def load_vehicle() -> VehicleParameters:
     wheel_to_pivot = [front_arm] * (n - 1) + [rear_arm]
     pivots = [tuple(w + a) for w, a in zip(wheels, wheel_to_pivot)]
 
-    station_mass = float(_value(station, "roadwheel_mass_kg")) + float(_value(station, "roadarm_mass_kg")) / 3.0
+    station_mass = float(station["roadwheel_mass_kg"]) + float(station["roadarm_mass_kg"]) / 3.0
     track_mass_per_side = load_track().density_kg_per_m * geo.loop_length_m
-    combat = check_positive("hull.combat_mass_kg", _value(hull, "combat_mass_kg"), "kg")
+    combat = check_positive("hull.combat_mass_kg", hull["combat_mass_kg"], "kg")
     sprung = combat - 2.0 * track_mass_per_side - 2.0 * n * station_mass
-    k_gyr = check_positive("hull.pitch_radius_of_gyration_m", _value(hull, "pitch_radius_of_gyration_m"), "m")
-    damper_stations = [check_int("station.damper_stations entry", s, 1, n) for s in _value(station, "damper_stations")]
-    rate = float(_value(station, "damper_rate_nm_s_per_rad"))
+    k_gyr = check_positive("hull.pitch_radius_of_gyration_m", hull["pitch_radius_of_gyration_m"], "m")
+    damper_stations = [check_int("station.damper_stations entry", s, 1, n) for s in station["damper_stations"]]
+    rate = float(station["damper_rate_nm_s_per_rad"])
     dampers = tuple(rate if (i + 1) in damper_stations else 0.0 for i in range(n))
     return VehicleParameters(
         hull_mass_kg=sprung / 2.0,
         hull_pitch_inertia_kg_m2=sprung * k_gyr ** 2 / 2.0,
-        hull_cg_m=(float(np.mean(wheels[:, 0])), float(_value(hull, "cg_height_m"))),
+        hull_cg_m=(float(np.mean(wheels[:, 0])), float(hull["cg_height_m"])),
         roadwheel_centres_m=tuple(map(tuple, wheels)),
         roadarm_pivots_m=tuple(pivots),
         roadwheel_radius_m=geo.roadwheel_radius_m,
         station_mass_kg=station_mass,
-        station_inertia_kg_m2=_value(station, "station_inertia_kg_m2"),
-        torsion_stiffness_nm_per_rad=_value(station, "torsion_bar_stiffness_nm_per_rad"),
+        station_inertia_kg_m2=station["station_inertia_kg_m2"],
+        torsion_stiffness_nm_per_rad=station["torsion_bar_stiffness_nm_per_rad"],
         damper_rates_nm_s_per_rad=dampers,
-        contact_stiffness_n_per_m=_value(station, "contact_stiffness_n_per_m"),
-        contact_damping_n_s_per_m=_value(station, "contact_damping_n_s_per_m"),
+        contact_stiffness_n_per_m=station["contact_stiffness_n_per_m"],
+        contact_damping_n_s_per_m=station["contact_damping_n_s_per_m"],
         gravity_m_s2=load_track().gravity_m_s2,
-        first_obstacle_m=_value(course, "first_obstacle_m"),
-        time_step_s=_value(solver, "time_step_s"),
-        spectral_radius=_value(solver, "spectral_radius"),
-        jounce_travel_m=_value(station, "jounce_travel_m"),
+        first_obstacle_m=course["first_obstacle_m"],
+        time_step_s=solver["time_step_s"],
+        spectral_radius=solver["spectral_radius"],
+        jounce_travel_m=station["jounce_travel_m"],
     )
 
 

@@ -16,19 +16,13 @@ from continuum.shared.errors import TrackvibError, check_band, check_int, check_
 CIRCUIT_FMAX_HZ = 20.0  # contract default (shared/notes/cli.md)
 
 
-def _options(args):
+def _case(args) -> tuple:
+    """(CircuitParameters, CircuitOptions) of the flags (:func:`comparisons.cases.circuit_from_flags`)."""
+    from comparisons.cases import circuit_from_flags
     from multibody.circuit import CircuitOptions
 
-    if getattr(args, "span_length", None) is not None:
-        raise TrackvibError("--span-length applies to the test span only (the circuit's spans come from data/geometry.toml)")
-    kw = {}
-    if getattr(args, "pitches", None) is not None:
-        kw["pitches"] = check_int("--pitches", args.pitches, 20, 5000)
-    if getattr(args, "bending_stiffness", None) is not None:
-        kw["bending_stiffness_nm_per_rad"] = check_nonnegative("--bending-stiffness", args.bending_stiffness, "N m/rad")
-    if getattr(args, "tension", None) is not None:
-        kw["static_tension_n"] = check_positive("--tension", args.tension, "N")
-    return CircuitOptions(**kw)
+    circuit, options = circuit_from_flags(args)
+    return circuit, CircuitOptions(**options)
 
 
 def _static(model) -> dict:
@@ -39,6 +33,7 @@ def _static(model) -> dict:
         "static_tension_max_n": [float(t) for t in st.max_tension_n],
         "static_midspan_sag_m": [float(s) for s in st.midspan_sag_m],
         "tensioner_offset_m": float(st.tensioner_offset_m),
+        "target_tension_n": float(model.static_tension_n),
         "pitches": int(model.pitch_count),
         "bending_stiffness_nm_per_rad": float(model.chains[0].bushing.bending_stiffness_nm_per_rad),
     }
@@ -49,7 +44,7 @@ def modes(args) -> dict:
     from multibody import circuit as cc
 
     fmax = CIRCUIT_FMAX_HZ if getattr(args, "fmax", None) is None else check_positive("--fmax", args.fmax, "Hz")
-    model = cc.build_circuit(_options(args))
+    model = cc.build_circuit(*_case(args))
     cc.solve_static(model)
     m = cc.modes(model, fmax)
     out = {"model": "multibody", "case": "circuit", "fmax_hz": float(fmax),
@@ -95,7 +90,7 @@ def frf(args) -> dict:
     fmin, fmax = check_band(getattr(args, "fmin", 0.0), fmax, "--fmin", "--fmax")
     points = check_int("--points", getattr(args, "points", 1401), 2, 100000)
     zeta = check_range("--damping", getattr(args, "damping", 0.05), 0.0, 1.0)
-    model = cc.build_circuit(_options(args))
+    model = cc.build_circuit(*_case(args))
     cc.solve_static(model)
     freq = np.linspace(fmin, fmax, points)
     r = cr.harmonic_response(model, freq, amplitude_m=amplitude, damping_ratio=zeta, input=inp, direction=direction)
@@ -174,6 +169,3 @@ def plot_frf(result: dict, args=None):
         ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
-
-
-frf_plot = plot_frf  # alias

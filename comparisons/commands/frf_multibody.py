@@ -3,7 +3,7 @@
 ``--case test-span`` (input ``actuator``, longitudinal actuator motion at the right end): the
 Fig 5 accelerance, i.e. acceleration of the accelerometer pin (between pitches 2 and 3) per
 load-cell force, transverse and longitudinal, from the linearised span with modal damping
-``--damping`` on all of its modes (:func:`multibody.test_span.accelerance`); default 0-140 Hz.
+``--damping`` on all of its modes (:func:`multibody.rig.accelerance`); default 0-140 Hz.
 ``--case circuit``: dispatched to :mod:`comparisons.commands.circuit_multibody` (``frf(args)``).
 """
 from __future__ import annotations
@@ -26,7 +26,7 @@ def _peaks(freq, mag) -> list:
 def run(args) -> dict:
     if args.case == "circuit":
         return circuit_command().frf(args)
-    from multibody import test_span as ts
+    from multibody import rig as ts
 
     if args.input not in (None, "actuator"):
         raise TrackvibError(f"--input {args.input!r} is not an input of the test span; valid: actuator")

@@ -1,7 +1,8 @@
 """``trackvib modes --model continuum``: natural frequencies of the continuum model (paper secs 2-4.2).
 
 ``--case circuit``: the five-span upper circuit (Table 3, geometry inclinations), default
-``--fmax`` 20 Hz; ``--case test-span``: the fixed-fixed 7-pitch test span, default 150 Hz,
+``--fmax`` 20 Hz, ``--tension`` overrides P0 (as for the multibody circuit, through
+:func:`comparisons.cases.circuit_from_flags`); ``--case test-span``: the fixed-fixed 7-pitch test span, default 150 Hz,
 ``--span-length`` / ``--tension`` override the inferred length and the 66 818 N tension.
 ``--stretching quasi-static`` (the paper's model) or ``dynamic`` (longitudinal inertia kept).
 Every mode below ``--fmax`` is listed (exact count, certified against the Ritz model).
@@ -14,7 +15,6 @@ from continuum.shared.errors import TrackvibError, check_choice, check_positive
 
 DEFAULT_FMAX_HZ = {"circuit": 20.0, "test-span": 150.0}  # contract defaults (shared/notes/cli.md)
 MULTIBODY_ONLY = (("pitches", "--pitches"), ("bending_stiffness", "--bending-stiffness"))
-TEST_SPAN_ONLY = (("span_length", "--span-length"), ("tension", "--tension"))
 
 
 def compute(args):
@@ -31,10 +31,9 @@ def compute(args):
                                 "or bushing bending stiffness)")
     fmax = DEFAULT_FMAX_HZ[case] if args.fmax is None else check_positive("--fmax", args.fmax, "Hz")
     if case == "circuit":
-        for attr, flag in TEST_SPAN_ONLY:
-            if getattr(args, attr, None) is not None:
-                raise TrackvibError(f"{flag} applies to --case test-span only")
-        return modes.circuit_modes(params.load_circuit(), fmax, stretching)
+        from comparisons.cases import circuit_from_flags
+        circuit, _ = circuit_from_flags(args)  # multibody-only flags were refused above
+        return modes.circuit_modes(circuit, fmax, stretching)
     span = params.load_test_span()
     changes = {}
     if getattr(args, "span_length", None) is not None:
@@ -61,6 +60,8 @@ def run(args) -> dict:
     out["modal_mass_kg"] = [float(x) for x in m.modal_masses_kg]
     out["dynamic_tension_n_per_m"] = {str(i + 1): [float(x) for x in m.tension_amplitude_n[:, i]]
                                       for i in range(m.chain.n_spans)}
+    if m.case == "circuit":
+        out["static_tension_n"] = float(m.chain.spans[0].tension_n)
     if m.case == "test-span":
         sp = m.chain.spans[0]
         out["span_length_m"] = float(sp.length_m)

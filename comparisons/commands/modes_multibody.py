@@ -1,6 +1,6 @@
 """``trackvib modes --model multibody``: linearised modes of the exudyn chain models.
 
-``--case test-span``: the 7-pitch test span (:mod:`multibody.test_span`), statics solved and
+``--case test-span``: the 7-pitch test span (:mod:`multibody.rig`), statics solved and
 checked, modes about the sagged state below ``--fmax`` (default 150 Hz), classified.
 ``--case circuit``: dispatched to :mod:`comparisons.commands.circuit_multibody` (``modes(args)``).
 """
@@ -25,7 +25,7 @@ def circuit_command():
 
 
 def test_span_inputs(args) -> dict:
-    """Validated test-span keyword arguments for :func:`multibody.test_span.build_test_span`."""
+    """Validated test-span keyword arguments for :func:`multibody.rig.build_test_span`."""
     out = {}
     if getattr(args, "pitches", None) is not None:
         out["pitches"] = check_int("--pitches", args.pitches, 2)
@@ -45,7 +45,7 @@ test_span_inputs.__test__ = False
 def run(args) -> dict:
     if args.case == "circuit":
         return circuit_command().modes(args)
-    from multibody import test_span as ts
+    from multibody import rig as ts
 
     fmax = TEST_SPAN_FMAX_HZ if args.fmax is None else check_positive("--fmax", args.fmax, "Hz")
     model = ts.build_test_span(**test_span_inputs(args))

@@ -5,7 +5,7 @@ lambda >= 2.5 L_pitch, lambda = distance between nodes (span mode n: lambda = L/
 
 For spans of N = 3 ... 60 pitches (pitch p, span length N p, the test-span tension, gravity on: the
 spans sag as the rig does) every transverse mode n = 1 ... N-1 of the exudyn pinned-bushing chain
-(:mod:`multibody.test_span`) is paired with mode n of the paper's quasi-static continuum span
+(:mod:`multibody.rig`) is paired with mode n of the paper's quasi-static continuum span
 (Irvine's closed form, :func:`continuum.span.irvine_frequencies_hz`) at the same span length and
 tension; e = f_continuum / f_multibody - 1 at lambda / L_pitch = N / n.  Two families:
 
@@ -68,7 +68,7 @@ def span_errors(case: dict) -> dict:
     """
     from comparisons import cases
     from continuum.span import SpanElement, irvine_frequencies_hz
-    from multibody.test_span import build_test_span, span_modes
+    from multibody.rig import build_test_span, span_modes
 
     n_p = case["pitches"]
     length = n_p * case["pitch_m"]
@@ -138,7 +138,7 @@ def long_span_check(pitches: int, pitch_m: float, mode: int = 2) -> dict:
     """
     from comparisons import cases
     from continuum.modes import test_span_modes
-    from multibody.test_span import build_test_span, span_modes
+    from multibody.rig import build_test_span, span_modes
 
     length = pitches * pitch_m
     sp = cases.test_span(span_length_m=length)

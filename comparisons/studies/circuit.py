@@ -151,7 +151,7 @@ def comparison_table(cm_sets: dict, mmodes):
 def _refinement_case(pitches):
     """Module-level (picklable) worker: multibody circuit frequencies for one pitch count."""
     from multibody import circuit as mc
-    m = mc.circuit_modes(mc.CircuitOptions(pitches=pitches), fmax_hz=12.0)
+    m = mc.circuit_modes(options=mc.CircuitOptions(pitches=pitches), fmax_hz=12.0)
     return [float(f) for f in m.frequencies_hz]
 
 

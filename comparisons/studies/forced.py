@@ -150,7 +150,7 @@ def multibody_frf_case(case: dict) -> dict:
         return {"error": f"multibody circuit not available ({exc})"}
     try:
         f = np.asarray(case["frequencies_hz"], float)
-        model = cc.build_circuit(cc.CircuitOptions(bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad")))
+        model = cc.build_circuit(options=cc.CircuitOptions(bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad")))
         cc.solve_static(model)
         system = cc.linearize(model)
         modes = li.linear_modes(system)

@@ -70,7 +70,7 @@ def multibody_circuit_case(case: dict) -> dict:
     except ImportError as exc:
         return {"error": f"multibody circuit not available ({exc})"}
     try:
-        model = cc.build_circuit(cc.CircuitOptions(bending_stiffness_nm_per_rad=case["bending_stiffness_nm_per_rad"]))
+        model = cc.build_circuit(options=cc.CircuitOptions(bending_stiffness_nm_per_rad=case["bending_stiffness_nm_per_rad"]))
         cc.solve_static(model)
         system = cc.linearize(model)
         modes = li.linear_modes(system)

@@ -4,7 +4,7 @@
   :func:`continuum.span.irvine_frequencies_hz`) for the transverse modes f1-f4; it has no
   longitudinal mode, so the longitudinal row uses the dynamic-stretching continuum
   (:func:`continuum.modes.test_span_modes`, ``stretching="dynamic"``) when that module is present.
-* **Multibody**: the exudyn pin-jointed bushing chain (:mod:`multibody.test_span`), with k_t = 0
+* **Multibody**: the exudyn pin-jointed bushing chain (:mod:`multibody.rig`), with k_t = 0
   (pure pinned chain) at the inferred span length, and with the span length L and the bushing
   bending stiffness k_t **identified** from the five measured frequencies (f1-f4 and the
   ~110 Hz longitudinal mode, which mainly fixes L: the fixed-fixed rod value sqrt(EA/rho)/(2L)).
@@ -107,7 +107,7 @@ def multibody_table1_hz(span_length_m: float, bending_stiffness_nm_per_rad: floa
     pitches : int, optional
         Pitch count (default 7).
     """
-    from multibody.test_span import build_test_span, span_modes
+    from multibody.rig import build_test_span, span_modes
 
     model = build_test_span(span_length_m=span_length_m, tension_n=tension_n, pitches=pitches,
                             bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad)
@@ -414,7 +414,7 @@ def fig5_accelerance(span_length_m: float, bending_stiffness_nm_per_rad: float =
     """
     from scipy.signal import find_peaks
 
-    from multibody.test_span import accelerance, build_test_span
+    from multibody.rig import accelerance, build_test_span
 
     model = build_test_span(span_length_m=span_length_m, bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad)
     f = np.linspace(*FIG5_FREQUENCIES_HZ)
@@ -435,7 +435,6 @@ def fig5_accelerance(span_length_m: float, bending_stiffness_nm_per_rad: float =
 def tension_sweep_rows(span_length_m: float) -> list:
     """f1-f4 and the first longitudinal mode of both models at the tensions of sec 3.1."""
     from continuum.modes import test_span_modes
-    from multibody.test_span import tension_sweep
 
     def continuum(span_params, fmax):
         m = test_span_modes(span_params, fmax, certify=False)
@@ -485,7 +484,7 @@ def run(ctx):
     from comparisons.report import StudyResult
 
     try:
-        import multibody.test_span  # noqa: F401
+        import multibody.rig  # noqa: F401
     except ImportError as exc:  # pragma: no cover - the multibody model is part of the package
         return StudyResult.unavailable(KEY, TITLE, f"multibody test span not importable: {exc}")
     s = load_identification_settings()
@@ -694,3 +693,32 @@ def _figure_profile(prof_df, full, base):
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     return fig
+
+
+def tension_sweep(tensions_n, fmax_hz: float = 150.0, continuum_modes=None, **build_kwargs) -> list:
+    """Frequencies vs static tension (paper sec 3.1: 10-20 klbf, 44.5-89.1 kN).
+
+    Parameters
+    ----------
+    tensions_n : sequence of float, N
+    fmax_hz : float
+    continuum_modes : callable(span_params, fmax_hz) -> sequence of Hz, optional
+        Continuum reference (e.g. ``continuum.modes.test_span_modes``) evaluated at each tension.
+
+    Returns
+    -------
+    list of dict
+        ``tension_n``, ``static_tension_n``, ``frequencies_hz``, ``kind``, ``continuum_hz``.
+    """
+    from multibody.rig import build_test_span, span_modes
+
+    rows = []
+    for tension in tensions_n:
+        model = build_test_span(tension_n=tension, **build_kwargs)
+        modes = span_modes(model, fmax_hz)
+        row = {"tension_n": float(tension), "static_tension_n": model.static_tension_n,
+               "frequencies_hz": [float(v) for v in modes.frequencies_hz], "kind": list(modes.kinds)}
+        if continuum_modes is not None:
+            row["continuum_hz"] = [float(v) for v in continuum_modes(model.params, fmax_hz)]
+        rows.append(row)
+    return rows

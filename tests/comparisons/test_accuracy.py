@@ -79,7 +79,7 @@ def test_predicted_crossing_matches_dense_samples_of_the_law():
 @pytest.mark.parametrize("kt", [0.0, 2500.0])
 def test_law_equals_the_exudyn_chain_with_stiff_bushings(kt):
     """Straight chain (g = 0), bushings 1e4 x stiffer: every transverse mode within 1e-5 of the law."""
-    from multibody.test_span import build_test_span, span_modes
+    from multibody.rig import build_test_span, span_modes
 
     p = params.load_test_span()
     n = 9

@@ -75,7 +75,7 @@ def test_table_and_plot(cli, tmp_path):
     (["--case", "circuit", "--pitches", "80"], "--pitches"),
     (["--case", "test-span", "--bending-stiffness", "100"], "--bending-stiffness"),
     (["--case", "circuit", "--span-length", "2"], "--span-length"),
-    (["--case", "circuit", "--tension", "6e4"], "--tension"),
+    (["--case", "circuit", "--tension", "0"], "--tension"),
     (["--case", "wheel"], "--case"),
     (["--case", "circuit", "--stretching", "elastic"], "--stretching"),
 ])

@@ -37,6 +37,14 @@ def circuit_modes(model):
     return cc.modes(model, 20.0)
 
 
+def _case(static_tension_n=None, gravity_m_s2=None):
+    """The circuit case with P0 and/or g replaced."""
+    c = load_circuit()
+    if gravity_m_s2 is not None:
+        c = dataclasses.replace(c, track=dataclasses.replace(c.track, gravity_m_s2=gravity_m_s2))
+    return c if static_tension_n is None else dataclasses.replace(c, static_tension_n=static_tension_n)
+
+
 def _forces(m, obj):
     return cc._force(m.mbs, obj)
 
@@ -116,7 +124,7 @@ def test_static_sag_is_the_parabola(model):
 
 
 def test_same_equilibrium_from_a_perturbed_start(model):
-    other = cc.build_circuit(cc.CircuitOptions(start_perturbation_m=0.02, seed=3))
+    other = cc.build_circuit(options=cc.CircuitOptions(start_perturbation_m=0.02, seed=3))
     cc.solve_static(other)
     for span in cc.SPANS:
         np.testing.assert_allclose(other.static.pin_positions_m[span], model.static.pin_positions_m[span], atol=1e-6)
@@ -141,7 +149,7 @@ def test_fundamental_in_span3_and_paper_band(circuit_modes):
 
 
 def test_modes_are_mass_orthonormal_and_sparse_matches_dense():
-    mdl = cc.build_circuit(cc.CircuitOptions(pitches=156))
+    mdl = cc.build_circuit(options=cc.CircuitOptions(pitches=156))
     cc.solve_static(mdl)
     system = cc.linearize(mdl)
     sparse = cc.lowest_modes(system, 20.0)      # > 400 free coordinates: shift-invert Lanczos
@@ -187,7 +195,7 @@ def test_pitch_refinement_converges_to_continuum_fast():
     fc = _continuum_reference(0.0)[:8]
     errors = []
     for n in (78, 156):
-        mdl = cc.build_circuit(cc.CircuitOptions(pitches=n, gravity_m_s2=0.0))
+        mdl = cc.build_circuit(_case(gravity_m_s2=0.0), cc.CircuitOptions(pitches=n))
         cc.solve_static(mdl)
         f = cc.modes(mdl, 20.0).frequencies_hz[:8]
         errors.append(np.abs(f / fc - 1))
@@ -202,7 +210,7 @@ def test_pitch_refinement_second_order_with_and_without_gravity():
         fc = _continuum_reference(gravity)[:8]
         errors, tension = [], []
         for n in (78, 156, 312):
-            mdl = cc.build_circuit(cc.CircuitOptions(pitches=n, gravity_m_s2=gravity))
+            mdl = cc.build_circuit(_case(gravity_m_s2=gravity), cc.CircuitOptions(pitches=n))
             cc.solve_static(mdl)
             m = cc.modes(mdl, 20.0)
             # first-order tension correction: the continuum has one P0, the chain T - rho g y = const
@@ -222,7 +230,7 @@ def test_pitch_refinement_second_order_with_and_without_gravity():
 
 def test_zero_tension_transverse_stiffness_vanishes():
     # no gravity, no pretension: every inner pin of a free span is a transverse mechanism
-    mdl = cc.build_circuit(cc.CircuitOptions(static_tension_n=0.0, gravity_m_s2=0.0, tensioner=False))
+    mdl = cc.build_circuit(cc.untensioned(_case(gravity_m_s2=0.0)), cc.CircuitOptions(tensioner=False))
     cc.solve_static(mdl)
     system = cc.linearize(mdl)
     m = li.linear_modes(system)
@@ -230,15 +238,15 @@ def test_zero_tension_transverse_stiffness_vanishes():
     scale = m.omega2.max()
     assert np.sum(np.abs(m.omega2) < 1e-9 * scale) == expected
     # a bending stiffness k_t removes the mechanisms (bushing bending carries transverse load)
-    bent = cc.build_circuit(cc.CircuitOptions(static_tension_n=0.0, gravity_m_s2=0.0, tensioner=False,
-                                              bending_stiffness_nm_per_rad=500.0))
+    bent = cc.build_circuit(cc.untensioned(_case(gravity_m_s2=0.0)),
+                            cc.CircuitOptions(tensioner=False, bending_stiffness_nm_per_rad=500.0))
     cc.solve_static(bent)
     mb = li.linear_modes(cc.linearize(bent))
     assert np.sum(np.abs(mb.omega2) < 1e-9 * scale) == 0
     # tension restores them: frequencies scale with sqrt(P) (gravity off, transverse decoupled)
     f = []
     for p in (62364.0, 62364.0 / 4):
-        t = cc.build_circuit(cc.CircuitOptions(static_tension_n=p, gravity_m_s2=0.0))
+        t = cc.build_circuit(_case(static_tension_n=p, gravity_m_s2=0.0))
         cc.solve_static(t)
         f.append(cc.modes(t, 20.0).frequencies_hz[:4])
     np.testing.assert_allclose(f[0] / f[1], 2.0, rtol=2e-3)
@@ -298,9 +306,9 @@ def test_bad_input_is_rejected_with_the_cause(monkeypatch):
     with pytest.raises(TrackvibError, match="bending stiffness"):
         cc.CircuitOptions(bending_stiffness_nm_per_rad=-1.0)
     with pytest.raises(TrackvibError, match="P0"):
-        cc.build_circuit(cc.CircuitOptions(static_tension_n=1e7))
+        cc.build_circuit(_case(static_tension_n=1e7))
     with pytest.raises(TrackvibError, match="slack"):
-        cc.build_circuit(cc.CircuitOptions(static_tension_n=0.0))
+        cc.build_circuit(cc.untensioned())
     # a tensioner with (almost) no travel cannot take up the sag
     defaults = cc.load_circuit_multibody_defaults()
     monkeypatch.setattr(cc, "load_circuit_multibody_defaults", lambda: {**defaults, "tensioner_travel_m": 1e-7})
@@ -313,7 +321,7 @@ def test_wrong_static_state_is_detected():
     # far too much gravity for the pretension: the sag and the tension spread are not a
     # small-sag tensioned state any more -> the static solve fails or is rejected
     with pytest.raises(TrackvibError, match="static"):
-        mdl = cc.build_circuit(cc.CircuitOptions(gravity_m_s2=2000.0, tensioner=False))
+        mdl = cc.build_circuit(_case(gravity_m_s2=2000.0), cc.CircuitOptions(tensioner=False))
         cc.solve_static(mdl)
 
 

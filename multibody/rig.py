@@ -1,4 +1,4 @@
-"""The 7-pitch test span of paper sec 3 (Table 1, Fig 5) as an exudyn pin-jointed bushing chain.
+"""The test-span rig: the 7-pitch test span of paper sec 3 (Table 1, Fig 5) as an exudyn pin-jointed bushing chain.
 
 Rig: N rigid pitches (:mod:`multibody.chain`; mass :func:`pitch_mass_kg`, rho per unit length of
 the tensioned strand) between a fixed pin (left, at the origin) and the
@@ -20,8 +20,8 @@ Linear analysis (:mod:`multibody.linear`) about the static state: modes (kind, n
 first longitudinal mode: the paper measured ~110 Hz), the Fig 5 accelerance (transverse and
 longitudinal acceleration of the pin between pitches 2 and 3 per load-cell force, actuator moving
 along the chord; modal damping zeta on all the span's modes, the actuator coordinates
-partitioned out), checked by small-amplitude time integration (:func:`time_domain_accelerance`),
-and the tension sweep (:func:`tension_sweep`).
+partitioned out), checked by small-amplitude time integration (:func:`time_domain_accelerance`).
+The tension sweep of sec 3.1 is a study: :func:`comparisons.studies.table1.tension_sweep`.
 
 Public API
 ----------
@@ -30,7 +30,6 @@ stiffness_factor=1.0, gravity_m_s2, harmonic_actuator=False, pitch_inertia_kg_m2
 ``span_modes(model, fmax_hz=None) -> SpanModes`` (``.pin_shapes(model)``, ``.first_longitudinal_hz``);
 ``accelerance(model, frequencies_hz, damping_ratio, method="modal"|"direct") -> dict``;
 ``time_domain_accelerance(frequency_hz, amplitude_m=1e-4, periods=8, steps_per_period=200, **build)``;
-``tension_sweep(tensions_n, fmax_hz=150, continuum_modes=None, **build) -> list of dict``;
 closed forms ``discrete_catenary``, ``pitch_length_for_span``, ``pitch_mass_kg``, ``midspan_sag``.
 
 Units: SI (m, N, kg, s, Hz, N m/rad).
@@ -171,8 +170,6 @@ class TestSpan:
     harmonic : dict or None
         Amplitude / angular frequency of the actuator's harmonic motion (time integration only).
     """
-
-    __test__ = False
 
     system_container: object
     mbs: object
@@ -551,31 +548,3 @@ def time_domain_accelerance(frequency_hz: float, amplitude_m: float = 1e-4, peri
             "longitudinal": -w ** 2 * fx / ft, "transverse": -w ** 2 * fy / ft,
             "linear_longitudinal": complex(lin["longitudinal"][0]), "linear_transverse": complex(lin["transverse"][0]),
             "load_cell_amplitude_n": abs(ft)}
-
-
-# ----------------------------------------------------------------------------- tension sweep
-def tension_sweep(tensions_n, fmax_hz: float = 150.0, continuum_modes=None, **build_kwargs) -> list:
-    """Frequencies vs static tension (paper sec 3.1: 10-20 klbf, 44.5-89.1 kN).
-
-    Parameters
-    ----------
-    tensions_n : sequence of float, N
-    fmax_hz : float
-    continuum_modes : callable(span_params, fmax_hz) -> sequence of Hz, optional
-        Continuum reference (e.g. ``continuum.modes.test_span_modes``) evaluated at each tension.
-
-    Returns
-    -------
-    list of dict
-        ``tension_n``, ``static_tension_n``, ``frequencies_hz``, ``kind``, ``continuum_hz``.
-    """
-    rows = []
-    for tension in tensions_n:
-        model = build_test_span(tension_n=tension, **build_kwargs)
-        modes = span_modes(model, fmax_hz)
-        row = {"tension_n": float(tension), "static_tension_n": model.static_tension_n,
-               "frequencies_hz": [float(v) for v in modes.frequencies_hz], "kind": list(modes.kinds)}
-        if continuum_modes is not None:
-            row["continuum_hz"] = [float(v) for v in continuum_modes(model.params, fmax_hz)]
-        rows.append(row)
-    return rows

@@ -1,4 +1,4 @@
-"""Reference checks of the exudyn 7-pitch test span (multibody/test_span.py).
+"""Reference checks of the exudyn 7-pitch test span (multibody/rig.py, the test-span rig).
 
 References: the discrete catenary of the same links (closed form), the parabola of the same load,
 exudyn's own eigen-solver, the dispersion law of a periodic chain of rigid pinned pitches, the
@@ -17,7 +17,7 @@ from continuum.shared.params import load_test_span
 from continuum.span import SpanElement, irvine_frequencies_hz
 from multibody import chain as ch
 from multibody import linear as li
-from multibody import test_span as ts
+from multibody import rig as ts
 
 
 @pytest.fixture(scope="module")
