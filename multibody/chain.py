@@ -1,5 +1,8 @@
 """Pin-jointed bushing chain in exudyn: rigid 2-D pitches joined at their pins by bushing springs.
 
+Change the bushing here: every pin joint of every multibody model (test-span rig, closed circuit,
+running track) is made by :func:`join_pitch_ends` with a :class:`Bushing` of :func:`bushing_from_track`.
+
 The multibody reference for the paper's track strand (the continuum of eqs (1)-(12) is its
 long-wave limit).  The chain lives in the vertical x-y plane (y up, gravity -y by default).
 
@@ -28,6 +31,10 @@ Public API (stable; the closed circuit is built on it)
 ------------------------------------------------------
 ``Bushing`` (dataclass), ``load_bushing_defaults() -> dict``,
 ``bushing_from_track(track, pitch_length_m, bending_stiffness_nm_per_rad=None, stiffness_factor=1.0)``,
+``joint_bushing(track, pitch_a_m, pitch_b_m, bending_stiffness_nm_per_rad=None)`` (the pin shared by
+two chains), ``join_pitch_ends(mbs, bushing, end_a, end_b, rest_angle_rad=None) -> PinJoint`` (the
+one place where a pin joint is made: inner pins of :func:`add_chain`, the circuit's segment joints),
+``join_chains(mbs, chain_a, chain_b, bushing) -> PinJoint``, ``hidden()`` (exudyn "not drawn"),
 ``add_chain(mbs, pin_positions, track, bushing, *, closed=False, pitch_length_m=None,
 pitch_mass_kg=None, pitch_inertia_kg_m2=None, gravity_m_s2=None, bending_rest_angle_rad=None,
 reference_poses=None) -> Chain``,

@@ -11,12 +11,14 @@ Model (choices in ``data/circuit_multibody.toml``)
   idler, sprocket and rear roadwheel, the ground run); each segment is an open chain
   (:func:`multibody.chain.add_chain`) of an integer number of equal pitches, so the pins sit
   exactly at the tangent points and the free spans have their geometric lengths.  Consecutive
-  segments share their end pin through a bushing of the same compliance (2 EA/(l_a + l_b)).
+  segments share their end pin through the chain's bushing of a pitch of the mean length
+  (:func:`multibody.chain.joint_bushing`: 2 EA/(l_a + l_b); :func:`multibody.chain.join_chains`).
   Each bushing has k = EA / l (loaded pitch l); the rigid pitch is l (1 - P0/EA) long, so at
   tension P0 the pin spacing is l; mass rho * l per pitch (rho per unit loaded length, as the
   continuum's rho per unit static arc length).  A support roller carries one pin at the middle
   of its 2-deg wrap arc.
-* **Wheels.**  Idler, rollers, sprocket: rigid bodies with the Table-3 inertias, free to rotate;
+* **Wheels.**  Idler, rollers, sprocket (:func:`multibody.wheels.add_wheel`): rigid bodies with
+  the inertias of ``circuit.wheels`` (Table 3), free to rotate;
   their axles are held by coordinate constraints (locked).  Every wrapped pin is held to its
   wheel by an isotropic bushing (2k) at its reference position: the track moves with the wheel
   while wrapped (no slip).  Note that the wrapped pitches add their own rotary inertia
@@ -26,20 +28,23 @@ Model (choices in ``data/circuit_multibody.toml``)
   :meth:`CircuitModel.roadwheel_offset`; zero for the modes).  Their wrapped pins are held to
   them; the ground-run pins are held to the ground by bushings: the lower run does not vibrate
   (the paper's assumption (3)).
-* **Pretension.**  The idler sits on a horizontal slide.  Its offset is iterated (secant) until
-  the length-weighted mean static tension of the five free spans under gravity equals P0, then
-  the slide is locked (the offset becomes a fixed constraint offset).
+* **Pretension.**  The idler sits on a horizontal slide.  Its offset is iterated
+  (:func:`multibody.tensioner.tension_to_target`, secant) until the length-weighted mean static
+  tension of the free spans under gravity equals P0 = ``circuit.static_tension_n``, then the
+  slide is locked (the offset becomes a fixed constraint offset).
 * **Linearisation** about the static state (:func:`multibody.linear.linearized_system`), with the
   wheel axles and the roadwheel coordinates as prescribed (held) coordinates.
 
 Public API
 ----------
-``CircuitOptions``; ``loop_layout(geometry, pitches) -> list[Segment]``;
-``build_circuit(options=None, geometry=None) -> CircuitModel``;
+``CircuitOptions`` (multibody-only choices); ``loop_layout(geometry, pitches) -> list[Segment]``;
+``build_circuit(circuit=None, options=None, geometry=None) -> CircuitModel`` (``circuit``: the
+:class:`~continuum.shared.params.CircuitParameters` the continuum takes, default data/);
+``untensioned(circuit=None)`` (P0 = 0 for the stress-free checks, multibody only);
 ``solve_static(model) -> StaticState`` (``.to_frame()``: tension and sag per span);
 ``linearize(model) -> LinearSystem``; ``lowest_modes(system, fmax_hz) -> linear.Modes``;
 ``modes(model, fmax_hz=20.0, system=None) -> CircuitModes`` (``.to_frame()``);
-``circuit_modes(options=None, fmax_hz=20.0) -> CircuitModes`` (build + statics + modes);
+``circuit_modes(circuit=None, options=None, fmax_hz=20.0) -> CircuitModes`` (build + statics + modes);
 ``span_pin_motion(model, span, shape)``, ``midspan_transverse(model, span, shape)``,
 ``midspan_dynamic_tension(model, span, shape)`` (sampling of ODE2 vectors at the pins);
 ``span_pins_and_tension(model, span)``, ``span_end_forces(model, span)``;

@@ -17,6 +17,7 @@ from continuum.shared.params import load_test_span
 from continuum.span import SpanElement, irvine_frequencies_hz
 from multibody import chain as ch
 from multibody import linear as li
+from comparisons.studies import table1  # the tension sweep study of sec 3.1
 from multibody import rig as ts
 
 
@@ -204,7 +205,7 @@ def test_accelerance_is_per_load_cell_force_and_damped(span):
 
 def test_tension_sweep_antisymmetric_mode_scales_with_sqrt_tension():
     meta = load_test_span()
-    rows = ts.tension_sweep([44545.0, 89091.0], fmax_hz=20.0)
+    rows = table1.tension_sweep([44545.0, 89091.0], fmax_hz=20.0)
     f_lo, f_hi = rows[0]["frequencies_hz"][1], rows[1]["frequencies_hz"][1]   # mode 2, antisymmetric
     # taut-string scaling f ~ sqrt(T); the chain's discreteness factor is tension-independent and
     # the pitch mass changes by T/EA (0.4 %): 1e-2
@@ -219,7 +220,7 @@ def test_tension_sweep_against_the_continuum_discreteness_factor_is_tension_inde
     # with T) changes it by < 1e-3 (measured 4e-4).  Mode 2 (antisymmetric, no sag effect) equals the
     # dispersion-law factor sqrt(4 tan^2(x/2) / (x^2 (1 + tan^2(x/2)/3))) to 1e-3 (T/EA, sag).
     modes = pytest.importorskip("continuum.modes")
-    rows = ts.tension_sweep([44545.0, 66818.0, 89091.0], fmax_hz=40.0,
+    rows = table1.tension_sweep([44545.0, 66818.0, 89091.0], fmax_hz=40.0,
                             continuum_modes=lambda sp, f: modes.test_span_modes(sp, f, "quasi-static").frequencies_hz)
     ratios = np.array([np.array(r["frequencies_hz"][:4]) / np.array(r["continuum_hz"][:4]) for r in rows])
     assert np.all(np.ptp(ratios, axis=0) < 1e-3), ratios
