@@ -34,10 +34,6 @@ def circuit(static_tension_n=None, span_inclinations_rad=None, **track_changes) 
     return base
 
 
-#: CLI flags that only the multibody circuit takes (flag attribute -> CircuitOptions field).
-CIRCUIT_OPTION_FLAGS = {"pitches": "pitches", "bending_stiffness": "bending_stiffness_nm_per_rad"}
-
-
 def circuit_from_flags(args) -> tuple:
     """The circuit case and the multibody options of the CLI flags: the one mapping of every command.
 

@@ -41,7 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continuum span stretching model")
     p.add_argument("--pitches", type=int, default=None, help="multibody: number of pitches")
     p.add_argument("--span-length", type=float, default=None, help="test span chord length, m")
-    p.add_argument("--tension", type=float, default=None, help="test span static tension, N")
+    p.add_argument("--tension", type=float, default=None, help="static tension, N (test span; circuit: P0 of both models)")
     p.add_argument("--bending-stiffness", type=float, default=None, help="multibody bushing k_t, N m/rad")
     _common(p, plot=True)
 

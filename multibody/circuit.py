@@ -205,22 +205,24 @@ def loop_layout(geometry: TrackGeometry, pitches: int) -> list:
         a = a0 + w * np.arange(n + 1) / n
         return c[name] + r[name] * np.column_stack([np.cos(a), np.sin(a)])
 
+    def arriving(name):  # end point of the free span that arrives at loop wheel ``name``
+        return ends[LAYOUT.wheel_index(name) - 1]
+
+    # a roller carries one pin, at the middle of its wrap arc
     roller_pin = {}
-    for k, name in ((1, "roller1"), (2, "roller2")):
-        a_mid = angle(name, ends[k]) + 0.5 * wrap[name]
+    for name in ROLLERS:
+        a_mid = angle(name, arriving(name)) + 0.5 * wrap[name]
         roller_pin[name] = c[name] + r[name] * np.array([math.cos(a_mid), math.sin(a_mid)])
-    fr_bottom = np.array([c["front_roadwheel"][0], c["front_roadwheel"][1] - r["front_roadwheel"]])
-    rr_bottom = np.array([c["rear_roadwheel"][0], c["rear_roadwheel"][1] - r["rear_roadwheel"]])
-    straight = {
-        "span1": (starts[0], ends[0], 1), "span2": (starts[1], roller_pin["roller1"], 2),
-        "span3": (roller_pin["roller1"], roller_pin["roller2"], 3),
-        "span4": (roller_pin["roller2"], ends[3], 4), "span5": (starts[4], ends[4], 5),
-        "lower_run": (rr_bottom, fr_bottom, 0),
-    }
-    arcs = {
-        "idler": ("idler", ends[0]), "sprocket": ("sprocket", ends[3]),
-        "rear_roadwheel": ("rear_roadwheel", ends[4]), "front_roadwheel": ("front_roadwheel", fr_bottom),
-    }
+    front, rear = ROADWHEELS
+    fr_bottom = np.array([c[front][0], c[front][1] - r[front]])
+    rr_bottom = np.array([c[rear][0], c[rear][1] - r[rear]])
+    straight = {}
+    for span in SPANS:
+        w_from, w_to = LAYOUT.span_ends(span)
+        straight[f"span{span}"] = (roller_pin.get(w_from, starts[span - 1]), roller_pin.get(w_to, ends[span - 1]), span)
+    straight["lower_run"] = (rr_bottom, fr_bottom, 0)
+    arcs = {name: (name, arriving(name)) for name in SEGMENTS if name in LAYOUT.loop_wheels and name != front}
+    arcs[front] = (front, fr_bottom)
     lengths = []
     for name in SEGMENTS:
         if name in straight:
@@ -329,7 +331,7 @@ class CircuitModel:
         (rad, > 0 lifts the wheel; exact rotation about the pivot of data/geometry.toml)."""
         k = {"front": 0, "rear": 1}[side]
         pivot = np.array(self.geometry.roadarm_pivots_m[k])
-        centre = np.array(self.geometry.wheel_centres_m[0 if k == 0 else 5])
+        centre = np.array(self.geometry.wheel_centres_m[LAYOUT.wheel_index(ROADWHEELS[k])])
         arm = centre - pivot
         c, s = math.cos(-alpha_rad), math.sin(-alpha_rad)
         return pivot + np.array([c * arm[0] - s * arm[1], s * arm[0] + c * arm[1]]) - centre
@@ -342,7 +344,7 @@ def set_roadarm_angle(model: CircuitModel, side: str, alpha_rad: float) -> None:
     translates along the arc about the roadarm pivot; its rotation stays held (the lower run
     does not move).
     """
-    name = {"front": "front_roadwheel", "rear": "rear_roadwheel"}.get(side)
+    name = dict(zip(("front", "rear"), ROADWHEELS)).get(side)
     if name is None:
         raise TrackvibError(f"unknown roadarm side {side!r}; valid: front, rear")
     offset = model.roadwheel_offset(side, float(alpha_rad))
@@ -356,7 +358,7 @@ def prescribe_roadarm(model: CircuitModel, side: str, alpha_of_t) -> None:
     Sets the roadwheel constraints' ``offsetUserFunction`` (exact arc about the pivot); call
     ``model.mbs.Assemble()`` afterwards and restore the static state as the initial state.
     """
-    name = {"front": "front_roadwheel", "rear": "rear_roadwheel"}.get(side)
+    name = dict(zip(("front", "rear"), ROADWHEELS)).get(side)
     if name is None:
         raise TrackvibError(f"unknown roadarm side {side!r}; valid: front, rear")
     for k, con in enumerate(model.wheels[name].constraints[:2]):
@@ -712,7 +714,7 @@ def solve_static(model: CircuitModel) -> StaticState:
 
         g = model.geometry
         t1, t2 = np.array(g.span_tangents[0]), np.array(g.span_tangents[1])
-        upper = sum(g.span_lengths_m) + sum(g.wrap_arc_lengths_m[1:5])
+        upper = sum(g.span_lengths_m) + sum(g.wrap_arc_lengths_m[1:-1])  # spans + upper wheels' wraps
         slope = model.circuit.track.ea_n * float((t1 - t2) @ direction) / upper  # N per m of slide
         iterations = tn.tension_to_target(tension_at, p0, slope, tensioner, who="multibody circuit").iterations
     else:
@@ -867,8 +869,8 @@ class CircuitModes:
         rotation vs. normal motion + pitch rotation).
     dominant_span : tuple of int
         Free span (1..5) whose pitches carry the most kinetic energy.
-    kinetic_energy_fractions : ndarray (n, 7)
-        Share of spans 1..5, the wheels (rotation + wrapped pitches) and the rest (ground run,
+    kinetic_energy_fractions : ndarray (n, n_spans + 2)
+        Share of spans 1..n_spans, the wheels (rotation + wrapped pitches) and the rest (ground run,
         roadwheel wraps) in the kinetic energy of each mode.
     longitudinal_fraction : ndarray (n,)
     shapes : ndarray (n_ode2, n)
@@ -902,9 +904,10 @@ class CircuitModes:
 
 
 def _energies(model: CircuitModel, shapes):
-    """Kinetic-energy shares (k, 7: spans 1..5, wheels, other) and longitudinal shares (k,) of shapes."""
+    """Kinetic-energy shares (k, n_spans + 2: spans, wheels, other) and longitudinal shares (k,) of shapes."""
     shapes = np.asarray(shapes)
-    parts = np.zeros((shapes.shape[1], 7))
+    n = len(SPANS)
+    parts = np.zeros((shapes.shape[1], n + 2))
     along = np.zeros(shapes.shape[1])
     for seg, chain_, frame in zip(model.segments, model.chains, _frames(model)):
         q = shapes[frame.idx]  # (N, 3, k)
@@ -914,12 +917,12 @@ def _energies(model: CircuitModel, shapes):
         e_along = m * np.sum(t ** 2, axis=0)
         e = e_along + m * np.sum(nrm ** 2, axis=0) + j * np.sum(q[:, 2] ** 2, axis=0)
         along += e_along
-        col = seg.span - 1 if seg.span else (5 if seg.support in WHEELS else 6)
+        col = seg.span - 1 if seg.span else (n if seg.support in WHEELS else n + 1)
         parts[:, col] += e
     for name in WHEELS:
         w = model.wheels[name]
         rot = shapes[model.mbs.systemData.GetObjectLTGODE2(w.body)[2]]
-        parts[:, 5] += w.inertia_kg_m2 * rot ** 2
+        parts[:, n] += w.inertia_kg_m2 * rot ** 2
         along += w.inertia_kg_m2 * rot ** 2
     total = parts.sum(axis=1)
     return parts / total[:, None], along / total
@@ -936,7 +939,7 @@ def modes(model: CircuitModel, fmax_hz: float = 20.0, system: li.LinearSystem | 
     freqs, shapes, w2 = m.frequencies_hz[keep], m.shapes[:, keep], m.omega2[keep]
     fractions, longf = _energies(model, shapes)
     kinds = tuple("longitudinal" if lf > 0.5 else "transverse" for lf in longf)
-    dom = tuple(int(np.argmax(p[:5])) + 1 for p in fractions)
+    dom = tuple(int(np.argmax(p[:len(SPANS)])) + 1 for p in fractions)
     pin_shapes = {span: span_pin_motion(model, span, shapes) for span in SPANS}
     return CircuitModes(frequencies_hz=freqs, kinds=kinds, dominant_span=dom,
                         kinetic_energy_fractions=fractions, longitudinal_fraction=longf, shapes=shapes,

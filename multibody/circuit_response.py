@@ -85,10 +85,11 @@ def input_vector(model: cc.CircuitModel, system: li.LinearSystem, input: str = "
     """
     check_choice("input", input, INPUTS)
     check_choice("direction", direction, DIRECTIONS)
-    span = 1 if input == "front-roadwheel" else 5
+    front = input == "front-roadwheel"
+    span = cc.SPANS[0] if front else cc.SPANS[-1]
     g = model.geometry
     vec = np.array(g.span_tangents[span - 1] if direction == "longitudinal" else g.span_normals[span - 1])
-    name = "front_roadwheel" if span == 1 else "rear_roadwheel"
+    name = cc.ROADWHEELS[0] if front else cc.ROADWHEELS[1]
     idx = model.roadwheel_ode2(name)
     u = np.zeros(len(system.prescribed), dtype=complex)
     pos = {int(p): k for k, p in enumerate(system.prescribed)}
@@ -300,7 +301,7 @@ def time_domain_check(frequency_hz: float, amplitude_m: float = 1.0e-3, *, zeta_
         sb = mbs.AddSensor(ei.SensorObject(objectNumber=chain_.bushings[pin], storeInternal=True, writeToFile=False,
                                            outputVariableType=exu.OutputVariableType.Force))
         sensors[s] = (sn, sb, chain_.reference_poses[j], local, nv, static_force)
-    name = "front_roadwheel" if input == "front-roadwheel" else "rear_roadwheel"
+    name = cc.ROADWHEELS[0] if input == "front-roadwheel" else cc.ROADWHEELS[1]
     wheel = model.wheels[name]
     pos = {int(p): kk for kk, p in enumerate(system.prescribed)}
     idx = model.roadwheel_ode2(name)

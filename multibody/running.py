@@ -267,6 +267,7 @@ class RunningTrack:
     link_connectors: np.ndarray = None   # (n_pitches, 2) distance spring roller k -> pitch i
     link_active: np.ndarray = None       # (n_pitches, 2) 1 = in contact
     roadarm: dict = field(default_factory=dict)
+    circuit: CircuitParameters = None    # the case (P0, track, wheel inertias) the track was built from
     _idx: dict = field(default_factory=dict)
     _running_pitch: float = None
 
@@ -409,6 +410,7 @@ def build_running_track(circuit: CircuitParameters | None = None, params: Runnin
     track_rw = _add_wheels(mbs, p, centres, _wheel_inertias(c, p))
     tr = _add_contacts(mbs, p, chain, track_rw, path, pins, s_pins, radii, centres, geo)
     tr.system_container = SC
+    tr.circuit = c
     tr.idler_offset_m = float(offset)
     mbs.Assemble()
     _static_tensioner(tr, p0, track.ea_n)

@@ -26,8 +26,8 @@ def _spanmap(array_f_by_5) -> dict:
 
 
 def run(args) -> dict:
+    from comparisons import cases
     from continuum import forcing
-    from continuum.shared import params
 
     case = check_choice("--case", args.case, DEFAULT_FMAX_HZ)
     inp = DEFAULT_INPUT[case] if args.input is None else args.input
@@ -42,7 +42,7 @@ def run(args) -> dict:
             raise TrackvibError("--direction for --case test-span must be longitudinal (the actuator moves along the span)")
         return _test_span(f, damping, amplitude)
     check_choice("--input for --case circuit", inp, ("front-roadwheel", "rear-roadwheel"))
-    circuit = params.load_circuit()
+    circuit, _ = cases.circuit_from_flags(args)
     r = forcing.harmonic_response(circuit, f, inp, args.direction, amplitude, modes, damping)
     basis = forcing.circuit_basis(circuit, modes)
     return {
