@@ -495,8 +495,7 @@ def add_chain(mbs, pin_positions, track: TrackProperties, bushing: Bushing, *, c
     nodes, bodies, lm, rm, rotm, massm = [], [], [], [], [], []
     for i in range(n):
         nd = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[float(v) for v in poses[i]],
-                                            visualization={"show": False, "drawSize": -1.0,
-                                                           "color": [-1.0, -1.0, -1.0, -1.0]}))
+                                            visualization=_HIDDEN))
         body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=nd, mass=mass, inertia=inertia,
                                                   visualization={"show": False, "graphicsDataUserFunction": 0,
                                                                  "graphicsData": []}))
