@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from continuum.shared.errors import TrackvibError, check_band, check_choice, check_int, check_positive, check_range
+from continuum.shared.errors import TrackvibError, check_choice, check_int, check_positive, check_range
 from continuum.shared.params import CircuitParameters, load_fig8
 
 from . import circuit as cc

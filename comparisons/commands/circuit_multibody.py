@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.shared.errors import TrackvibError, check_band, check_int, check_nonnegative, check_positive, check_range
+from continuum.shared.errors import TrackvibError, check_band, check_int, check_positive, check_range
 
 CIRCUIT_FMAX_HZ = 20.0  # contract default (shared/notes/cli.md)
 
