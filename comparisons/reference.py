@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from continuum.shared.errors import TrackvibError
+from continuum.shared.metrics import refined_peak
 
 
 def reference_dir() -> Path:
@@ -55,23 +56,8 @@ def _floats(values) -> list:
     return [float(v) for v in np.asarray(values, dtype=float).ravel()]
 
 
-def _peak(x, y) -> tuple:
-    """Peak of sampled |y| refined by a parabola through log|y| at the 3 samples around the maximum.
-
-    Returns (x_peak, y_peak): continuous in the data (no jump when the argmax moves by a sample).
-    """
-    y = np.abs(np.asarray(y))
-    x = np.asarray(x, dtype=float)
-    i = int(np.argmax(y))
-    if i == 0 or i == y.size - 1:
-        return float(x[i]), float(y[i])
-    ly = np.log(y[i - 1:i + 2])
-    h = x[i + 1] - x[i]
-    denom = ly[0] - 2 * ly[1] + ly[2]
-    if denom >= 0 or abs(x[i] - x[i - 1] - h) > 1e-9 * abs(h):
-        return float(x[i]), float(y[i])
-    d = 0.5 * (ly[0] - ly[2]) / denom
-    return float(x[i] + d * h), float(math.exp(ly[1] - 0.25 * (ly[0] - ly[2]) * d))
+#: The benchmark's one peak rule (log-parabola refinement), see :func:`continuum.shared.metrics.refined_peak`.
+_peak = refined_peak
 
 
 # ----------------------------------------------------------------------------- the sets

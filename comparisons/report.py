@@ -18,6 +18,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from continuum.shared.metrics import json_clean
+
 from .output import atomic_directory
 from .studies import ORDER
 
@@ -187,10 +189,6 @@ def render_html(studies, meta) -> str:
             f"<style>{style}</style></head><body>{''.join(body)}</body></html>\n")
 
 
-def _jsonable(obj):
-    return json.loads(json.dumps(obj, default=lambda o: o.item() if hasattr(o, "item") else str(o)))
-
-
 def write_report(studies, out_dir, meta) -> Path:
     """Write the whole report folder atomically; returns the final path."""
     import matplotlib
@@ -199,7 +197,7 @@ def write_report(studies, out_dir, meta) -> Path:
 
     results = {}
     for s in studies:
-        results.update(_jsonable(s.results))
+        results.update(json_clean(s.results))
     results["studies_missing"] = {s.key: s.missing for s in studies if s.missing}
     results["metadata"] = meta
     with atomic_directory(out_dir) as tmp:

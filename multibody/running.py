@@ -1184,12 +1184,8 @@ def steady_window(result: RunningResult, start_s: float, min_length_s: float = 0
 
 def harmonic_amplitude(time_s, signal, frequency_hz) -> np.ndarray:
     """Least-squares amplitude of the harmonic at ``frequency_hz`` (mean removed), per column."""
-    t = np.asarray(time_s)
-    y = np.asarray(signal)
-    w = 2 * math.pi * frequency_hz
-    a = np.column_stack([np.ones_like(t), np.cos(w * t), np.sin(w * t)])
-    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
-    return np.hypot(coef[1], coef[2])
+    from continuum.shared.metrics import first_harmonic_amplitude
+    return first_harmonic_amplitude(time_s, signal, frequency_hz)
 
 
 def steady_amplitudes(result: RunningResult, start_s: float) -> dict:

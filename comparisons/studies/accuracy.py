@@ -313,11 +313,11 @@ def run(ctx):
                      "families": {k: dict(v) for k, v in families.items()}, "identified_source": note,
                      "pitch_counts": list(counts), "long_span_check": spot},
     }
-    from comparisons.studies.table1 import json_safe
+    from continuum.shared.metrics import json_clean
     results["accuracy_errors"] = df.to_dict(orient="records")
     return StudyResult(KEY, TITLE, findings=findings, tables={"crossings": cross_df, "envelope": env_df},
                        figures={"error_vs_lambda": _figure(df, families, base, claim_ratio, claim_error)},
-                       results=json_safe(results))
+                       results=json_clean(results))
 
 
 def envelope(df, families, tension_n, edges=ENVELOPE_EDGES):

@@ -44,11 +44,9 @@ also used by the ``modecount`` and ``sensitivity`` studies: each is computed onc
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from continuum.shared import params
+from continuum.shared import metrics, params
 from continuum.shared.errors import TrackvibError
 
 KEY = "forced"
@@ -78,43 +76,17 @@ SPANS = (1, 2, 3, 4, 5)
 
 
 # ============================================================================= small numerics
-def refined_peak(x, y):
-    """Location and height of the maximum of samples y(x), refined by a parabola through the
-    three samples around the grid maximum (the grid value at the ends).  Returns (x_peak, y_peak)."""
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
-    k = int(np.argmax(y))
-    if 0 < k < len(y) - 1:
-        y0, y1, y2 = y[k - 1], y[k], y[k + 1]
-        den = y0 - 2 * y1 + y2
-        if den < 0:
-            d = 0.5 * (y0 - y2) / den
-            h = 0.5 * (x[k + 1] - x[k - 1])
-            return float(x[k] + d * h), float(y1 - 0.25 * (y0 - y2) * d)
-    return float(x[k]), float(y[k])
+# The benchmark's one definition of each measure (continuum.shared.metrics), under the names the
+# studies and tests use.
+refined_peak = metrics.refined_peak
+first_harmonic_amplitude = metrics.first_harmonic_amplitude
+relative_error = metrics.relative_error
+psd = metrics.psd
 
 
-def first_harmonic_amplitude(time_s, signal, frequency_hz, start_s):
-    """Amplitude of the ``frequency_hz`` component of ``signal`` by least squares on
-    [cos, sin, 1] over the whole periods after ``start_s`` (steady state)."""
-    t = np.asarray(time_s, float)
-    x = np.asarray(signal, float)
-    period = 1.0 / frequency_hz
-    n_per = math.floor((t[-1] - start_s) / period)
-    if n_per < 1:
-        raise TrackvibError(f"steady window after {start_s:g} s holds no whole pitch period ({period:.4g} s)")
-    m = (t >= t[-1] - n_per * period - 1e-12)
-    w = 2 * np.pi * frequency_hz * t[m]
-    a = np.column_stack([np.cos(w), np.sin(w), np.ones_like(w)])
-    c, *_ = np.linalg.lstsq(a, x[m], rcond=None)
-    return float(np.hypot(c[0], c[1]))
-
-
-def relative_error(value, reference):
-    """value / reference - 1 (nan when the reference is 0 or missing)."""
-    if value is None or reference is None or not np.isfinite(reference) or reference == 0:
-        return float("nan")
-    return float(value / reference - 1.0)
+def energy_fraction_below(time_s, signal, split_hz) -> float:
+    """Fraction of the signal's variance (Welch PSD) below ``split_hz`` (Hz)."""
+    return metrics.band_energy_fraction(time_s, signal, split_hz)
 
 
 def _fmt(x, digits=3):
@@ -529,7 +501,7 @@ def _bump_rows(hist, cont, mb_bump):
         v = cont.midspan_transverse_m[i]
         tn = cont.dynamic_tension_n[i]
         row = {"case": "bump", "span": s, "duration_s": float(hist.time_s[-1]), "continuum_peak_m": float(np.abs(v).max()),
-               "continuum_rms_m": float(np.sqrt(np.mean(v ** 2))),
+               "continuum_rms_m": metrics.rms(v),
                "continuum_tension_peak_n": float(np.abs(tn).max()),
                "continuum_min_clearance_m": float(clearance - v.max())}
         if mb_bump is not None:
@@ -539,9 +511,9 @@ def _bump_rows(hist, cont, mb_bump):
                        continuum_window_peak_m=float(np.abs(vw).max()),
                        multibody_window_peak_m=float(np.abs(mv).max()),
                        peak_error=relative_error(float(np.abs(vw).max()), float(np.abs(mv).max())),
-                       continuum_window_rms_m=float(np.sqrt(np.mean(vw ** 2))),
-                       multibody_window_rms_m=float(np.sqrt(np.mean(mv ** 2))),
-                       rms_error=relative_error(float(np.sqrt(np.mean(vw ** 2))), float(np.sqrt(np.mean(mv ** 2)))),
+                       continuum_window_rms_m=metrics.rms(vw),
+                       multibody_window_rms_m=metrics.rms(mv),
+                       rms_error=relative_error(metrics.rms(vw), metrics.rms(mv)),
                        continuum_window_tension_peak_n=float(np.abs(tw).max()),
                        multibody_window_tension_peak_n=float(np.abs(mt).max()),
                        tension_peak_error=relative_error(float(np.abs(tw).max()), float(np.abs(mt).max())),
@@ -567,13 +539,6 @@ def _span3_peak(rows_b) -> dict:
             "continuum_same_window": r.get("continuum_window_peak_m")}
 
 
-def energy_fraction_below(time_s, signal, split_hz) -> float:
-    """Fraction of the signal's variance (Welch PSD) below ``split_hz``."""
-    f, p = psd(time_s, np.asarray(signal) - np.mean(signal))
-    total = np.trapezoid(p, f)
-    return float(np.trapezoid(p[f <= split_hz], f[f <= split_hz]) / total) if total > 0 else float("nan")
-
-
 def _span3_energy_below(cont, mb_bump, split_hz) -> dict:
     out = {"split_hz": split_hz, "continuum": None, "multibody": None}
     if cont is not None:
@@ -581,15 +546,6 @@ def _span3_energy_below(cont, mb_bump, split_hz) -> dict:
     if mb_bump is not None and "error" not in mb_bump:
         out["multibody"] = energy_fraction_below(mb_bump["time_s"], mb_bump["midspan_transverse_m"][2], split_hz)
     return out
-
-
-def psd(time_s, signal, segment_s=10.0):
-    """Welch PSD (Hann, 50 % overlap) of a uniformly sampled signal: (f_hz, psd m^2/Hz)."""
-    from scipy.signal import welch
-    t = np.asarray(time_s, float)
-    fs = 1.0 / (t[1] - t[0])
-    nper = int(min(t.size, max(16, round(segment_s * fs))))
-    return welch(np.asarray(signal, float), fs=fs, nperseg=nper)
 
 
 def run(ctx):
@@ -708,20 +664,7 @@ def params_running_settle() -> float:
     return float(rn.load_running_parameters().settle_time_s)
 
 
-def _clean(obj):
-    """nan/inf -> None, numpy scalars/arrays -> plain Python (JSON)."""
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
+_clean = metrics.json_clean
 
 
 def _longitudinal_note(mb) -> str:

@@ -40,6 +40,8 @@ import numpy as np
 
 from continuum.shared import params
 from continuum.shared.errors import TrackvibError, check_nonnegative, check_positive
+from continuum.shared.metrics import json_clean
+from continuum.shared.tables import Table, table
 
 KEY = "table1"
 TITLE = "Table 1, three ways: measured vs continuum vs multibody test span"
@@ -60,16 +62,12 @@ def load_identification_settings() -> dict:
         ``longitudinal_sigma_tight_hz``, ``span_length_min_m``, ``span_length_max_m``, ``confidence_level``, ``profile_span_length_min_m``,
         ``profile_span_length_max_m``, ``profile_points``, ``profile_points_quick``.
     """
-    t = params.read_toml("identification.toml")
     out = {}
-    for table in ("measurement_uncertainty", "fit"):
-        if table not in t:
-            raise TrackvibError(f"data file identification.toml: missing table [{table}]")
-        out.update({k: v for k, v in t[table].items() if not k.endswith("_source")})
+    for section in ("measurement_uncertainty", "fit"):
+        out.update(table("identification.toml", section).numbers())
+    out = Table(out, "identification.toml", "measurement_uncertainty/fit")
     for k in ("transverse_sigma_hz", "longitudinal_sigma_hz", "longitudinal_sigma_tight_hz", "span_length_min_m", "span_length_max_m",
               "profile_span_length_min_m", "profile_span_length_max_m"):
-        if k not in out:
-            raise TrackvibError(f"data file identification.toml: missing key {k!r}")
         check_positive(k, out[k])
     check_nonnegative("initial_bending_stiffness_nm_per_rad", out["initial_bending_stiffness_nm_per_rad"], "N m/rad")
     return out
@@ -627,25 +625,13 @@ def run(ctx):
                        figures=figures, results=json_safe(results))
 
 
-def json_safe(obj):
-    """``obj`` with numpy scalars as Python numbers and non-finite floats as None (results.json is strict)."""
-    if isinstance(obj, dict):
-        return {k: json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_safe(v) for v in obj]
-    if hasattr(obj, "item") and not isinstance(obj, (str, bytes)):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
+#: The one JSON cleaner (kept under its old name for the studies that import it from here).
+json_safe = json_clean
 
 
 def _records(df) -> list:
-    out = []
-    for rec in df.to_dict(orient="records"):
-        out.append({k: (None if isinstance(v, float) and not math.isfinite(v) else
-                        (v.item() if hasattr(v, "item") else v)) for k, v in rec.items()})
-    return out
+    """A DataFrame's rows as strict-JSON records."""
+    return json_clean(df.to_dict(orient="records"))
 
 
 def _figure_frequencies(table, tension_n):

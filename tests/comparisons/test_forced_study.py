@@ -1,6 +1,6 @@
 """Checks of the forced-response study (comparisons/studies/forced.py), quick settings.
 
-References: exact parabola/sinusoid recoveries for the numerical helpers; the single-mode
+References: exact Gaussian/sinusoid recoveries for the numerical helpers; the single-mode
 (SDOF) estimate of the massless-track bandwidth of span 3 (its mid-span response is dominated by
 the circuit fundamental); the continuum fundamental for the Fig 8 span-3 peak; JSON keys.
 """
@@ -21,9 +21,10 @@ def quick_result():
     return forced.run(ReportContext(quick=True, progress=False))
 
 
-def test_refined_peak_recovers_a_parabola_vertex():
+def test_refined_peak_recovers_a_gaussian_vertex():
+    # the study uses the benchmark's one peak rule (log-parabola, continuum.shared.metrics)
     x = np.linspace(0.0, 1.0, 11)
-    y = 3.0 - (x - 0.537) ** 2
+    y = 3.0 * np.exp(-((x - 0.537) / 0.3) ** 2)
     xp, yp = forced.refined_peak(x, y)
     assert xp == pytest.approx(0.537, abs=1e-12)
     assert yp == pytest.approx(3.0, abs=1e-12)
