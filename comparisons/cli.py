@@ -1,7 +1,8 @@
 """The ``trackvib`` command line (contract: shared/notes/cli.md).
 
 Thin by design: parse, dispatch to ``comparisons.commands.<command>_<model>.run(args)``, print
-JSON or a table, write plots atomically.  User errors (:class:`continuum.shared.errors.TrackvibError`)
+JSON or a table, write plots atomically.  Physical defaults (3.05 cm, 5 % damping, 8 modes,
+0.2-7 mph, 90 s, 200 Hz) come from the canonical cases of :mod:`comparisons.cases` (``data/``).  User errors (:class:`continuum.shared.errors.TrackvibError`)
 become ``trackvib: error: <message>`` on stderr with exit status 2 and no traceback.
 """
 from __future__ import annotations
@@ -12,6 +13,7 @@ import json
 import math
 import sys
 
+from comparisons import cases
 from continuum.shared.errors import TrackvibError
 
 MODELS = ("continuum", "multibody")
@@ -30,6 +32,10 @@ def _model_arg(p):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``trackvib`` parser; physical defaults from the canonical cases (``data/``)."""
+    fig8 = cases.fig8()
+    modes, damping = cases.continuum_modes(), cases.modal_damping_ratio()
+    vmin_mph, vmax_mph = cases.fig9_speed_range_mph()
     parser = _Parser(prog="trackvib", description="Continuum vs multibody track vibration benchmark")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True)
 
@@ -50,32 +56,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--case", choices=("circuit", "test-span"), default="circuit")
     p.add_argument("--input", choices=("front-roadwheel", "rear-roadwheel", "actuator"), default=None)
     p.add_argument("--direction", choices=("longitudinal", "transverse"), default="longitudinal")
-    p.add_argument("--amplitude", type=float, default=0.0305, help="input amplitude, m")
+    p.add_argument("--amplitude", type=float, default=fig8.amplitude_m, help="input amplitude, m")
     p.add_argument("--fmin", type=float, default=0.0, help="Hz")
     p.add_argument("--fmax", type=float, default=None, help="Hz (14 circuit / 140 test span)")
-    p.add_argument("--points", type=int, default=1401)
-    p.add_argument("--modes", type=int, default=8, help="continuum: retained modes")
-    p.add_argument("--damping", type=float, default=0.05, help="modal damping ratio")
+    p.add_argument("--points", type=int, default=cases.fig8_points())
+    p.add_argument("--modes", type=int, default=modes, help="continuum: retained modes")
+    p.add_argument("--damping", type=float, default=damping, help="modal damping ratio")
     _common(p, plot=True)
 
     p = sub.add_parser("polygonal", help="steady-state response to polygonal action vs speed")
     _model_arg(p)
-    p.add_argument("--vmin-mph", type=float, default=0.2)
-    p.add_argument("--vmax-mph", type=float, default=7.0)
-    p.add_argument("--points", type=int, default=None, help="281 continuum / 14 multibody")
-    p.add_argument("--modes", type=int, default=8)
-    p.add_argument("--damping", type=float, default=0.05)
+    p.add_argument("--vmin-mph", type=float, default=vmin_mph)
+    p.add_argument("--vmax-mph", type=float, default=vmax_mph)
+    p.add_argument("--points", type=int, default=None,
+                   help=f"{cases.fig9_points('continuum')} continuum / {cases.fig9_points('multibody')} multibody")
+    p.add_argument("--modes", type=int, default=modes)
+    p.add_argument("--damping", type=float, default=damping)
     _common(p, plot=True)
 
-    p = sub.add_parser("bump", help="90 s bump-course response")
+    p = sub.add_parser("bump", help=f"{cases.bump_duration_s():g} s bump-course response")
     _model_arg(p)
-    p.add_argument("--duration", type=float, default=90.0, help="s")
-    p.add_argument("--modes", type=int, default=8)
-    p.add_argument("--sample-rate", type=float, default=200.0, help="output sampling, Hz")
+    p.add_argument("--duration", type=float, default=cases.bump_duration_s(), help="s")
+    p.add_argument("--modes", type=int, default=modes)
+    p.add_argument("--sample-rate", type=float, default=cases.bump_sample_rate_hz(), help="output sampling, Hz")
     _common(p, plot=True)
 
     p = sub.add_parser("export", help="N-mode continuum model as a state-space .npz")
-    p.add_argument("--modes", type=int, default=8)
+    p.add_argument("--modes", type=int, default=modes)
     p.add_argument("--out", default="trackvib-statespace.npz")
     p.add_argument("--json", action="store_true")
 
@@ -99,26 +106,9 @@ def _common(p, plot=False):
 
 
 def _command_module(args):
+    """``comparisons.commands.<command>[_<model>]`` (every command exists for both models)."""
     name = args.command if not hasattr(args, "model") else f"{args.command}_{args.model}"
-    try:
-        return importlib.import_module(f"comparisons.commands.{name}")
-    except ModuleNotFoundError as exc:
-        if exc.name == f"comparisons.commands.{name}":
-            what = f"--model {args.model}" if hasattr(args, "model") else "this command"
-            raise TrackvibError(f"{args.command}: {what} is not available yet "
-                                f"(available models: {', '.join(_available(args.command))})") from None
-        raise
-
-
-def _available(command):
-    out = []
-    for m in MODELS:
-        try:
-            importlib.import_module(f"comparisons.commands.{command}_{m}")
-            out.append(m)
-        except ModuleNotFoundError:
-            pass
-    return out or ["none"]
+    return importlib.import_module(f"comparisons.commands.{name}")
 
 
 def format_table(result: dict) -> str:

@@ -1,7 +1,9 @@
-"""Atomic output: everything trackvib writes goes to a temporary path first and is renamed.
+"""Output of trackvib: atomic writes (files, JSON, figures, report folders) and the figure backend.
 
-An interrupted run (Ctrl-C, kill, exception) therefore leaves earlier results intact and no
-half-written file behind.
+Everything trackvib writes goes to a temporary path first and is renamed, so an interrupted run
+(Ctrl-C, kill, exception) leaves earlier results intact and no half-written file behind.
+:func:`pyplot` is the one place that selects matplotlib's non-interactive ``Agg`` backend; every
+study and command that draws a figure gets ``matplotlib.pyplot`` from it.
 """
 from __future__ import annotations
 
@@ -41,9 +43,17 @@ def write_json(target, obj) -> None:
     write_text(target, json.dumps(obj, indent=2) + "\n")
 
 
+def pyplot():
+    """``matplotlib.pyplot`` on the non-interactive ``Agg`` backend (figures are only written to files)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
 def save_figure(fig, target, dpi=110) -> None:
     """Save a matplotlib figure atomically (format from the target's suffix)."""
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     with atomic_path(target) as tmp:
         fig.savefig(tmp, dpi=dpi, format=Path(target).suffix.lstrip(".") or "png")
     plt.close(fig)

@@ -74,17 +74,10 @@ def run_studies(ctx: ReportContext, only=None) -> list:
     out = []
     keys = [k for k in ORDER if only is None or k in only]
     for key in tqdm(keys, desc="report", disable=not ctx.progress, file=sys.stderr):
-        try:
-            mod = importlib.import_module(f"comparisons.studies.{key}")
-        except ModuleNotFoundError as exc:
-            if exc.name and exc.name.startswith("comparisons.studies"):
-                res = StudyResult.unavailable(key, key, "study not implemented yet")
-            else:
-                raise
-        else:
-            t0 = time.perf_counter()
-            res = mod.run(ctx)
-            res.elapsed_s = time.perf_counter() - t0
+        mod = importlib.import_module(f"comparisons.studies.{key}")
+        t0 = time.perf_counter()
+        res = mod.run(ctx)
+        res.elapsed_s = time.perf_counter() - t0
         ctx.results[key] = res
         out.append(res)
     return out
@@ -191,9 +184,8 @@ def render_html(studies, meta) -> str:
 
 def write_report(studies, out_dir, meta) -> Path:
     """Write the whole report folder atomically; returns the final path."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .output import pyplot
+    plt = pyplot()
 
     results = {}
     for s in studies:

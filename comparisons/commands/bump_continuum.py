@@ -13,16 +13,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from comparisons import cases
+from continuum.shared import metrics
 from continuum.shared.errors import TrackvibError, check_int, check_positive
+from continuum.shared.layout import LAYOUT
 
-INTERNAL_RATE_HZ = 1000.0
+#: Internal time-response sampling, Hz (1 kHz, data/excitations.toml).
+INTERNAL_RATE_HZ = cases.bump_time_response_rate_hz()
 
 
 def _histories(duration_s: float, rate_hz: float):
-    try:
-        from multibody.vehicle import roadarm_histories
-    except ImportError:
-        raise TrackvibError("bump course roadarm histories not available yet (vehicle model)") from None
+    from multibody.vehicle import roadarm_histories
     return roadarm_histories(duration_s=duration_s, sample_rate_hz=rate_hz, progress=False)
 
 
@@ -61,12 +62,12 @@ def run(args) -> dict:
         "time_s": [float(x) for x in t_out],
         "roadarm_front_rad": resample(r.alpha_front_rad),
         "roadarm_rear_rad": resample(r.alpha_rear_rad),
-        "midspan_transverse_m": {str(i + 1): resample(v[i]) for i in range(5)},
-        "peak_m": {str(i + 1): float(np.abs(v[i]).max()) for i in range(5)},
-        "rms_m": {str(i + 1): float(np.sqrt(np.mean(v[i] ** 2))) for i in range(5)},
-        "dynamic_tension_peak_n": {str(i + 1): float(np.abs(r.dynamic_tension_n[i]).max()) for i in range(5)},
+        "midspan_transverse_m": {str(i + 1): resample(v[i]) for i in range(LAYOUT.n_spans)},
+        "peak_m": {str(i + 1): float(np.abs(v[i]).max()) for i in range(LAYOUT.n_spans)},
+        "rms_m": {str(i + 1): metrics.rms(v[i]) for i in range(LAYOUT.n_spans)},
+        "dynamic_tension_peak_n": {str(i + 1): float(np.abs(r.dynamic_tension_n[i]).max()) for i in range(LAYOUT.n_spans)},
         "hull_clearance_m": float(course.hull_clearance_m),
-        "min_clearance_m": {str(i + 1): float(course.hull_clearance_m - v[i].max()) for i in range(5)},
+        "min_clearance_m": {str(i + 1): float(course.hull_clearance_m - v[i].max()) for i in range(LAYOUT.n_spans)},
     }
 
 
@@ -74,16 +75,15 @@ def table(result) -> str:
     lines = [f"continuum bump course: {result['duration_s']:g} s at {result['speed_m_s']:.4g} m/s, "
              f"{result['modes']} modes, polygonal action at {result['polygonal_frequency_hz']:.4g} Hz",
              "span     peak_m      rms_m   dynamic_tension_peak_n"]
-    for s in "12345":
+    for s in LAYOUT.span_keys:
         lines.append(f"{s:>4s} {result['peak_m'][s]:10.4g} {result['rms_m'][s]:10.4g} "
                      f"{result['dynamic_tension_peak_n'][s]:24.6g}")
     return "\n".join(lines)
 
 
 def plot(result, args):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
 
     t = np.array(result["time_s"])
     v3 = np.array(result["midspan_transverse_m"]["3"])
@@ -92,7 +92,7 @@ def plot(result, args):
     axes[0].plot(t, result["roadarm_rear_rad"], label="rear roadarm")
     axes[0].set_ylabel("roadarm angle (rad)")
     axes[0].legend(fontsize=8)
-    for s in "12345":
+    for s in LAYOUT.span_keys:
         axes[1].plot(t, np.array(result["midspan_transverse_m"][s]) * 100, lw=0.6, label=f"span {s}")
     axes[1].set_ylabel("mid-span transverse (cm)")
     axes[1].legend(ncol=5, fontsize=8)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from continuum.shared.errors import TrackvibError, check_band, check_int, check_nonnegative, check_positive, check_range
+from continuum.shared.layout import LAYOUT
 
 CIRCUIT_FMAX_HZ = 20.0  # contract default (shared/notes/cli.md)
 
@@ -116,7 +117,7 @@ def frf_table(result: dict) -> str:
     lines = [f"multibody circuit FRF: {result['input']} {result['direction']}, amplitude {result['amplitude_m']:g} m, "
              f"damping {result['damping']:g} (modal, all modes), {result['pitches']} pitches",
              "span  peak_midspan_m  at_hz  peak_dyn_tension_n  at_hz"]
-    for s in "12345":
+    for s in LAYOUT.span_keys:
         a = np.asarray(result["midspan_transverse_amplitude_m"][s])
         t = np.asarray(result["dynamic_tension_amplitude_n"][s])
         lines.append(f"{s:>4s}  {a.max():>14.5g}  {f[a.argmax()]:>5.2f}  {t.max():>18.6g}  {f[t.argmax()]:>5.2f}")
@@ -161,7 +162,7 @@ def plot_frf(result: dict, args=None):
     fig = Figure(figsize=(8, 6.5))
     ax1, ax2 = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2, sharex=None)
     f = result["frequency_hz"]
-    for s in "12345":
+    for s in LAYOUT.span_keys:
         ax1.semilogy(f, result["midspan_transverse_amplitude_m"][s], label=f"span {s}")
         ax2.semilogy(f, result["dynamic_tension_amplitude_n"][s], label=f"span {s}")
     ax1.set_ylabel("mid-span transverse amplitude (m)")

@@ -15,14 +15,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from comparisons import cases
 from continuum.shared.errors import TrackvibError, check_choice, check_int
+from continuum.shared.layout import LAYOUT
+from continuum.shared.params import load_test_span_meta
 
-DEFAULT_FMAX_HZ = {"circuit": 14.0, "test-span": 140.0}
+#: Default band tops, Hz: Fig 8 (14 Hz) and the test-span measurement band (140 Hz), from data/.
+DEFAULT_FMAX_HZ = {"circuit": cases.fig8().frequency_max_hz,
+                   "test-span": float(load_test_span_meta()["frequency_band_max_hz"])}
 DEFAULT_INPUT = {"circuit": "front-roadwheel", "test-span": "actuator"}
 
 
 def _spanmap(array_f_by_5) -> dict:
-    return {str(i + 1): [float(x) for x in array_f_by_5[:, i]] for i in range(5)}
+    return LAYOUT.span_map([float(x) for x in array_f_by_5[:, i]] for i in range(LAYOUT.n_spans))
 
 
 def run(args) -> dict:
@@ -100,7 +105,7 @@ def table(result) -> str:
     lines = [f"continuum circuit FRF: {result['amplitude_m']:g} m {result['direction']} at the {result['input']}, "
              f"{result['modes']} modes, damping {result['damping']:g}",
              "span  peak mid-span amplitude (m)  at (Hz)   peak dynamic tension (N)  at (Hz)"]
-    for s in "12345":
+    for s in LAYOUT.span_keys:
         v = np.array(result["midspan_transverse_amplitude_m"][s])
         t = np.array(result["dynamic_tension_amplitude_n"][s])
         lines.append(f"{s:>4s}  {v.max():27.4g}  {f[v.argmax()]:7.3f}   {t.max():24.4g}  {f[t.argmax()]:7.3f}")
@@ -108,9 +113,8 @@ def table(result) -> str:
 
 
 def plot(result, args):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
 
     f = result["frequency_hz"]
     if result["case"] == "test-span":
@@ -124,7 +128,7 @@ def plot(result, args):
         fig.tight_layout()
         return fig
     fig, axes = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
-    for s in "12345":
+    for s in LAYOUT.span_keys:
         axes[0].plot(f, np.array(result["midspan_transverse_amplitude_m"][s]) * 100, label=f"span {s}")
         axes[1].plot(f, np.array(result["dynamic_tension_amplitude_n"][s]) / 1e3, label=f"span {s}")
     for fm in result["mode_frequencies_hz"]:

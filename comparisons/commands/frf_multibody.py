@@ -70,9 +70,8 @@ def plot(result, args):
         if not hasattr(mod, "plot_frf"):
             raise TrackvibError("--plot is not available for frf --model multibody --case circuit")
         return mod.plot_frf(result, args)
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
     fig, axes = plt.subplots(2, 1, figsize=(6.5, 5.5), sharex=True)
     f = np.asarray(result["frequency_hz"])
     for ax, key, name in ((axes[0], "accelerance_transverse_m_s2_per_n", "transverse"),

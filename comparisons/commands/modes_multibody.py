@@ -6,8 +6,6 @@ checked, modes about the sagged state below ``--fmax`` (default 150 Hz), classif
 """
 from __future__ import annotations
 
-import importlib
-
 from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive
 from continuum.shared.params import load_test_span_meta
 
@@ -15,13 +13,9 @@ TEST_SPAN_FMAX_HZ = 150.0  # contract default (shared/notes/cli.md)
 
 
 def circuit_command():
-    """The circuit engineer's command module, or a TrackvibError if it has not landed."""
-    try:
-        return importlib.import_module("comparisons.commands.circuit_multibody")
-    except ModuleNotFoundError as exc:
-        if exc.name == "comparisons.commands.circuit_multibody":
-            raise TrackvibError("multibody circuit not available yet") from None
-        raise
+    """The command module of the multibody circuit (:mod:`comparisons.commands.circuit_multibody`)."""
+    from comparisons.commands import circuit_multibody
+    return circuit_multibody
 
 
 def test_span_inputs(args) -> dict:
@@ -98,9 +92,8 @@ def plot(result, args):
         if not hasattr(mod, "plot_modes"):
             raise TrackvibError("--plot is not available for modes --model multibody --case circuit")
         return mod.plot_modes(result, args)
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
     n = len(result["frequencies_hz"])
     fig, axes = plt.subplots(max(n, 1), 1, figsize=(6, 1.2 + 1.1 * max(n, 1)), sharex=True, squeeze=False)
     x = result["pin_x_m"]

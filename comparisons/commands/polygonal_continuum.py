@@ -10,14 +10,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from comparisons import cases
 from continuum.shared.errors import check_int
+from continuum.shared.layout import LAYOUT
 
-DEFAULT_POINTS = 281
+#: Default speed points of the Fig 9 sweep (281, data/excitations.toml).
+DEFAULT_POINTS = cases.fig9_points("continuum")
 PITCH_BAND = 0.02
 
 
 def _spanmap(a) -> dict:
-    return {str(i + 1): [float(x) for x in a[:, i]] for i in range(5)}
+    return LAYOUT.span_map([float(x) for x in a[:, i]] for i in range(LAYOUT.n_spans))
 
 
 def run(args) -> dict:
@@ -52,20 +55,19 @@ def table(result) -> str:
     lines = [f"continuum polygonal action, {result['modes']} modes, damping {result['damping']:g}, "
              f"pitch {result['pitch_length_m']:g} m (band +-{result['pitch_band_fraction'] * 100:g} %)",
              "span  peak amplitude (m)  at (mph)   band max (m)"]
-    for s in "12345":
+    for s in LAYOUT.span_keys:
         a = np.array(result["midspan_transverse_amplitude_m"][s])
         lines.append(f"{s:>4s}  {a.max():18.4g}  {v[a.argmax()]:8.3f}   {max(result['pitch_band_max_m'][s]):12.4g}")
     return "\n".join(lines)
 
 
 def plot(result, args):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
 
     v = np.array(result["speed_mph"])
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for s in "12345":
+    for s in LAYOUT.span_keys:
         line, = ax.plot(v, np.array(result["midspan_transverse_amplitude_m"][s]) * 100, label=f"span {s}")
         ax.fill_between(v, np.array(result["pitch_band_min_m"][s]) * 100, np.array(result["pitch_band_max_m"][s]) * 100,
                         color=line.get_color(), alpha=0.2, lw=0)

@@ -342,9 +342,8 @@ def envelope(df, families, tension_n, edges=ENVELOPE_EDGES):
 
 
 def _figure(df, families, base, claim_ratio, claim_error):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
     grid = np.geomspace(1.0, max(80.0, float(df["lambda_over_pitch"].max())), 600)

@@ -156,12 +156,9 @@ def _refinement_case(pitches):
 
 
 def run(ctx):
-    from comparisons.report import StudyResult
-    try:
-        from multibody import circuit as mc
-    except ImportError as exc:
-        return StudyResult.unavailable(KEY, TITLE, f"multibody circuit not available ({exc})")
     from comparisons import cases
+    from comparisons.report import StudyResult
+    from multibody import circuit as mc
     from continuum.shared.sweep import run_cases
     from continuum.modes import circuit_modes
 
@@ -269,9 +266,8 @@ def _json_row(r: dict) -> dict:
 
 
 def _figure(df):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     mb = df["multibody_hz"]
     for label, marker in (("continuum", "o"), ("continuum_dynamic", "s"), ("continuum_equivalent", "^"),

@@ -46,33 +46,41 @@ from __future__ import annotations
 
 import numpy as np
 
+from comparisons import cases
 from continuum.shared import metrics, params
+from continuum.shared.layout import LAYOUT
 from continuum.shared.errors import TrackvibError
 
 KEY = "forced"
 TITLE = "Forced response: Fig 8 harmonic, Fig 9 polygonal, Fig 11 bump course (continuum vs multibody)"
 
+# The study's settings: canonical excitations and grids of comparisons.cases (data/excitations.toml,
+# data/track.toml).  Module constants so that tests can shorten them (monkeypatch).
 #: Relative error defining the massless-track bandwidth (paper: "< 3 Hz").
-MASSLESS_TOLERANCE = 0.10
+MASSLESS_TOLERANCE = cases.massless_tolerance()
 #: Paper's bound on the massless-track bandwidth, Hz (sec 5: massless models "below about 3 Hz").
-PAPER_MASSLESS_BANDWIDTH_HZ = 3.0
+PAPER_MASSLESS_BANDWIDTH_HZ = cases.massless_paper_bandwidth_hz()
 #: Retained continuum modes of this study (the paper's 8 modes up to ~12 Hz; the CLI default).
-CONTINUUM_MODES = 8
-FIG8_POINTS = {True: 281, False: 1401}
-FIG9_POINTS = {True: 131, False: 651}
-FIG9_SPEED_MIN_MPH = 0.5
+CONTINUUM_MODES = cases.continuum_modes()
+#: Modal damping ratio of both models (the paper's 5 %).
+MODAL_DAMPING = cases.modal_damping_ratio()
+FIG8_POINTS = {True: cases.fig8_points(quick=True), False: cases.fig8_points(quick=False)}
+FIG9_POINTS = {True: cases.fig9_study_points(quick=True), False: cases.fig9_study_points(quick=False)}
+FIG9_SPEED_MIN_MPH = cases.fig9_study_speed_min_mph()
 BAND_SAMPLES = {True: 9, False: 21}
-#: Bump-course duration of the continuum run, s (quick: a shorter course, same obstacles).
-BUMP_DURATION_S = {True: 20.0, False: None}
+#: Bump-course duration of the continuum run, s (quick: a shorter course, same obstacles; None: the
+#: whole course).
+BUMP_DURATION_S = {True: cases.bump_duration_s(quick=True), False: None}
 #: Vehicle / continuum time-response sampling, Hz.
-BUMP_RATE_HZ = 1000.0
+BUMP_RATE_HZ = cases.bump_time_response_rate_hz()
 #: Multibody running-track bump window (seconds of the course; None = the whole course) and
 #: steady lead-in.  The full report runs the whole 90 s course (~5 min of one worker).
 BUMP_MULTIBODY_WINDOW_S = None
 #: Multibody running-track speed sweep of Fig 9 (full report), mph, beside the five span-resonance
 #: speeds.
-FIG9_MULTIBODY_SWEEP_MPH = tuple(float(v) for v in np.linspace(0.5, 7.0, 8))
-SPANS = (1, 2, 3, 4, 5)
+FIG9_MULTIBODY_SWEEP_MPH = cases.fig9_multibody_sweep_mph()
+#: Span numbers 1 .. n of the loop layout (data/layout.toml).
+SPANS = LAYOUT.spans
 
 
 # ============================================================================= small numerics
@@ -114,12 +122,10 @@ def multibody_frf_case(case: dict) -> dict:
         of input), ``modes_hz``, ``kinds``, ``dominant_span`` (modes below 20 Hz),
         ``static_tension_n`` (5,), ``pitches``.  On failure ``{"error": message}``.
     """
-    try:
-        from multibody import circuit as cc
-        from multibody import circuit_response as cr
-        from multibody import linear as li
-    except ImportError as exc:
-        return {"error": f"multibody circuit not available ({exc})"}
+    from multibody import circuit as cc
+    from multibody import circuit_response as cr
+    from multibody import linear as li
+
     try:
         f = np.asarray(case["frequencies_hz"], float)
         model = cc.build_circuit(cc.CircuitOptions(bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad")))
@@ -144,7 +150,7 @@ def _key(case: dict):
     return tuple(sorted((k, tuple(v) if isinstance(v, (list, tuple, np.ndarray)) else v) for k, v in case.items()))
 
 
-def multibody_frf_case_spec(frequencies_hz, input="front-roadwheel", direction="longitudinal", damping=0.05,
+def multibody_frf_case_spec(frequencies_hz, input="front-roadwheel", direction="longitudinal", damping=MODAL_DAMPING,
                             bending_stiffness_nm_per_rad=None) -> dict:
     """Picklable description of one multibody FRF case (see :func:`multibody_frf_case`)."""
     return {"input": input, "direction": direction, "frequencies_hz": [float(x) for x in frequencies_hz],
@@ -280,14 +286,11 @@ _HIST_CACHE: dict = {}
 def bump_histories(duration_s=None, speed_mph=None):
     """Vehicle roadarm histories of the bump course (cached per duration and speed).
 
-    Returns :class:`multibody.vehicle.RoadarmHistories` sampled at ``BUMP_RATE_HZ``; raises
-    TrackvibError when the vehicle model is not available.
+    Returns :class:`multibody.vehicle.RoadarmHistories` sampled at ``BUMP_RATE_HZ``.
     """
     import dataclasses
-    try:
-        from multibody.vehicle import roadarm_histories
-    except ImportError as exc:
-        raise TrackvibError(f"bump-course vehicle model not available ({exc})") from None
+
+    from multibody.vehicle import roadarm_histories
     course = params.load_bump_course()
     if speed_mph is not None:
         course = dataclasses.replace(course, speed_mph=float(speed_mph))
@@ -298,7 +301,7 @@ def bump_histories(duration_s=None, speed_mph=None):
     return _HIST_CACHE[key]
 
 
-def continuum_bump(circuit, hist, modes=CONTINUUM_MODES, damping=0.05, sites=None, model=None):
+def continuum_bump(circuit, hist, modes=CONTINUUM_MODES, damping=MODAL_DAMPING, sites=None, model=None):
     """Continuum response to roadarm histories (+ polygonal action at the course speed)."""
     from continuum import forcing
     return forcing.roadarm_time_response(
@@ -320,15 +323,15 @@ def truncated_histories(hist, duration_s):
 
 # ============================================================================= the study
 def fig8_frequencies(quick: bool) -> np.ndarray:
-    fig8 = params.load_fig8()
-    return np.linspace(fig8.frequency_min_hz, fig8.frequency_max_hz, FIG8_POINTS[bool(quick)])
+    """The Fig 8 grid of this study, Hz: the canonical grid with ``FIG8_POINTS[quick]`` points."""
+    return cases.fig8_frequencies_hz(FIG8_POINTS[bool(quick)])
 
 
 def _fig8(ctx, circuit, zeta):
     """Fig 8 data: continuum, massless and (if available) multibody complex responses."""
     from continuum import forcing, massless
 
-    fig8 = params.load_fig8()
+    fig8 = cases.fig8()
     f = fig8_frequencies(ctx.quick)
     amp = fig8.amplitude_m
     cont = forcing.harmonic_response(circuit, f, "front-roadwheel", "longitudinal", amp, CONTINUUM_MODES, zeta)
@@ -525,8 +528,8 @@ def _bump_rows(hist, cont, mb_bump):
     return rows
 
 
-#: Fig 11 claim: the span-3 response energy lies below this frequency (sec 4.4.3).
-BUMP_ENERGY_SPLIT_HZ = 5.0
+#: Fig 11 claim: the span-3 response energy lies below this frequency, Hz (sec 4.4.3).
+BUMP_ENERGY_SPLIT_HZ = cases.bump_energy_split_hz()
 
 
 def _span3_peak(rows_b) -> dict:
@@ -764,9 +767,8 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
 
 # ============================================================================= figures
 def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
     return plt
 
 

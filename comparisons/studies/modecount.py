@@ -30,8 +30,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.shared import params
+from continuum.shared import metrics, params
 from continuum.shared.errors import TrackvibError
+from continuum.shared.layout import LAYOUT
 
 KEY = "modecount"
 TITLE = "Mode count: continuum error vs retained modes; when do two modes suffice"
@@ -43,7 +44,8 @@ POLYGONAL_BANDS_MPH = ((0.5, 2.0), (2.0, 4.0), (4.0, 7.0))
 POLYGONAL_POINTS = {True: 141, False: 561}
 #: Bump-course speeds as fractions of the course speed.
 BUMP_SPEED_FACTORS = {True: (1.0,), False: (0.5, 1.0)}
-SPANS = (1, 2, 3, 4, 5)
+#: Span numbers 1 .. n of the loop layout (data/layout.toml).
+SPANS = LAYOUT.spans
 
 
 def mode_counts(circuit) -> tuple:
@@ -56,12 +58,12 @@ def mode_counts(circuit) -> tuple:
 def peak_rms(amplitude, axis=0):
     """Peak and RMS of |amplitude| along ``axis``."""
     a = np.abs(np.asarray(amplitude))
-    return a.max(axis=axis), np.sqrt(np.mean(a ** 2, axis=axis))
+    return a.max(axis=axis), metrics.rms(a, axis=axis)
 
 
 def _errors(n_peak, n_rms, ref_peak, ref_rms):
-    return (float(n_peak / ref_peak - 1.0) if ref_peak > 0 else float("nan"),
-            float(n_rms / ref_rms - 1.0) if ref_rms > 0 else float("nan"))
+    """Relative errors (model - reference) / reference of the peak and the RMS."""
+    return metrics.relative_error(n_peak, ref_peak), metrics.relative_error(n_rms, ref_rms)
 
 
 # ----------------------------------------------------------------------------- harmonic
@@ -336,9 +338,8 @@ def _findings(df, two, need, counts, n20, n_all, notes):
 
 
 def _figure(df, counts):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
 
     inputs = list(dict.fromkeys(df["input"]))
     fig, axes = plt.subplots(1, len(inputs), figsize=(4.0 * len(inputs), 4.2), sharey=True, squeeze=False)

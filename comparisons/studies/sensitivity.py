@@ -37,8 +37,10 @@ import math
 
 import numpy as np
 
+from comparisons import cases
 from continuum.shared import params
 from continuum.shared.errors import TrackvibError
+from continuum.shared.metrics import json_clean, refined_peak
 
 KEY = "sensitivity"
 TITLE = "Sensitivity of the headline numbers to the inferred inputs (tornado)"
@@ -51,7 +53,7 @@ DAMPING_RANGE = (0.03, 0.07)
 FIG8_PEAK_BAND_HZ = (3.0, 4.4)
 FIG8_PEAK_POINTS = 281
 FIG9_POINTS = {True: 261, False: 651}
-CONTINUUM_MODES = 8
+CONTINUUM_MODES = cases.continuum_modes()
 NOT_IN_MODEL = "does not enter"
 
 
@@ -62,13 +64,10 @@ def multibody_circuit_case(case: dict) -> dict:
     Module-level and picklable; the exudyn model is built here.  Returns ``fundamental_hz``,
     ``span3_peak_m`` {damping: m}, or ``{"error": message}``.
     """
-    from comparisons.studies.forced import refined_peak
-    try:
-        from multibody import circuit as cc
-        from multibody import circuit_response as cr
-        from multibody import linear as li
-    except ImportError as exc:
-        return {"error": f"multibody circuit not available ({exc})"}
+    from multibody import circuit as cc
+    from multibody import circuit_response as cr
+    from multibody import linear as li
+
     try:
         model = cc.build_circuit(cc.CircuitOptions(bending_stiffness_nm_per_rad=case["bending_stiffness_nm_per_rad"]))
         cc.solve_static(model)
@@ -115,11 +114,11 @@ def continuum_headlines(circuit, zeta, pitch_m, quick, hist=None) -> dict:
     Returns ``fundamental_hz``, ``fig8_span3_peak_m``, ``fig9_span5_peak_m`` and (with ``hist``)
     ``bump_span3_peak_m``.
     """
-    from comparisons.studies.forced import continuum_bump, refined_peak
+    from comparisons.studies.forced import continuum_bump
     from continuum import forcing
 
-    fig8 = params.load_fig8()
-    fig9 = params.load_fig9()
+    fig8 = cases.fig8()
+    fig9 = cases.fig9()
     model = forcing.model_for(circuit, CONTINUUM_MODES, zeta)
     f1 = float(model.frequencies_rad_s[0] / (2 * np.pi))
     f = np.linspace(*FIG8_PEAK_BAND_HZ, FIG8_PEAK_POINTS)
@@ -127,7 +126,7 @@ def continuum_headlines(circuit, zeta, pitch_m, quick, hist=None) -> dict:
     v3 = np.abs(model.frequency_response(f, "viscous")[:, 2, b]) * fig8.amplitude_m
     base_sites = forcing.polygonal_sites_from_geometry()
     sites = forcing.PolygonalSites(base_sites.radius_m, base_sites.distance_m, float(pitch_m))
-    v_mph = np.linspace(0.5, fig9.speed_max_mph, FIG9_POINTS[bool(quick)])
+    v_mph = np.linspace(cases.fig9_study_speed_min_mph(), fig9.speed_max_mph, FIG9_POINTS[bool(quick)])
     a5 = np.abs(model.harmonic_amplitudes(v_mph * params.MPH / pitch_m, forcing.polygonal_phasors(sites))[:, 4])
     out = {"fundamental_hz": f1, "fig8_span3_peak_m": refined_peak(f, v3)[1],
            "fig9_span5_peak_m": refined_peak(v_mph, a5)[1]}
@@ -154,54 +153,93 @@ def _row(inp, low, high, output, lo, nom, hi, model, note=""):
             "value_high": hi, "model": model, "note": note}
 
 
-def run(ctx):
-    import pandas as pd
+@dataclasses.dataclass
+class _Nominal:
+    """The nominal inputs of the study (data/ values and the identified k_t)."""
 
-    from comparisons.report import StudyResult
-    from comparisons.studies import forced
-    from continuum.shared.sweep import run_cases
+    circuit: object
+    zeta: float
+    pitch_m: float
+    span: object
+    kt_nm_per_rad: float
+    kt_identified_nm_per_rad: float
+    kt_source: str
+
+    @property
+    def span_length_m(self) -> float:
+        return self.span.span_length_m
+
+    @property
+    def span_lengths_m(self) -> tuple:
+        """(low, nominal, high) test-span lengths, m."""
+        L = self.span_length_m
+        return (1 - TEST_SPAN_FRACTION) * L, L, (1 + TEST_SPAN_FRACTION) * L
+
+    @property
+    def kt_labels(self) -> tuple:
+        return "0", f"{self.kt_identified_nm_per_rad:.4g} N m/rad"
+
+
+def _nominal(ctx) -> _Nominal:
+    """Step 1: the nominal parameter set."""
     from multibody.chain import load_bushing_defaults
 
     circuit = params.load_circuit()
-    zeta0 = circuit.modal_damping_ratio
-    pitch0 = circuit.track.pitch_length_m
-    span0 = params.load_test_span()
-    length0 = span0.span_length_m
-    kt0 = float(load_bushing_defaults()["bending_stiffness_nm_per_rad"])
     kt_id, kt_source = identified_bending_stiffness(ctx)
-    notes = []
-    hist = None
+    return _Nominal(circuit=circuit, zeta=circuit.modal_damping_ratio, pitch_m=circuit.track.pitch_length_m,
+                    span=params.load_test_span(),
+                    kt_nm_per_rad=float(load_bushing_defaults()["bending_stiffness_nm_per_rad"]),
+                    kt_identified_nm_per_rad=kt_id, kt_source=kt_source)
+
+
+def _bump_histories(ctx, notes):
+    """Step 2: the vehicle's bump-course histories (None, with a note, when not available)."""
+    from comparisons.studies import forced
     try:
-        hist = forced.bump_histories(forced.BUMP_DURATION_S[bool(ctx.quick)])
+        return forced.bump_histories(forced.BUMP_DURATION_S[bool(ctx.quick)])
     except TrackvibError as exc:
         notes.append(f"bump course: {exc}")
+        return None
 
-    # ---------------------------------------------------------------- exudyn cases (sweeper)
-    fig8 = params.load_fig8()
+
+def _exudyn_cases(ctx, nom: _Nominal) -> tuple:
+    """Step 3: the independent exudyn cases through the sweeper.
+
+    Returns (multibody circuit at k_t = 0, at the identified k_t, {(L, k_t): test-span errors}).
+    """
+    from continuum.shared.sweep import run_cases
+
+    fig8 = cases.fig8()
     circ_cases = [{"kind": "circuit", "bending_stiffness_nm_per_rad": kt, "band_hz": FIG8_PEAK_BAND_HZ,
                    "points": FIG8_PEAK_POINTS, "amplitude_m": fig8.amplitude_m,
-                   "dampings": (DAMPING_RANGE[0], zeta0, DAMPING_RANGE[1])} for kt in (0.0, kt_id)]
-    lengths = ((1 - TEST_SPAN_FRACTION) * length0, length0, (1 + TEST_SPAN_FRACTION) * length0)
-    span_cases = [{"kind": "test-span", "span_length_m": L, "bending_stiffness_nm_per_rad": kt0} for L in lengths]
-    span_cases.append({"kind": "test-span", "span_length_m": length0, "bending_stiffness_nm_per_rad": kt_id})
+                   "dampings": (DAMPING_RANGE[0], nom.zeta, DAMPING_RANGE[1])}
+                  for kt in (0.0, nom.kt_identified_nm_per_rad)]
+    length0, kt0 = nom.span_length_m, nom.kt_nm_per_rad
+    span_cases = [{"kind": "test-span", "span_length_m": L, "bending_stiffness_nm_per_rad": kt0}
+                  for L in nom.span_lengths_m]
+    span_cases.append({"kind": "test-span", "span_length_m": length0,
+                       "bending_stiffness_nm_per_rad": nom.kt_identified_nm_per_rad})
     if kt0 != 0.0:
         span_cases.append({"kind": "test-span", "span_length_m": length0, "bending_stiffness_nm_per_rad": 0.0})
     out = run_cases(dispatch, circ_cases + span_cases, ctx.sweeper, desc="sensitivity: exudyn cases")
-    mb_kt0, mb_ktid = out[0], out[1]
     ts = dict(zip([(c["span_length_m"], c["bending_stiffness_nm_per_rad"]) for c in span_cases], out[2:]))
+    return out[0], out[1], ts
 
-    # ---------------------------------------------------------------- continuum cases (in process)
-    nominal = continuum_headlines(circuit, zeta0, pitch0, ctx.quick, hist)
+
+def _continuum_rows(ctx, nom: _Nominal, hist) -> list:
+    """Step 4: continuum headlines at the nominal set and each input's low/high (in process)."""
+    circuit, zeta0, pitch0, quick = nom.circuit, nom.zeta, nom.pitch_m, ctx.quick
+    nominal = continuum_headlines(circuit, zeta0, pitch0, quick, hist)
     incl = np.asarray(circuit.span_inclinations_rad)
     d = math.radians(INCLINATION_DEG)
     c_lo = continuum_headlines(dataclasses.replace(circuit, span_inclinations_rad=tuple(incl - d)), zeta0, pitch0,
-                               ctx.quick, hist)
+                               quick, hist)
     c_hi = continuum_headlines(dataclasses.replace(circuit, span_inclinations_rad=tuple(incl + d)), zeta0, pitch0,
-                               ctx.quick, hist)
-    z_lo = continuum_headlines(circuit, DAMPING_RANGE[0], pitch0, ctx.quick, hist)
-    z_hi = continuum_headlines(circuit, DAMPING_RANGE[1], pitch0, ctx.quick, hist)
-    p_lo = continuum_headlines(circuit, zeta0, (1 - PITCH_FRACTION) * pitch0, ctx.quick, hist)
-    p_hi = continuum_headlines(circuit, zeta0, (1 + PITCH_FRACTION) * pitch0, ctx.quick, hist)
+                               quick, hist)
+    z_lo = continuum_headlines(circuit, DAMPING_RANGE[0], pitch0, quick, hist)
+    z_hi = continuum_headlines(circuit, DAMPING_RANGE[1], pitch0, quick, hist)
+    p_lo = continuum_headlines(circuit, zeta0, (1 - PITCH_FRACTION) * pitch0, quick, hist)
+    p_hi = continuum_headlines(circuit, zeta0, (1 + PITCH_FRACTION) * pitch0, quick, hist)
 
     rows = []
     names = {"fundamental_hz": "circuit fundamental (Hz)", "fig8_span3_peak_m": "Fig 8 span-3 peak (m)",
@@ -217,63 +255,101 @@ def run(ctx):
                          NOT_IN_MODEL + " (undamped natural frequency)" if key == "fundamental_hz" else ""))
         rows.append(_row("pitch length", *pitch_lbl, label, p_lo[key], nominal[key], p_hi[key], "continuum",
                          NOT_IN_MODEL if key in ("fundamental_hz", "fig8_span3_peak_m") else ""))
-    kt_lbl = ("0", f"{kt_id:.4g} N m/rad")
-    if "error" not in mb_kt0 and "error" not in mb_ktid:
-        mb_nom = mb_kt0 if kt0 == 0.0 else None
-        if mb_nom is None:
-            notes.append("data/ k_t is not 0: the multibody nominal column is the k_t = 0 case")
-            mb_nom = mb_kt0
-        rows.append(_row("bushing bending k_t", *kt_lbl, "circuit fundamental (Hz)", mb_kt0["fundamental_hz"],
-                         mb_nom["fundamental_hz"], mb_ktid["fundamental_hz"], "multibody"))
-        rows.append(_row("modal damping", *damp_lbl, "circuit fundamental (Hz)", mb_nom["fundamental_hz"],
-                         mb_nom["fundamental_hz"], mb_nom["fundamental_hz"], "multibody",
-                         NOT_IN_MODEL + " (undamped natural frequency)"))
-        pk0, pki = mb_kt0["span3_peak_m"], mb_ktid["span3_peak_m"]
-        rows.append(_row("bushing bending k_t", *kt_lbl, "Fig 8 span-3 peak (m)", pk0[zeta0], mb_nom["span3_peak_m"][zeta0],
-                         pki[zeta0], "multibody"))
-        rows.append(_row("modal damping", *damp_lbl, "Fig 8 span-3 peak (m)", mb_nom["span3_peak_m"][DAMPING_RANGE[0]],
-                         mb_nom["span3_peak_m"][zeta0], mb_nom["span3_peak_m"][DAMPING_RANGE[1]], "multibody"))
-    else:
+    return rows
+
+
+def _multibody_rows(nom: _Nominal, mb_kt0, mb_ktid, notes) -> list:
+    """Step 5: multibody circuit rows (k_t and damping)."""
+    if "error" in mb_kt0 or "error" in mb_ktid:
         notes.append("multibody circuit: " + (mb_kt0.get("error") or mb_ktid.get("error")))
-    # test-span errors
+        return []
+    zeta0 = nom.zeta
+    kt_lbl = nom.kt_labels
+    damp_lbl = (f"{DAMPING_RANGE[0]:g}", f"{DAMPING_RANGE[1]:g}")
+    mb_nom = mb_kt0 if nom.kt_nm_per_rad == 0.0 else None
+    if mb_nom is None:
+        notes.append("data/ k_t is not 0: the multibody nominal column is the k_t = 0 case")
+        mb_nom = mb_kt0
+    pk0, pki = mb_kt0["span3_peak_m"], mb_ktid["span3_peak_m"]
+    return [
+        _row("bushing bending k_t", *kt_lbl, "circuit fundamental (Hz)", mb_kt0["fundamental_hz"],
+             mb_nom["fundamental_hz"], mb_ktid["fundamental_hz"], "multibody"),
+        _row("modal damping", *damp_lbl, "circuit fundamental (Hz)", mb_nom["fundamental_hz"],
+             mb_nom["fundamental_hz"], mb_nom["fundamental_hz"], "multibody",
+             NOT_IN_MODEL + " (undamped natural frequency)"),
+        _row("bushing bending k_t", *kt_lbl, "Fig 8 span-3 peak (m)", pk0[zeta0], mb_nom["span3_peak_m"][zeta0],
+             pki[zeta0], "multibody"),
+        _row("modal damping", *damp_lbl, "Fig 8 span-3 peak (m)", mb_nom["span3_peak_m"][DAMPING_RANGE[0]],
+             mb_nom["span3_peak_m"][zeta0], mb_nom["span3_peak_m"][DAMPING_RANGE[1]], "multibody"),
+    ]
+
+
+def _test_span_rows(nom: _Nominal, ts) -> list:
+    """Step 6: test-span error rows (span length and k_t)."""
+    length0, kt0, kt_id = nom.span_length_m, nom.kt_nm_per_rad, nom.kt_identified_nm_per_rad
+    lengths = nom.span_lengths_m
     nom_ts = ts[(length0, kt0)]
     lo_ts = ts[(lengths[0], kt0)]
     hi_ts = ts[(lengths[2], kt0)]
     kt_lo_ts = ts[(length0, 0.0)] if (length0, 0.0) in ts else nom_ts
     kt_hi_ts = ts[(length0, kt_id)]
     len_lbl = (f"{lengths[0]:.4g} m", f"{lengths[2]:.4g} m")
+    rows = []
     for n in range(4):
         out_name = f"test-span f{n + 1} error e (continuum/multibody - 1)"
         rows.append(_row("test-span length", *len_lbl, out_name, lo_ts["error"][n], nom_ts["error"][n],
                          hi_ts["error"][n], "both"))
-        rows.append(_row("bushing bending k_t", *kt_lbl, out_name, kt_lo_ts["error"][n], nom_ts["error"][n],
+        rows.append(_row("bushing bending k_t", *nom.kt_labels, out_name, kt_lo_ts["error"][n], nom_ts["error"][n],
                          kt_hi_ts["error"][n], "both"))
-    # dispersion-law crossing
+    return rows
+
+
+def _dispersion_law_rows(nom: _Nominal) -> list:
+    """Step 7: the dispersion law's lambda/L_pitch crossing (k_t and pitch)."""
     from comparisons import dispersion_law as dl
-    t_span = span0.static_tension_n
-    p_ts = length0 / span0.pitches
+    kt0, kt_id = nom.kt_nm_per_rad, nom.kt_identified_nm_per_rad
+    t_span = nom.span.static_tension_n
+    p_ts = nom.span_length_m / nom.span.pitches
 
     def law(pitch, kt):
         return dl.predicted_crossing_ratio(0.10, t_span, pitch, kt)
 
     lam_nom = law(p_ts, kt0)
-    rows.append(_row("bushing bending k_t", *kt_lbl, "lambda/L_pitch at 10 % error (dispersion law)", law(p_ts, 0.0),
-                     lam_nom, law(p_ts, kt_id), "law"))
     p_lbl = (f"{(1 - PITCH_FRACTION) * p_ts:.4g} m", f"{(1 + PITCH_FRACTION) * p_ts:.4g} m")
-    rows.append(_row("pitch length", *p_lbl, "lambda/L_pitch at 10 % error (dispersion law)",
-                     law((1 - PITCH_FRACTION) * p_ts, kt0), lam_nom, law((1 + PITCH_FRACTION) * p_ts, kt0), "law",
-                     NOT_IN_MODEL + " (at k_t = 0 the law depends on lambda/L_pitch only)" if kt0 == 0.0 else ""))
-    rows.append(_row("pitch length", *p_lbl, "lambda/L_pitch at 10 % error (dispersion law, identified k_t)",
-                     law((1 - PITCH_FRACTION) * p_ts, kt_id), law(p_ts, kt_id), law((1 + PITCH_FRACTION) * p_ts, kt_id),
-                     "law"))
+    return [
+        _row("bushing bending k_t", *nom.kt_labels, "lambda/L_pitch at 10 % error (dispersion law)", law(p_ts, 0.0),
+             lam_nom, law(p_ts, kt_id), "law"),
+        _row("pitch length", *p_lbl, "lambda/L_pitch at 10 % error (dispersion law)",
+             law((1 - PITCH_FRACTION) * p_ts, kt0), lam_nom, law((1 + PITCH_FRACTION) * p_ts, kt0), "law",
+             NOT_IN_MODEL + " (at k_t = 0 the law depends on lambda/L_pitch only)" if kt0 == 0.0 else ""),
+        _row("pitch length", *p_lbl, "lambda/L_pitch at 10 % error (dispersion law, identified k_t)",
+             law((1 - PITCH_FRACTION) * p_ts, kt_id), law(p_ts, kt_id), law((1 + PITCH_FRACTION) * p_ts, kt_id),
+             "law"),
+    ]
+
+
+def run(ctx):
+    """The tornado: nominal set, bump histories, exudyn cases, then one row block per model."""
+    import pandas as pd
+
+    from comparisons.report import StudyResult
+
+    notes = []
+    nom = _nominal(ctx)
+    hist = _bump_histories(ctx, notes)
+    mb_kt0, mb_ktid, ts = _exudyn_cases(ctx, nom)
+    rows = (_continuum_rows(ctx, nom, hist) + _multibody_rows(nom, mb_kt0, mb_ktid, notes)
+            + _test_span_rows(nom, ts) + _dispersion_law_rows(nom))
     df = pd.DataFrame(rows)
     df["swing"] = df.apply(_swing, axis=1)
-    findings = _findings(df, kt_id, kt_source, notes, hist)
+    findings = _findings(df, nom.kt_identified_nm_per_rad, nom.kt_source, notes, hist)
     results = {"sensitivity": _records(df[["input", "low", "high", "output", "value_low", "value_nominal",
                                           "value_high"]]),
-               "sensitivity_details": {"bending_stiffness_identified_nm_per_rad": kt_id, "bending_stiffness_source": kt_source,
-                                       "bending_stiffness_nominal_nm_per_rad": kt0, "pitch_length_m": pitch0,
-                                       "test_span_length_m": length0, "notes": notes,
+               "sensitivity_details": {"bending_stiffness_identified_nm_per_rad": nom.kt_identified_nm_per_rad,
+                                       "bending_stiffness_source": nom.kt_source,
+                                       "bending_stiffness_nominal_nm_per_rad": nom.kt_nm_per_rad,
+                                       "pitch_length_m": nom.pitch_m,
+                                       "test_span_length_m": nom.span_length_m, "notes": notes,
                                        "bump_duration_s": None if hist is None else float(hist.time_s[-1])}}
     return StudyResult(KEY, TITLE, findings=findings, tables={"tornado": df.drop(columns=["swing"])},
                        figures={"tornado": _figure(df)}, results=results)
@@ -294,11 +370,8 @@ def _swing(r) -> float:
 
 
 def _records(df):
-    out = []
-    for rec in df.to_dict("records"):
-        out.append({k: (float(v) if isinstance(v, (float, np.floating)) and np.isfinite(v) else
-                        (None if isinstance(v, (float, np.floating)) else v)) for k, v in rec.items()})
-    return out
+    """A DataFrame's rows as strict-JSON records."""
+    return json_clean(df.to_dict("records"))
 
 
 def _findings(df, kt_id, kt_source, notes, hist):
@@ -336,9 +409,8 @@ def _findings(df, kt_id, kt_source, notes, hist):
 
 
 def _figure(df):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
 
     d = df[df["note"] == ""].copy()
     err = d[d["output"].map(_is_error_output)].sort_values("swing")

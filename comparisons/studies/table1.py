@@ -22,7 +22,8 @@
 * **Fig 5 analogue**: accelerance per load-cell force of the multibody span (actuator along the
   chord, 2 % modal damping), k_t = 0 and identified; its peaks beside the zeros/maxima of the
   load-cell force (which peak a "longitudinal mode" read from such a curve is).
-* **Tension sweep** 10-20 klbf (sec 3.1): f1-f4 of both models and their ratio (discreteness
+* **Tension sweep** over the tested range of ``data/test_span.toml`` (sec 3.1: 10 000-20 000 lbs,
+  44 545-89 091 N in the paper's SI): f1-f4 of both models and their ratio (discreteness
   factor) at each tension.
 
 Results keys: ``table1`` (rows), ``identified_bending_stiffness_nm_per_rad``,
@@ -38,9 +39,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from comparisons import cases
 from continuum.shared import params
 from continuum.shared.errors import TrackvibError, check_nonnegative, check_positive
-from continuum.shared.metrics import json_clean
+from continuum.shared.metrics import json_clean, relative_error
 from continuum.shared.tables import Table, table
 
 KEY = "table1"
@@ -392,12 +394,11 @@ def anomalies(continuum_hz, multibody_hz) -> list:
 
 # ----------------------------------------------------------------------------- the study
 
-#: Fig 5 analogue: frequency grid (Hz) and modal damping of the accelerance, and the tension sweep
-#: (sec 3.1: the span was tested at 10-20 klbf = 44.5-89.0 kN).
+#: Fig 5 analogue: frequency grid (Hz) and modal damping of the accelerance.  The tension sweep
+#: (sec 3.1: the span was tested at 10 000-20 000 lbs) is :func:`comparisons.cases.tension_sweep_n`
+#: (the range of data/test_span.toml, 44 545-89 091 N).
 FIG5_FREQUENCIES_HZ = (1.0, 160.0, 3181)
 FIG5_DAMPING = 0.02
-TENSION_SWEEP_KLBF = (10.0, 12.5, 15.0, 17.5, 20.0)
-LBF_N = 4.4482216152605
 
 
 def fig5_accelerance(span_length_m: float, bending_stiffness_nm_per_rad: float = 0.0) -> dict:
@@ -440,8 +441,8 @@ def tension_sweep_rows(span_length_m: float) -> list:
         return [float(v) for v, k in zip(m.frequencies_hz, m.kind) if k == "transverse"][:N_TRANSVERSE]
 
     rows = []
-    for r in tension_sweep([k * 1000 * LBF_N for k in TENSION_SWEEP_KLBF], 150.0, continuum,
-                           span_length_m=span_length_m):
+    tensions = [float(t) for t in cases.tension_sweep_n()]
+    for r in tension_sweep(tensions, cases.tension_sweep_fmax_hz(), continuum, span_length_m=span_length_m):
         tr = [v for v, k in zip(r["frequencies_hz"], r["kind"]) if k == "transverse"][:N_TRANSVERSE]
         lo = next((v for v, k in zip(r["frequencies_hz"], r["kind"]) if k == "longitudinal"), float("nan"))
         row = {"tension_n": r["tension_n"], "static_tension_n": r["static_tension_n"], "longitudinal_hz": lo}
@@ -454,9 +455,8 @@ def tension_sweep_rows(span_length_m: float) -> list:
 
 
 def _figure_fig5(acc0, acc_id, meas):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
 
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
     for acc, ls, lab in ((acc0, "-", "k_t = 0"), (acc_id, "--", "identified L, k_t")):
@@ -477,74 +477,92 @@ def _figure_fig5(acc0, acc_id, meas):
     return fig
 
 
-def run(ctx):
+@dataclass
+class _Fits:
+    """The identifications of the study (all on the multibody test span)."""
+
+    full: Identification               # L and k_t, assumed sigmas
+    kt_only: Identification            # k_t at the inferred L
+    length_only: Identification        # L with k_t = 0
+    tight: Identification              # L and k_t, tight longitudinal sigma
+    transverse_only: Identification    # L and k_t from f1-f4 alone
+    sigma_tight_hz: np.ndarray
+
+
+#: Mode labels (kind, mode number) in fit order.
+LABELS = [("transverse", i + 1) for i in range(N_TRANSVERSE)] + [("longitudinal", 1)]
+
+
+def _identifications(meas, sig, base, s) -> _Fits:
+    """Step 1: the joint fit and its variants (fixed L, k_t = 0, tight longitudinal sigma, transverse only)."""
+    sig_tight = sig.copy()
+    sig_tight[N_TRANSVERSE] = s["longitudinal_sigma_tight_hz"]
+    return _Fits(
+        full=identify(meas, sig, settings=s),
+        kt_only=identify(meas, sig, fit_length=False, span_length_m=base.span_length_m, settings=s),
+        length_only=identify(meas, sig, fit_bending=False, bending_stiffness_nm_per_rad=0.0, settings=s),
+        tight=identify(meas, sig_tight, settings=s),
+        transverse_only=identify(meas[:N_TRANSVERSE], sig[:N_TRANSVERSE], settings=s,
+                                 model=lambda length, kt: multibody_table1_hz(length, kt)[:N_TRANSVERSE]),
+        sigma_tight_hz=sig_tight)
+
+
+def _frequency_table(meas, sig, cont, mb0, fits: _Fits):
+    """Step 2: Table 1 three ways (measured, paper theory, continuum, multibody k_t = 0 and identified)."""
     import pandas as pd
-
-    from comparisons.report import StudyResult
-
-    try:
-        import multibody.test_span  # noqa: F401
-    except ImportError as exc:  # pragma: no cover - the multibody model is part of the package
-        return StudyResult.unavailable(KEY, TITLE, f"multibody test span not importable: {exc}")
-    s = load_identification_settings()
-    meas = measured_table1()
-    sig = measurement_sigmas(s)
-    base = _test_span()
     t1 = params.load_table1()
     theory = np.concatenate([t1[t1["kind"] == "transverse"].sort_values("mode")["paper_theory_hz"].to_numpy(float)[:4],
                              [float("nan")]])
-
-    cont, lsource = continuum_table1_hz()
-    mb0 = multibody_table1_hz(base.span_length_m, 0.0)
-    full = identify(meas, sig, settings=s)
-    kt_only = identify(meas, sig, fit_length=False, span_length_m=base.span_length_m, settings=s)
-    length_only = identify(meas, sig, fit_bending=False, bending_stiffness_nm_per_rad=0.0, settings=s)
-    sig_tight = sig.copy()
-    sig_tight[N_TRANSVERSE] = s["longitudinal_sigma_tight_hz"]
-    tight = identify(meas, sig_tight, settings=s)
-    mb_id = full.model_hz
-    cont_id, _ = continuum_table1_hz(full.span_length_m)
-
-    labels = [("transverse", i + 1) for i in range(N_TRANSVERSE)] + [("longitudinal", 1)]
+    mb_id = fits.full.model_hz
+    cont_id, _ = continuum_table1_hz(fits.full.span_length_m)
     rows = []
-    for j, (kind, mode) in enumerate(labels):
+    for j, (kind, mode) in enumerate(LABELS):
         rows.append({"mode": mode, "kind": kind, "measured_hz": meas[j], "paper_theory_hz": theory[j],
                      "continuum_hz": cont[j], "multibody_hz": mb0[j], "multibody_identified_hz": mb_id[j],
                      "continuum_identified_length_hz": cont_id[j],
-                     "continuum_error": cont[j] / meas[j] - 1, "multibody_error": mb0[j] / meas[j] - 1,
-                     "multibody_identified_error": mb_id[j] / meas[j] - 1,
+                     "continuum_error": relative_error(cont[j], meas[j]),
+                     "multibody_error": relative_error(mb0[j], meas[j]),
+                     "multibody_identified_error": relative_error(mb_id[j], meas[j]),
                      "sigma_hz": sig[j]})
-    table = pd.DataFrame(rows)
+    return pd.DataFrame(rows)
 
+
+def _fits_table(fits: _Fits):
+    """Step 3: one row per identification (estimates, intervals, chi2, residuals)."""
+    import pandas as pd
+    out = []
+    for name, f in (("L and k_t", fits.full), ("k_t at inferred L", fits.kt_only), ("L with k_t = 0", fits.length_only),
+                    (f"L and k_t, longitudinal sigma {fits.sigma_tight_hz[N_TRANSVERSE]:g} Hz", fits.tight)):
+        out.append({"fit": name, "span_length_m": f.span_length_m,
+                    "span_length_ci_low": f.ci.get("span_length_m", (np.nan, np.nan))[0],
+                    "span_length_ci_high": f.ci.get("span_length_m", (np.nan, np.nan))[1],
+                    "bending_stiffness_nm_per_rad": f.bending_stiffness_nm_per_rad,
+                    "kt_ci_low": f.ci.get("bending_stiffness_nm_per_rad", (np.nan, np.nan))[0],
+                    "kt_ci_high": f.ci.get("bending_stiffness_nm_per_rad", (np.nan, np.nan))[1],
+                    "chi2": f.chi2, "dof": f.dof,
+                    **{f"{k}_{m}_residual_hz": float(v) for (k, m), v in zip(LABELS, f.residual_hz)}})
+    return pd.DataFrame(out)
+
+
+def _profile(ctx, s, base, full, meas, sig):
+    """Step 4: k_t re-identified at fixed span lengths (through the sweeper); (lengths, DataFrame)."""
+    import pandas as pd
     n_prof = int(s["profile_points_quick"] if ctx.quick else s["profile_points"])
     lengths = np.linspace(s["profile_span_length_min_m"], s["profile_span_length_max_m"], n_prof)
     lengths = np.unique(np.round(np.concatenate([lengths, [base.span_length_m, full.span_length_m]]), 6))
-    profile = bending_stiffness_vs_length(lengths, meas, sig, ctx.sweeper, s)
-    prof_df = pd.DataFrame(profile)
+    return lengths, pd.DataFrame(bending_stiffness_vs_length(lengths, meas, sig, ctx.sweeper, s))
 
-    fits = []
-    for name, f in (("L and k_t", full), ("k_t at inferred L", kt_only), ("L with k_t = 0", length_only),
-                    (f"L and k_t, longitudinal sigma {sig_tight[N_TRANSVERSE]:g} Hz", tight)):
-        fits.append({"fit": name, "span_length_m": f.span_length_m,
-                     "span_length_ci_low": f.ci.get("span_length_m", (np.nan, np.nan))[0],
-                     "span_length_ci_high": f.ci.get("span_length_m", (np.nan, np.nan))[1],
-                     "bending_stiffness_nm_per_rad": f.bending_stiffness_nm_per_rad,
-                     "kt_ci_low": f.ci.get("bending_stiffness_nm_per_rad", (np.nan, np.nan))[0],
-                     "kt_ci_high": f.ci.get("bending_stiffness_nm_per_rad", (np.nan, np.nan))[1],
-                     "chi2": f.chi2, "dof": f.dof,
-                     **{f"{k}_{m}_residual_hz": float(v) for (k, m), v in zip(labels, f.residual_hz)}})
-    fits_df = pd.DataFrame(fits)
-    anom = anomalies(cont[:4], mb0[:4])
-    anom_df = pd.DataFrame(anom)
 
+def _identification_findings(base, meas, sig, cont, mb0, lsource, fits: _Fits, lengths, prof_df, anom) -> str:
+    """Step 5: the paragraph on discreteness, the identification and the anomalies."""
+    full, tight, transverse_only = fits.full, fits.tight, fits.transverse_only
+    sig_tight = fits.sigma_tight_hz
     ci_l = full.ci["span_length_m"]
     ci_k = full.ci["bending_stiffness_nm_per_rad"]
     pitch_id = full.span_length_m / base.pitches
     rod_length = math.sqrt(base.track.ea_n / base.track.density_kg_per_m) / (2 * meas[N_TRANSVERSE])
-    transverse_only = identify(meas[:N_TRANSVERSE], sig[:N_TRANSVERSE], settings=s,
-                               model=lambda length, kt: multibody_table1_hz(length, kt)[:N_TRANSVERSE])
     kt_free_length = transverse_only.span_length_m
-    findings = (
+    return (
         f"With k_t = 0 at the inferred span length {base.span_length_m:.4g} m the pinned chain gives "
         f"f1-f4 = {', '.join(f'{v:.2f}' for v in mb0[:4])} Hz against the measured "
         f"{', '.join(f'{v:.1f}' for v in meas[:4])} Hz and the continuum's {', '.join(f'{v:.2f}' for v in cont[:4])} Hz: "
@@ -576,18 +594,24 @@ def run(ctx):
         f"{100 * anom[2]['measured']:.1f} % of measured or {100 * anom[2]['paper_theory']:.1f} % of theory, not the stated "
         f"{anom[2]['quantity'].split('states ')[1].rstrip(')')}.")
 
-    acc0 = fig5_accelerance(base.span_length_m, 0.0)
-    acc_id = fig5_accelerance(full.span_length_m, full.bending_stiffness_nm_per_rad)
-    fig5_df = pd.DataFrame([{"model": lab, "transverse_peaks_hz": " ".join(f"{v:.2f}" for v in a["transverse_peaks_hz"]),
-                             "longitudinal_peaks_hz": " ".join(f"{v:.2f}" for v in a["longitudinal_peaks_hz"]),
-                             "load_cell_force_minima_hz": " ".join(f"{v:.2f}" for v in a["force_minima_hz"]),
-                             "load_cell_force_maxima_hz": " ".join(f"{v:.2f}" for v in a["force_maxima_hz"])}
-                            for lab, a in (("k_t = 0", acc0), ("identified", acc_id))])
-    sweep_df = pd.DataFrame(tension_sweep_rows(base.span_length_m))
+
+def _fig5_table(acc0, acc_id):
+    """Step 6: the Fig 5 analogue's peaks and load-cell force extrema as text columns."""
+    import pandas as pd
+    return pd.DataFrame([{"model": lab, "transverse_peaks_hz": " ".join(f"{v:.2f}" for v in a["transverse_peaks_hz"]),
+                          "longitudinal_peaks_hz": " ".join(f"{v:.2f}" for v in a["longitudinal_peaks_hz"]),
+                          "load_cell_force_minima_hz": " ".join(f"{v:.2f}" for v in a["force_minima_hz"]),
+                          "load_cell_force_maxima_hz": " ".join(f"{v:.2f}" for v in a["force_maxima_hz"])}
+                         for lab, a in (("k_t = 0", acc0), ("identified", acc_id))])
+
+
+def _fig5_sweep_findings(acc0, mb0, meas, sweep_df) -> str:
+    """Step 7: the paragraph on the Fig 5 analogue and the tension sweep."""
     disc = sweep_df[[f"discreteness_f{n + 1}" for n in range(N_TRANSVERSE)]].to_numpy()
     spread = float(np.max(disc.max(axis=0) - disc.min(axis=0)))
     high = [v for v in acc0["longitudinal_peaks_hz"] if v > 0.5 * mb0[4]]
-    findings += (
+    tensions = sweep_df["tension_n"].to_numpy()
+    return (
         f" Fig 5 analogue (accelerance per load-cell force, actuator along the chord, k_t = 0): the transverse "
         f"accelerance peaks at {', '.join(f'{v:.1f}' for v in acc0['transverse_peaks_hz'][:4])} Hz (the span's "
         f"transverse modes), but the longitudinal one peaks at {', '.join(f'{v:.1f}' for v in acc0['longitudinal_peaks_hz'])} Hz, "
@@ -596,12 +620,15 @@ def run(ctx):
         f"{mb0[4]:.1f} Hz is a maximum of the force and no peak of the accelerance; read from a Fig 5-type curve, "
         f"the measured {meas[N_TRANSVERSE]:.0f} Hz is therefore ambiguous"
         f"{f' (the nearest accelerance peak is {min(high, key=lambda v: abs(v - meas[N_TRANSVERSE])):.0f} Hz)' if high else ''}. "
-        f"Tension sweep {TENSION_SWEEP_KLBF[0]:g}-{TENSION_SWEEP_KLBF[-1]:g} klbf (sec 3.1): the multibody/continuum "
+        f"Tension sweep {tensions[0] / 1000:.1f}-{tensions[-1] / 1000:.1f} kN (sec 3.1): the multibody/continuum "
         f"ratio of f1-f4 (the discreteness factor) varies by at most {spread:.4f} over the sweep "
         f"(mode-4 factor {disc[:, -1].mean():.3f}): discreteness, not tension, sets the Table 1 errors.")
-    figures = {"frequencies": _figure_frequencies(table, base.static_tension_n), "kt_vs_length": _figure_profile(prof_df, full, base),
-               "fig5_accelerance": _figure_fig5(acc0, acc_id, meas)}
-    results = {
+
+
+def _results(table, sig, lsource, fits: _Fits, prof_df, anom_df, acc0, acc_id, sweep_df) -> dict:
+    """Step 8: the study's results.json entries."""
+    full = fits.full
+    return {
         "table1": _records(table[["mode", "kind", "measured_hz", "paper_theory_hz", "continuum_hz", "multibody_hz",
                                   "multibody_identified_hz", "continuum_identified_length_hz"]]),
         "identified_bending_stiffness_nm_per_rad": float(full.bending_stiffness_nm_per_rad),
@@ -611,18 +638,49 @@ def run(ctx):
                       "covariance (J^T J)^-1 from the central-difference Jacobian of the weighted residuals, "
                       "scaled by chi2/dof; Student-t intervals",
             "assumed_sigma_hz": [float(v) for v in sig], "longitudinal_source": lsource,
-            "fit": full.to_dict(), "kt_at_inferred_length": kt_only.to_dict(), "length_with_kt0": length_only.to_dict(),
-            "tight_longitudinal_sigma": tight.to_dict(), "transverse_only": transverse_only.to_dict()},
+            "fit": full.to_dict(), "kt_at_inferred_length": fits.kt_only.to_dict(),
+            "length_with_kt0": fits.length_only.to_dict(), "tight_longitudinal_sigma": fits.tight.to_dict(),
+            "transverse_only": fits.transverse_only.to_dict()},
         "table1_kt_vs_length": _records(prof_df),
         "table1_anomalies": _records(anom_df),
         "table1_fig5_peaks": {lab: {k: a[k] for k in ("transverse_peaks_hz", "longitudinal_peaks_hz", "force_minima_hz",
                                                       "force_maxima_hz")} for lab, a in (("kt0", acc0), ("identified", acc_id))},
         "table1_tension_sweep": _records(sweep_df),
     }
+
+
+def run(ctx):
+    """Table 1 three ways: identify, tabulate, profile k_t, Fig 5 analogue and tension sweep, findings."""
+    import pandas as pd
+
+    from comparisons.report import StudyResult
+
+    s = load_identification_settings()
+    meas = measured_table1()
+    sig = measurement_sigmas(s)
+    base = _test_span()
+    cont, lsource = continuum_table1_hz()
+    mb0 = multibody_table1_hz(base.span_length_m, 0.0)
+    fits = _identifications(meas, sig, base, s)
+    table = _frequency_table(meas, sig, cont, mb0, fits)
+    fits_df = _fits_table(fits)
+    lengths, prof_df = _profile(ctx, s, base, fits.full, meas, sig)
+    anom = anomalies(cont[:4], mb0[:4])
+    anom_df = pd.DataFrame(anom)
+    findings = _identification_findings(base, meas, sig, cont, mb0, lsource, fits, lengths, prof_df, anom)
+    acc0 = fig5_accelerance(base.span_length_m, 0.0)
+    acc_id = fig5_accelerance(fits.full.span_length_m, fits.full.bending_stiffness_nm_per_rad)
+    fig5_df = _fig5_table(acc0, acc_id)
+    sweep_df = pd.DataFrame(tension_sweep_rows(base.span_length_m))
+    findings += _fig5_sweep_findings(acc0, mb0, meas, sweep_df)
+    figures = {"frequencies": _figure_frequencies(table, base.static_tension_n),
+               "kt_vs_length": _figure_profile(prof_df, fits.full, base),
+               "fig5_accelerance": _figure_fig5(acc0, acc_id, meas)}
+    results = _results(table, sig, lsource, fits, prof_df, anom_df, acc0, acc_id, sweep_df)
     return StudyResult(KEY, TITLE, findings=findings,
                        tables={"frequencies": table, "fits": fits_df, "kt_vs_length": prof_df, "anomalies": anom_df,
                                "fig5_peaks": fig5_df, "tension_sweep": sweep_df},
-                       figures=figures, results=json_safe(results))
+                       figures=figures, results=json_clean(results))
 
 
 #: The one JSON cleaner (kept under its old name for the studies that import it from here).
@@ -635,9 +693,8 @@ def _records(df) -> list:
 
 
 def _figure_frequencies(table, tension_n):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(7, 4))
     tr = table[table["kind"] == "transverse"]
@@ -657,9 +714,8 @@ def _figure_frequencies(table, tension_n):
 
 
 def _figure_profile(prof_df, full, base):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(7, 4))
     L = prof_df["span_length_m"].to_numpy()

@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from comparisons import cases
 from comparisons.report import ReportContext
 from comparisons.studies import table1
 from continuum.shared import params
@@ -156,7 +157,7 @@ def test_fig5_longitudinal_peaks_are_the_force_free_rod_modes(study):
     np.testing.assert_allclose(peaks["longitudinal_peaks_hz"][:2], zeros[:2], atol=1.0)
     assert any(abs(f / (c / (2 * base.span_length_m)) - 1) < 0.02 for f in peaks["force_maxima_hz"])
     sweep = study.results["table1_tension_sweep"]
-    assert len(sweep) == len(table1.TENSION_SWEEP_KLBF)
+    assert [r["tension_n"] for r in sweep] == [float(t) for t in cases.tension_sweep_n()]   # data/test_span.toml range
     for n in range(1, 5):
         d = [r[f"discreteness_f{n}"] for r in sweep]
         assert max(d) - min(d) < 1e-3 and min(d) > 1.0
