@@ -411,14 +411,15 @@ def _massless(f, cont, ml, mb):
     summary = {lab: lowest(lab) for lab in df["comparison"].unique()}
     if mb is not None:
         head = summary["multibody quasi-static vs multibody"]
-        definition = ("lowest frequency (over spans 1-5, mid-span transverse and dynamic tension) where the "
-                      "quasi-static response departs by > 10 % (complex) from the multibody FRF, the quasi-static "
+        definition = (f"lowest frequency (over spans {SPANS[0]}-{SPANS[-1]}, mid-span transverse and dynamic tension) "
+                      f"where the quasi-static response departs by > {100 * MASSLESS_TOLERANCE:g} % (complex) from the "
+                      "multibody FRF, the quasi-static "
                       "response being the multibody's own 0 Hz response (track inertia only)")
         reference = "multibody"
     else:
         head = summary["continuum massless vs continuum"]
         definition = ("multibody FRF missing: lowest frequency where the continuum massless track departs by "
-                      "> 10 % (complex) from the continuum FRF")
+                      f"> {100 * MASSLESS_TOLERANCE:g} % (complex) from the continuum FRF")
         reference = "continuum"
     return df, head, {"definition": definition, "reference": reference, "tolerance": MASSLESS_TOLERANCE,
                       "lowest_by_comparison_hz": summary, "paper_bound_hz": PAPER_MASSLESS_BANDWIDTH_HZ}
@@ -684,8 +685,8 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
     t = df8[df8["quantity"] == "dynamic_tension_n"].set_index("span")
     if mb8 is not None:
         parts.append(
-            "Fig 8 (3.05 cm longitudinal at the front roadwheel, linear models, 5 % modal damping each on its own "
-            "modes): mid-span peak frequency errors per span 1-5 "
+            f"Fig 8 ({100 * cases.fig8().amplitude_m:.3g} cm longitudinal at the front roadwheel, linear models, "
+            f"{100 * MODAL_DAMPING:g} % modal damping each on its own modes): mid-span peak frequency errors per span {SPANS[0]}-{SPANS[-1]} "
             + ", ".join(f"{100 * d.loc[s, 'at_error']:+.1f} %" for s in SPANS)
             + "; peak amplitude errors " + ", ".join(f"{100 * d.loc[s, 'peak_error']:+.0f} %" for s in SPANS)
             + f" (span 3: continuum {100 * d.loc[3, 'continuum_peak']:.1f} cm at {d.loc[3, 'continuum_at']:.2f} Hz, "
@@ -700,7 +701,7 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
         parts.append(f"Fig 8: continuum only (span 3 peak {100 * d.loc[3, 'continuum_peak']:.1f} cm at "
                      f"{d.loc[3, 'continuum_at']:.2f} Hz); multibody FRF not available.")
     summ = bw_info["lowest_by_comparison_hz"]
-    txt = (f"Massless-track baseline (10 % complex departure): {bw_head:.2f} Hz "
+    txt = (f"Massless-track baseline ({100 * MASSLESS_TOLERANCE:g} % complex departure): {bw_head:.2f} Hz "
            f"({'track inertia alone, multibody quasi-static vs multibody' if bw_info['reference'] == 'multibody' else 'vs the continuum, multibody missing'}) "
            f"against the paper's < {PAPER_MASSLESS_BANDWIDTH_HZ:g} Hz; continuum massless vs continuum "
            f"{summ['continuum massless vs continuum']:.2f} Hz")
@@ -793,7 +794,8 @@ def _figure_fig8(f, cont, ml, mb):
     axes[0, 0].legend(fontsize=7)
     axes[-1, 0].set_xlabel("frequency (Hz)")
     axes[-1, 1].set_xlabel("frequency (Hz)")
-    fig.suptitle("Fig 8: 3.05 cm longitudinal harmonic input at the front roadwheel, 5 % modal damping")
+    fig.suptitle(f"Fig 8: {100 * cases.fig8().amplitude_m:.3g} cm longitudinal harmonic input at the front roadwheel, "
+                 f"{100 * MODAL_DAMPING:g} % modal damping")
     fig.tight_layout()
     return fig
 
@@ -814,7 +816,7 @@ def _figure_fig9(v_mph, pr, running):
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7)
     axes[-1].set_xlabel("vehicle speed (mph)")
-    fig.suptitle("Fig 9: polygonal action, steady mid-span amplitude, 5 % damping")
+    fig.suptitle(f"Fig 9: polygonal action, steady mid-span amplitude, {100 * MODAL_DAMPING:g} % damping")
     fig.tight_layout()
     return fig
 
