@@ -15,6 +15,7 @@ import sys
 
 from comparisons import cases
 from continuum.shared.errors import TrackvibError
+from continuum.shared.metrics import json_clean
 
 MODELS = ("continuum", "multibody")
 
@@ -152,7 +153,7 @@ def run(argv=None) -> int:
         from comparisons.output import save_figure
         save_figure(module.plot(result, args), plot_path)
     if args.json:
-        sys.stdout.write(json.dumps(result, allow_nan=False) + "\n")
+        sys.stdout.write(json.dumps(json_clean(result), allow_nan=False) + "\n")
     else:
         text = module.table(result) if hasattr(module, "table") else format_table(result)
         sys.stdout.write(text + "\n")

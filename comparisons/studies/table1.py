@@ -683,10 +683,6 @@ def run(ctx):
                        figures=figures, results=json_clean(results))
 
 
-#: The one JSON cleaner (kept under its old name for the studies that import it from here).
-json_safe = json_clean
-
-
 def _records(df) -> list:
     """A DataFrame's rows as strict-JSON records."""
     return json_clean(df.to_dict(orient="records"))
