@@ -67,7 +67,7 @@ def load_identification_settings() -> dict:
     out = {}
     for section in ("measurement_uncertainty", "fit"):
         out.update(table("identification.toml", section).numbers())
-    out = Table(out, "identification.toml", "measurement_uncertainty/fit")
+    out = Table(out, "identification.toml", None)   # a missing key names the file
     for k in ("transverse_sigma_hz", "longitudinal_sigma_hz", "longitudinal_sigma_tight_hz", "span_length_min_m", "span_length_max_m",
               "profile_span_length_min_m", "profile_span_length_max_m"):
         check_positive(k, out[k])
