@@ -44,77 +44,57 @@ also used by the ``modecount`` and ``sensitivity`` studies: each is computed onc
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from continuum.shared import params
+from comparisons import cases
+from continuum.shared import metrics, params
+from continuum.shared.layout import LAYOUT
 from continuum.shared.errors import TrackvibError
 
 KEY = "forced"
 TITLE = "Forced response: Fig 8 harmonic, Fig 9 polygonal, Fig 11 bump course (continuum vs multibody)"
 
+# The study's settings: canonical excitations and grids of comparisons.cases (data/excitations.toml,
+# data/track.toml).  Module constants so that tests can shorten them (monkeypatch).
 #: Relative error defining the massless-track bandwidth (paper: "< 3 Hz").
-MASSLESS_TOLERANCE = 0.10
+MASSLESS_TOLERANCE = cases.massless_tolerance()
 #: Paper's bound on the massless-track bandwidth, Hz (sec 5: massless models "below about 3 Hz").
-PAPER_MASSLESS_BANDWIDTH_HZ = 3.0
+PAPER_MASSLESS_BANDWIDTH_HZ = cases.massless_paper_bandwidth_hz()
 #: Retained continuum modes of this study (the paper's 8 modes up to ~12 Hz; the CLI default).
-CONTINUUM_MODES = 8
-FIG8_POINTS = {True: 281, False: 1401}
-FIG9_POINTS = {True: 131, False: 651}
-FIG9_SPEED_MIN_MPH = 0.5
+CONTINUUM_MODES = cases.continuum_modes()
+#: Modal damping ratio of both models (the paper's 5 %).
+MODAL_DAMPING = cases.modal_damping_ratio()
+FIG8_POINTS = {True: cases.fig8_points(quick=True), False: cases.fig8_points(quick=False)}
+FIG9_POINTS = {True: cases.fig9_study_points(quick=True), False: cases.fig9_study_points(quick=False)}
+FIG9_SPEED_MIN_MPH = cases.fig9_study_speed_min_mph()
 BAND_SAMPLES = {True: 9, False: 21}
-#: Bump-course duration of the continuum run, s (quick: a shorter course, same obstacles).
-BUMP_DURATION_S = {True: 20.0, False: None}
+#: Bump-course duration of the continuum run, s (quick: a shorter course, same obstacles; None: the
+#: whole course).
+BUMP_DURATION_S = {True: cases.bump_duration_s(quick=True), False: None}
 #: Vehicle / continuum time-response sampling, Hz.
-BUMP_RATE_HZ = 1000.0
+BUMP_RATE_HZ = cases.bump_time_response_rate_hz()
 #: Multibody running-track bump window (seconds of the course; None = the whole course) and
 #: steady lead-in.  The full report runs the whole 90 s course (~5 min of one worker).
 BUMP_MULTIBODY_WINDOW_S = None
 #: Multibody running-track speed sweep of Fig 9 (full report), mph, beside the five span-resonance
 #: speeds.
-FIG9_MULTIBODY_SWEEP_MPH = tuple(float(v) for v in np.linspace(0.5, 7.0, 8))
-SPANS = (1, 2, 3, 4, 5)
+FIG9_MULTIBODY_SWEEP_MPH = cases.fig9_multibody_sweep_mph()
+#: Span numbers 1 .. n of the loop layout (data/layout.toml).
+SPANS = LAYOUT.spans
 
 
 # ============================================================================= small numerics
-def refined_peak(x, y):
-    """Location and height of the maximum of samples y(x), refined by a parabola through the
-    three samples around the grid maximum (the grid value at the ends).  Returns (x_peak, y_peak)."""
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
-    k = int(np.argmax(y))
-    if 0 < k < len(y) - 1:
-        y0, y1, y2 = y[k - 1], y[k], y[k + 1]
-        den = y0 - 2 * y1 + y2
-        if den < 0:
-            d = 0.5 * (y0 - y2) / den
-            h = 0.5 * (x[k + 1] - x[k - 1])
-            return float(x[k] + d * h), float(y1 - 0.25 * (y0 - y2) * d)
-    return float(x[k]), float(y[k])
+# The benchmark's one definition of each measure (continuum.shared.metrics), under the names the
+# studies and tests use.
+refined_peak = metrics.refined_peak
+first_harmonic_amplitude = metrics.first_harmonic_amplitude
+relative_error = metrics.relative_error
+psd = metrics.psd
 
 
-def first_harmonic_amplitude(time_s, signal, frequency_hz, start_s):
-    """Amplitude of the ``frequency_hz`` component of ``signal`` by least squares on
-    [cos, sin, 1] over the whole periods after ``start_s`` (steady state)."""
-    t = np.asarray(time_s, float)
-    x = np.asarray(signal, float)
-    period = 1.0 / frequency_hz
-    n_per = math.floor((t[-1] - start_s) / period)
-    if n_per < 1:
-        raise TrackvibError(f"steady window after {start_s:g} s holds no whole pitch period ({period:.4g} s)")
-    m = (t >= t[-1] - n_per * period - 1e-12)
-    w = 2 * np.pi * frequency_hz * t[m]
-    a = np.column_stack([np.cos(w), np.sin(w), np.ones_like(w)])
-    c, *_ = np.linalg.lstsq(a, x[m], rcond=None)
-    return float(np.hypot(c[0], c[1]))
-
-
-def relative_error(value, reference):
-    """value / reference - 1 (nan when the reference is 0 or missing)."""
-    if value is None or reference is None or not np.isfinite(reference) or reference == 0:
-        return float("nan")
-    return float(value / reference - 1.0)
+def energy_fraction_below(time_s, signal, split_hz) -> float:
+    """Fraction of the signal's variance (Welch PSD) below ``split_hz`` (Hz)."""
+    return metrics.band_energy_fraction(time_s, signal, split_hz)
 
 
 def _fmt(x, digits=3):
@@ -142,12 +122,10 @@ def multibody_frf_case(case: dict) -> dict:
         of input), ``modes_hz``, ``kinds``, ``dominant_span`` (modes below 20 Hz),
         ``static_tension_n`` (5,), ``pitches``.  On failure ``{"error": message}``.
     """
-    try:
-        from multibody import circuit as cc
-        from multibody import circuit_response as cr
-        from multibody import linear as li
-    except ImportError as exc:
-        return {"error": f"multibody circuit not available ({exc})"}
+    from multibody import circuit as cc
+    from multibody import circuit_response as cr
+    from multibody import linear as li
+
     try:
         f = np.asarray(case["frequencies_hz"], float)
         model = cc.build_circuit(options=cc.CircuitOptions(bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad")))
@@ -172,7 +150,7 @@ def _key(case: dict):
     return tuple(sorted((k, tuple(v) if isinstance(v, (list, tuple, np.ndarray)) else v) for k, v in case.items()))
 
 
-def multibody_frf_case_spec(frequencies_hz, input="front-roadwheel", direction="longitudinal", damping=0.05,
+def multibody_frf_case_spec(frequencies_hz, input="front-roadwheel", direction="longitudinal", damping=MODAL_DAMPING,
                             bending_stiffness_nm_per_rad=None) -> dict:
     """Picklable description of one multibody FRF case (see :func:`multibody_frf_case`)."""
     return {"input": input, "direction": direction, "frequencies_hz": [float(x) for x in frequencies_hz],
@@ -308,14 +286,11 @@ _HIST_CACHE: dict = {}
 def bump_histories(duration_s=None, speed_mph=None):
     """Vehicle roadarm histories of the bump course (cached per duration and speed).
 
-    Returns :class:`multibody.vehicle.RoadarmHistories` sampled at ``BUMP_RATE_HZ``; raises
-    TrackvibError when the vehicle model is not available.
+    Returns :class:`multibody.vehicle.RoadarmHistories` sampled at ``BUMP_RATE_HZ``.
     """
     import dataclasses
-    try:
-        from multibody.vehicle import roadarm_histories
-    except ImportError as exc:
-        raise TrackvibError(f"bump-course vehicle model not available ({exc})") from None
+
+    from multibody.vehicle import roadarm_histories
     course = params.load_bump_course()
     if speed_mph is not None:
         course = dataclasses.replace(course, speed_mph=float(speed_mph))
@@ -326,7 +301,7 @@ def bump_histories(duration_s=None, speed_mph=None):
     return _HIST_CACHE[key]
 
 
-def continuum_bump(circuit, hist, modes=CONTINUUM_MODES, damping=0.05, sites=None, model=None):
+def continuum_bump(circuit, hist, modes=CONTINUUM_MODES, damping=MODAL_DAMPING, sites=None, model=None):
     """Continuum response to roadarm histories (+ polygonal action at the course speed)."""
     from continuum import forcing
     return forcing.roadarm_time_response(
@@ -348,15 +323,15 @@ def truncated_histories(hist, duration_s):
 
 # ============================================================================= the study
 def fig8_frequencies(quick: bool) -> np.ndarray:
-    fig8 = params.load_fig8()
-    return np.linspace(fig8.frequency_min_hz, fig8.frequency_max_hz, FIG8_POINTS[bool(quick)])
+    """The Fig 8 grid of this study, Hz: the canonical grid with ``FIG8_POINTS[quick]`` points."""
+    return cases.fig8_frequencies_hz(FIG8_POINTS[bool(quick)])
 
 
 def _fig8(ctx, circuit, zeta):
     """Fig 8 data: continuum, massless and (if available) multibody complex responses."""
     from continuum import forcing, massless
 
-    fig8 = params.load_fig8()
+    fig8 = cases.fig8()
     f = fig8_frequencies(ctx.quick)
     amp = fig8.amplitude_m
     cont = forcing.harmonic_response(circuit, f, "front-roadwheel", "longitudinal", amp, CONTINUUM_MODES, zeta)
@@ -436,14 +411,15 @@ def _massless(f, cont, ml, mb):
     summary = {lab: lowest(lab) for lab in df["comparison"].unique()}
     if mb is not None:
         head = summary["multibody quasi-static vs multibody"]
-        definition = ("lowest frequency (over spans 1-5, mid-span transverse and dynamic tension) where the "
-                      "quasi-static response departs by > 10 % (complex) from the multibody FRF, the quasi-static "
+        definition = (f"lowest frequency (over spans {SPANS[0]}-{SPANS[-1]}, mid-span transverse and dynamic tension) "
+                      f"where the quasi-static response departs by > {100 * MASSLESS_TOLERANCE:g} % (complex) from the "
+                      "multibody FRF, the quasi-static "
                       "response being the multibody's own 0 Hz response (track inertia only)")
         reference = "multibody"
     else:
         head = summary["continuum massless vs continuum"]
         definition = ("multibody FRF missing: lowest frequency where the continuum massless track departs by "
-                      "> 10 % (complex) from the continuum FRF")
+                      f"> {100 * MASSLESS_TOLERANCE:g} % (complex) from the continuum FRF")
         reference = "continuum"
     return df, head, {"definition": definition, "reference": reference, "tolerance": MASSLESS_TOLERANCE,
                       "lowest_by_comparison_hz": summary, "paper_bound_hz": PAPER_MASSLESS_BANDWIDTH_HZ}
@@ -529,7 +505,7 @@ def _bump_rows(hist, cont, mb_bump):
         v = cont.midspan_transverse_m[i]
         tn = cont.dynamic_tension_n[i]
         row = {"case": "bump", "span": s, "duration_s": float(hist.time_s[-1]), "continuum_peak_m": float(np.abs(v).max()),
-               "continuum_rms_m": float(np.sqrt(np.mean(v ** 2))),
+               "continuum_rms_m": metrics.rms(v),
                "continuum_tension_peak_n": float(np.abs(tn).max()),
                "continuum_min_clearance_m": float(clearance - v.max())}
         if mb_bump is not None:
@@ -539,9 +515,9 @@ def _bump_rows(hist, cont, mb_bump):
                        continuum_window_peak_m=float(np.abs(vw).max()),
                        multibody_window_peak_m=float(np.abs(mv).max()),
                        peak_error=relative_error(float(np.abs(vw).max()), float(np.abs(mv).max())),
-                       continuum_window_rms_m=float(np.sqrt(np.mean(vw ** 2))),
-                       multibody_window_rms_m=float(np.sqrt(np.mean(mv ** 2))),
-                       rms_error=relative_error(float(np.sqrt(np.mean(vw ** 2))), float(np.sqrt(np.mean(mv ** 2)))),
+                       continuum_window_rms_m=metrics.rms(vw),
+                       multibody_window_rms_m=metrics.rms(mv),
+                       rms_error=relative_error(metrics.rms(vw), metrics.rms(mv)),
                        continuum_window_tension_peak_n=float(np.abs(tw).max()),
                        multibody_window_tension_peak_n=float(np.abs(mt).max()),
                        tension_peak_error=relative_error(float(np.abs(tw).max()), float(np.abs(mt).max())),
@@ -553,8 +529,8 @@ def _bump_rows(hist, cont, mb_bump):
     return rows
 
 
-#: Fig 11 claim: the span-3 response energy lies below this frequency (sec 4.4.3).
-BUMP_ENERGY_SPLIT_HZ = 5.0
+#: Fig 11 claim: the span-3 response energy lies below this frequency, Hz (sec 4.4.3).
+BUMP_ENERGY_SPLIT_HZ = cases.bump_energy_split_hz()
 
 
 def _span3_peak(rows_b) -> dict:
@@ -567,13 +543,6 @@ def _span3_peak(rows_b) -> dict:
             "continuum_same_window": r.get("continuum_window_peak_m")}
 
 
-def energy_fraction_below(time_s, signal, split_hz) -> float:
-    """Fraction of the signal's variance (Welch PSD) below ``split_hz``."""
-    f, p = psd(time_s, np.asarray(signal) - np.mean(signal))
-    total = np.trapezoid(p, f)
-    return float(np.trapezoid(p[f <= split_hz], f[f <= split_hz]) / total) if total > 0 else float("nan")
-
-
 def _span3_energy_below(cont, mb_bump, split_hz) -> dict:
     out = {"split_hz": split_hz, "continuum": None, "multibody": None}
     if cont is not None:
@@ -581,15 +550,6 @@ def _span3_energy_below(cont, mb_bump, split_hz) -> dict:
     if mb_bump is not None and "error" not in mb_bump:
         out["multibody"] = energy_fraction_below(mb_bump["time_s"], mb_bump["midspan_transverse_m"][2], split_hz)
     return out
-
-
-def psd(time_s, signal, segment_s=10.0):
-    """Welch PSD (Hann, 50 % overlap) of a uniformly sampled signal: (f_hz, psd m^2/Hz)."""
-    from scipy.signal import welch
-    t = np.asarray(time_s, float)
-    fs = 1.0 / (t[1] - t[0])
-    nper = int(min(t.size, max(16, round(segment_s * fs))))
-    return welch(np.asarray(signal, float), fs=fs, nperseg=nper)
 
 
 def run(ctx):
@@ -708,20 +668,7 @@ def params_running_settle() -> float:
     return float(rn.load_running_parameters().settle_time_s)
 
 
-def _clean(obj):
-    """nan/inf -> None, numpy scalars/arrays -> plain Python (JSON)."""
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
+_clean = metrics.json_clean
 
 
 def _longitudinal_note(mb) -> str:
@@ -738,8 +685,8 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
     t = df8[df8["quantity"] == "dynamic_tension_n"].set_index("span")
     if mb8 is not None:
         parts.append(
-            "Fig 8 (3.05 cm longitudinal at the front roadwheel, linear models, 5 % modal damping each on its own "
-            "modes): mid-span peak frequency errors per span 1-5 "
+            f"Fig 8 ({100 * cases.fig8().amplitude_m:.3g} cm longitudinal at the front roadwheel, linear models, "
+            f"{100 * MODAL_DAMPING:g} % modal damping each on its own modes): mid-span peak frequency errors per span {SPANS[0]}-{SPANS[-1]} "
             + ", ".join(f"{100 * d.loc[s, 'at_error']:+.1f} %" for s in SPANS)
             + "; peak amplitude errors " + ", ".join(f"{100 * d.loc[s, 'peak_error']:+.0f} %" for s in SPANS)
             + f" (span 3: continuum {100 * d.loc[3, 'continuum_peak']:.1f} cm at {d.loc[3, 'continuum_at']:.2f} Hz, "
@@ -754,7 +701,7 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
         parts.append(f"Fig 8: continuum only (span 3 peak {100 * d.loc[3, 'continuum_peak']:.1f} cm at "
                      f"{d.loc[3, 'continuum_at']:.2f} Hz); multibody FRF not available.")
     summ = bw_info["lowest_by_comparison_hz"]
-    txt = (f"Massless-track baseline (10 % complex departure): {bw_head:.2f} Hz "
+    txt = (f"Massless-track baseline ({100 * MASSLESS_TOLERANCE:g} % complex departure): {bw_head:.2f} Hz "
            f"({'track inertia alone, multibody quasi-static vs multibody' if bw_info['reference'] == 'multibody' else 'vs the continuum, multibody missing'}) "
            f"against the paper's < {PAPER_MASSLESS_BANDWIDTH_HZ:g} Hz; continuum massless vs continuum "
            f"{summ['continuum massless vs continuum']:.2f} Hz")
@@ -821,9 +768,8 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
 
 # ============================================================================= figures
 def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
     return plt
 
 
@@ -848,7 +794,8 @@ def _figure_fig8(f, cont, ml, mb):
     axes[0, 0].legend(fontsize=7)
     axes[-1, 0].set_xlabel("frequency (Hz)")
     axes[-1, 1].set_xlabel("frequency (Hz)")
-    fig.suptitle("Fig 8: 3.05 cm longitudinal harmonic input at the front roadwheel, 5 % modal damping")
+    fig.suptitle(f"Fig 8: {100 * cases.fig8().amplitude_m:.3g} cm longitudinal harmonic input at the front roadwheel, "
+                 f"{100 * MODAL_DAMPING:g} % modal damping")
     fig.tight_layout()
     return fig
 
@@ -869,7 +816,7 @@ def _figure_fig9(v_mph, pr, running):
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7)
     axes[-1].set_xlabel("vehicle speed (mph)")
-    fig.suptitle("Fig 9: polygonal action, steady mid-span amplitude, 5 % damping")
+    fig.suptitle(f"Fig 9: polygonal action, steady mid-span amplitude, {100 * MODAL_DAMPING:g} % damping")
     fig.tight_layout()
     return fig
 
