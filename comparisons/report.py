@@ -12,7 +12,7 @@ from __future__ import annotations
 import html
 import importlib
 import json
-import subprocess
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -32,12 +32,22 @@ class StudyResult:
     ----------
     key, title : str
         Section name and heading.
+    summary : str
+        2-4 plain sentences of findings, shown first (default: the first sentences of ``findings``).
     findings : str
-        One paragraph of findings (plain text / light Markdown).
+        The long paragraph (derivations, every number); shown below as "Details".
+    settings : list of str
+        The choices the section's results rest on (k_t, pitch, geometry, damping, modes of each
+        model), shown under the summary.
     tables : dict of str -> pandas.DataFrame
-        Written to ``tables/<key>_<name>.csv`` and shown in the section.
+        Written to ``tables/<key>_<name>.csv``; shown in the section when short (at most
+        ``INLINE_ROWS`` rows and not in ``linked``), else linked.
+    linked : tuple of str
+        Table names only linked (CSV), never inline.
     figures : dict of str -> matplotlib Figure
         Written to ``figures/<key>_<name>.png`` and shown inline.
+    captions : dict of str -> str
+        Figure captions (what to look at and what it shows); keyed like ``figures``.
     results : dict
         Merged into ``results.json`` at top level (JSON-serialisable).
     missing : str or None
@@ -51,6 +61,10 @@ class StudyResult:
     figures: dict = field(default_factory=dict)
     results: dict = field(default_factory=dict)
     missing: str | None = None
+    summary: str = ""
+    settings: list = field(default_factory=list)
+    captions: dict = field(default_factory=dict)
+    linked: tuple = ()
 
     @classmethod
     def unavailable(cls, key, title, reason):
@@ -73,7 +87,9 @@ def run_studies(ctx: ReportContext, only=None) -> list:
 
     out = []
     keys = [k for k in ORDER if only is None or k in only]
-    for key in tqdm(keys, desc="report", disable=not ctx.progress, file=sys.stderr):
+    bar = tqdm(keys, desc="report", disable=not ctx.progress, file=sys.stderr)
+    for key in bar:
+        bar.set_postfix_str(key)
         mod = importlib.import_module(f"comparisons.studies.{key}")
         t0 = time.perf_counter()
         res = mod.run(ctx)
@@ -84,18 +100,8 @@ def run_studies(ctx: ReportContext, only=None) -> list:
 
 
 # ----------------------------------------------------------------------------- metadata
-def _git_revision() -> str:
-    root = Path(__file__).resolve().parents[1]
-    try:
-        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
-                             timeout=5)
-        dirty = subprocess.run(["git", "status", "--porcelain"], cwd=root, capture_output=True,
-                               text=True, timeout=5)
-        if rev.returncode == 0:
-            return rev.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return "unknown"
+#: Tables with more rows than this are linked (CSV), not shown inline.
+INLINE_ROWS = 40
 
 
 def _versions() -> dict:
@@ -115,8 +121,61 @@ def _inputs() -> list:
     rows = []
     for path in sorted(data_dir().glob("*")):
         if path.suffix in (".csv", ".toml"):
-            rows.append({"file": path.name, "sha256": hashlib.sha256(path.read_bytes()).hexdigest()[:16]})
+            rows.append({"file": path.name, "sha256": hashlib.sha256(path.read_bytes()).hexdigest()})
     return rows
+
+
+def _execution(sweeper) -> dict:
+    """Scheduler, workers and thread policy of the run (from :mod:`continuum.shared.sweep`)."""
+    from continuum.shared import sweep as sw
+
+    policy = getattr(sw, "thread_policy", None)
+    if sweeper is None:
+        out = {"scheduler": "serial (this process)", "workers": 0}
+    elif getattr(sweeper, "mode", "serial") == "serial":
+        out = {"scheduler": "serial (this process)", "workers": 0}
+    else:
+        out = {"scheduler": sweeper.scheduler or "local Dask cluster",
+               "workers": sweeper.workers or (os.cpu_count() or 1)}
+    if callable(policy):
+        try:
+            out["threads"] = policy(sweeper) if _takes_argument(policy) else policy()
+        except Exception:  # noqa: BLE001 - provenance must not fail the report
+            out["threads"] = None
+    if not out.get("threads"):
+        env = {v: os.environ.get(v) for v in getattr(sw, "_THREAD_VARS", ())}
+        out["threads"] = ("one BLAS thread per worker process (" + ", ".join(f"{k}={v}" for k, v in env.items())
+                          + ")" if out["workers"] else
+                          "this process: " + (", ".join(f"{k}={v or 'unset'}" for k, v in env.items()) or "default"))
+    return out
+
+
+def _takes_argument(fn) -> bool:
+    import inspect
+    try:
+        return len(inspect.signature(fn).parameters) >= 1
+    except (TypeError, ValueError):
+        return False
+
+
+def build_metadata(studies, ctx, command=None, started=None, elapsed_s=0.0) -> dict:
+    """results.json ``metadata``: how, when and from what the report was made."""
+    from . import provenance
+    import datetime
+
+    meta = {"command": command or " ".join(["trackvib", *sys.argv[1:]]),
+            "quick": bool(ctx.quick),
+            "mode": "quick" if ctx.quick else "full",
+            "date": (started or datetime.datetime.now(datetime.timezone.utc)).isoformat(timespec="seconds"),
+            "elapsed_s": round(float(elapsed_s), 3),
+            "study_elapsed_s": {s.key: round(getattr(s, "elapsed_s", 0.0), 3) for s in studies},
+            "git_revision": provenance.git_revision(),
+            "package_version": provenance.package_version(),
+            "code_sha256": provenance.code_sha256(),
+            "inputs_sha256": provenance.inputs_sha256(),
+            "versions": _versions(), "inputs": _inputs()}
+    meta.update(_execution(ctx.sweeper))
+    return meta
 
 
 # ----------------------------------------------------------------------------- rendering
@@ -134,88 +193,209 @@ def _cell(v) -> str:
     return str(v)
 
 
-def render_markdown(studies, meta) -> str:
-    parts = ["# trackvib fidelity report", "",
-             "Continuum track model (the paper's) against the exudyn multibody reference. "
-             "Errors are e = f_continuum / f_multibody − 1 unless a study says otherwise; "
-             "measured-data errors are relative to the measurement.", ""]
+def _summary_of(s) -> str:
+    """The study's opening sentences: its ``summary``, else the first three sentences of ``findings``."""
+    if s.summary:
+        return s.summary
+    import re
+    sentences = re.split(r"(?<=[.!?])\s+(?=[A-Z])", s.findings.strip())
+    return " ".join(sentences[:3])
+
+
+def _details_of(s) -> str:
+    """The long paragraph shown as "Details" (empty when it only repeats the summary)."""
+    text = s.findings.strip()
+    if not s.summary and text == _summary_of(s):
+        return ""
+    return text
+
+
+def _inline(s, name, df) -> bool:
+    return name not in s.linked and len(df) <= INLINE_ROWS
+
+
+def _caption(s, name) -> str:
+    return s.captions.get(name) or f"{s.title}: {name.replace('_', ' ')}."
+
+
+def _summary_section(ctx):
+    """(validity DataFrame, headline DataFrame, scorecard sentence) of the run, or Nones when a study broke."""
+    from . import summary as sm
+    try:
+        return sm.validity_table(ctx), sm.headline_table(ctx), sm.scorecard_sentence(sm.scorecard_counts(ctx))
+    except Exception as exc:  # noqa: BLE001 - the summary must not lose the report
+        return None, None, f"Summary not available: {type(exc).__name__}: {exc}"
+
+
+_INTRO = ("Continuum track model (the paper's) against the exudyn multibody reference. Errors are fractions "
+          "e = continuum / multibody − 1 (so −0.05 = 5 % low) unless a table says otherwise; measured-data errors "
+          "are relative to the measurement.")
+
+
+def _validity_view(df):
+    return df.drop(columns=["key"]).rename(columns={
+        "use": "use of the model", "paper_continuum_accuracy": "paper's continuum vs multibody",
+        "worst_abs_error": "worst |e|", "corrected_continuum": "corrected continuum", "conditions": "conditions"})
+
+
+def _provenance_lines(meta) -> list:
+    v = meta.get("versions", {})
+    return [("report", f"{meta.get('mode', 'quick' if meta.get('quick') else 'full')} "
+                       f"({'--quick: shortened runs, no multibody running track' if meta.get('quick') else 'full runs'})"),
+            ("command", meta.get("command", "")),
+            ("date (UTC)", meta.get("date", "")),
+            ("elapsed", f"{meta.get('elapsed_s', 0):.1f} s"),
+            ("scheduler", str(meta.get("scheduler", ""))), ("workers", str(meta.get("workers", ""))),
+            ("threads", str(meta.get("threads", ""))),
+            ("git revision", meta.get("git_revision", "")),
+            ("trackvib", meta.get("package_version", v.get("trackvib", ""))),
+            ("python / numpy / scipy / exudyn", " / ".join(v.get(k, "-") for k in ("python", "numpy", "scipy", "exudyn"))),
+            ("code sha256", meta.get("code_sha256", "")), ("inputs sha256", meta.get("inputs_sha256", ""))]
+
+
+def render_markdown(studies, meta, summary=(None, None, "")) -> str:
+    validity, headlines, score = summary
+    parts = ["# trackvib fidelity report", "", _INTRO, ""]
+    parts += ["## Summary: when can the continuum replace the multibody model?", ""]
+    if validity is not None:
+        parts += ["**Validity**", "", _md_table(_validity_view(validity)), ""]
+    if headlines is not None and len(headlines):
+        parts += ["**Headline numbers** (value, range = uncertainty)", "", _md_table(headlines), ""]
+    parts += [score, ""]
+    parts += ["**Run:** " + "; ".join(f"{k}: {v}" for k, v in _provenance_lines(meta)[:7]), ""]
     parts.append("## Contents\n")
     parts += [f"- {s.title}" + (" — *not available*" if s.missing else "") for s in studies]
     for s in studies:
-        parts += ["", f"## {s.title}", "", s.findings, ""]
+        parts += ["", f"## {s.title}", "", _summary_of(s), ""]
+        if s.settings:
+            parts += ["Settings used here:", ""] + [f"- {x}" for x in s.settings] + [""]
         for name, df in s.tables.items():
-            parts += [f"**Table {s.key}/{name}** (`tables/{s.key}_{name}.csv`)", "", _md_table(df), ""]
+            if _inline(s, name, df):
+                parts += [f"**Table {s.key}/{name}** (`tables/{s.key}_{name}.csv`)", "", _md_table(df), ""]
+            else:
+                parts += [f"**Table {s.key}/{name}**: {len(df)} rows, in [`tables/{s.key}_{name}.csv`]"
+                          f"(tables/{s.key}_{name}.csv)", ""]
         for name in s.figures:
-            parts += [f"![{s.key} {name}](figures/{s.key}_{name}.png)", ""]
-    parts += ["", "## Inputs and versions", "", f"- git revision: `{meta['git_revision']}`"]
-    parts += [f"- {k}: {v}" for k, v in meta["versions"].items()]
-    parts += ["", "Data files (sha256 prefix):", ""] + [f"- `{r['file']}` {r['sha256']}" for r in meta["inputs"]]
+            parts += [f"![{s.key} {name}](figures/{s.key}_{name}.png)", "",
+                      f"*Figure {s.key}/{name}.* {_caption(s, name)}", ""]
+        details = _details_of(s)
+        if details:
+            parts += [f"**Details.** {details}", ""]
+    parts += ["", "## Provenance", ""] + [f"- {k}: `{v}`" for k, v in _provenance_lines(meta)]
+    parts += [f"- {k}: {v}" for k, v in meta.get("versions", {}).items()]
+    parts += ["", "Data files (sha256):", ""] + [f"- `{r['file']}` {r['sha256']}" for r in meta.get("inputs", [])]
     return "\n".join(parts) + "\n"
 
 
-def render_html(studies, meta) -> str:
+def _html_table(df) -> str:
+    return ("<div class='scroll'>" + df.to_html(index=False, float_format=lambda x: f"{x:.4g}", na_rep="", border=0)
+            + "</div>")
+
+
+_STYLE = ("body{font-family:sans-serif;max-width:1150px;margin:auto;padding:1em;line-height:1.4}"
+          ".scroll{overflow-x:auto;max-width:100%;margin:0.4em 0 1em}"
+          "table{border-collapse:collapse;font-size:85%}td,th{border:1px solid #ccc;padding:2px 6px;"
+          "vertical-align:top}th{background:#eee;position:sticky;top:0}"
+          ".summary td{max-width:32em}.lead{font-size:105%}"
+          "figure{margin:1em 0}figcaption{font-size:90%;color:#333;max-width:60em}"
+          "details{margin:0.5em 0 1.5em;color:#222}summary{cursor:pointer;font-weight:bold}"
+          ".settings{background:#f6f6f0;border-left:3px solid #cc9;padding:0.3em 0.8em;font-size:92%}"
+          ".prov td:first-child{white-space:nowrap;font-weight:bold}code{word-break:break-all}")
+
+
+def render_html(studies, meta, summary=(None, None, "")) -> str:
     e = html.escape
-    body = ["<h1>trackvib fidelity report</h1>",
-            "<p>Continuum track model (the paper's) against the exudyn multibody reference. Errors are "
-            "e = f<sub>continuum</sub>/f<sub>multibody</sub> − 1 unless a study says otherwise.</p>",
-            "<h2>Contents</h2><ul>"]
+    validity, headlines, score = summary
+    body = ["<h1>trackvib fidelity report</h1>", f"<p>{e(_INTRO)}</p>",
+            "<section id='summary'><h2>Summary: when can the continuum replace the multibody model?</h2>"]
+    if validity is not None:
+        body.append("<h3>Validity</h3><div class='summary'>" + _html_table(_validity_view(validity)) + "</div>")
+    if headlines is not None and len(headlines):
+        body.append("<h3>Headline numbers</h3><p>Value with its range (the uncertainty named in the last "
+                    "column).</p>" + _html_table(headlines))
+    body.append(f"<p>{e(score)}</p>")
+    body.append("<p class='settings'>" + "; ".join(f"<b>{e(k)}</b>: {e(str(v))}"
+                                                   for k, v in _provenance_lines(meta)[:7]) + "</p></section>")
+    body.append("<h2>Contents</h2><ul>")
     body += [f"<li><a href='#{s.key}'>{e(s.title)}</a>{' — <em>not available</em>' if s.missing else ''}</li>"
              for s in studies]
-    body.append("</ul>")
+    body.append("<li><a href='#provenance'>Provenance</a></li></ul>")
     for s in studies:
-        body.append(f"<h2 id='{s.key}'>{e(s.title)}</h2><p>{e(s.findings)}</p>")
+        body.append(f"<section id='{s.key}'><h2>{e(s.title)}</h2><p class='lead'>{e(_summary_of(s))}</p>")
+        if s.settings:
+            body.append("<div class='settings'><b>Settings used here</b><ul>"
+                        + "".join(f"<li>{e(x)}</li>" for x in s.settings) + "</ul></div>")
         for name, df in s.tables.items():
-            body.append(f"<h4>Table {e(s.key)}/{e(name)} (<a href='tables/{s.key}_{name}.csv'>csv</a>)</h4>")
-            body.append(df.to_html(index=False, float_format=lambda x: f"{x:.4g}", na_rep="", border=0))
+            link = f"<a href='tables/{s.key}_{name}.csv'>csv</a>"
+            if _inline(s, name, df):
+                body.append(f"<h4>Table {e(s.key)}/{e(name)} ({link})</h4>" + _html_table(df))
+            else:
+                body.append(f"<p><b>Table {e(s.key)}/{e(name)}</b>: {len(df)} rows, columns "
+                            f"{e(', '.join(map(str, df.columns)))} — <a href='tables/{s.key}_{name}.csv'>"
+                            f"tables/{s.key}_{name}.csv</a></p>")
         for name in s.figures:
-            body.append(f"<figure><img src='figures/{s.key}_{name}.png' style='max-width:100%'>"
-                        f"<figcaption>{e(s.key)} {e(name)}</figcaption></figure>")
-    body.append("<h2>Inputs and versions</h2><ul>")
-    body.append(f"<li>git revision: <code>{e(meta['git_revision'])}</code></li>")
-    body += [f"<li>{e(k)}: {e(str(v))}</li>" for k, v in meta["versions"].items()]
-    body += [f"<li><code>{e(r['file'])}</code> {r['sha256']}</li>" for r in meta["inputs"]]
-    body.append("</ul>")
-    style = ("body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
-             "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #ccc;padding:2px 6px}"
-             "th{background:#eee}")
+            body.append(f"<figure id='fig-{s.key}-{name}'><img src='figures/{s.key}_{name}.png' "
+                        f"style='max-width:100%' alt='{e(s.key)} {e(name)}'>"
+                        f"<figcaption><b>Figure {e(s.key)}/{e(name)}.</b> {e(_caption(s, name))}</figcaption></figure>")
+        details = _details_of(s)
+        if details:
+            body.append(f"<details><summary>Details</summary><p>{e(details)}</p></details>")
+        body.append("</section>")
+    body.append("<section id='provenance'><h2>Provenance</h2><table class='prov'>")
+    body += [f"<tr><td>{e(k)}</td><td><code>{e(str(v))}</code></td></tr>" for k, v in _provenance_lines(meta)]
+    body += [f"<tr><td>{e(k)}</td><td>{e(str(v))}</td></tr>" for k, v in meta.get("versions", {}).items()]
+    body.append("</table><h4>Data files (sha256)</h4><ul>")
+    body += [f"<li><code>{e(r['file'])}</code> <code>{r['sha256']}</code></li>" for r in meta.get("inputs", [])]
+    body.append("</ul></section>")
     return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>trackvib report</title>"
-            f"<style>{style}</style></head><body>{''.join(body)}</body></html>\n")
+            f"<style>{_STYLE}</style></head><body>{''.join(body)}</body></html>\n")
 
 
-def write_report(studies, out_dir, meta) -> Path:
+def write_report(studies, out_dir, meta, summary=(None, None, "")) -> Path:
     """Write the whole report folder atomically; returns the final path."""
     from .output import pyplot
     plt = pyplot()
 
+    validity, headlines, _ = summary
     results = {}
     for s in studies:
         results.update(json_clean(s.results))
+    if validity is not None:
+        results["summary"] = json_clean({"validity": validity.to_dict("records"),
+                                         "headlines": headlines.to_dict("records") if headlines is not None else []})
     results["studies_missing"] = {s.key: s.missing for s in studies if s.missing}
     results["metadata"] = meta
     with atomic_directory(out_dir) as tmp:
         (tmp / "figures").mkdir()
         (tmp / "tables").mkdir()
+        if validity is not None:
+            validity.to_csv(tmp / "tables" / "summary_validity.csv", index=False)
+            if headlines is not None:
+                headlines.to_csv(tmp / "tables" / "summary_headlines.csv", index=False)
         for s in studies:
             for name, df in s.tables.items():
                 df.to_csv(tmp / "tables" / f"{s.key}_{name}.csv", index=False)
             for name, fig in s.figures.items():
                 fig.savefig(tmp / "figures" / f"{s.key}_{name}.png", dpi=100)
                 plt.close(fig)
-        (tmp / "results.json").write_text(json.dumps(results, indent=2, allow_nan=False) + "\n")
-        (tmp / "report.md").write_text(render_markdown(studies, meta))
-        (tmp / "index.html").write_text(render_html(studies, meta))
+        (tmp / "results.json").write_text(json.dumps(json_clean(results), indent=2, allow_nan=False) + "\n")
+        (tmp / "report.md").write_text(render_markdown(studies, meta, summary))
+        (tmp / "index.html").write_text(render_html(studies, meta, summary))
     return Path(out_dir)
 
 
-def make_report(out_dir="trackvib-report", quick=False, sweeper=None, progress=True, only=None) -> dict:
-    """Run the studies and write the report; returns a short summary dict."""
+def make_report(out_dir="trackvib-report", quick=False, sweeper=None, progress=True, only=None,
+                command=None) -> dict:
+    """Run the studies and write the report; returns a short summary dict (``index`` = the page)."""
+    import datetime
+    started = datetime.datetime.now(datetime.timezone.utc)
     t0 = time.perf_counter()
     ctx = ReportContext(quick=quick, sweeper=sweeper, progress=progress)
     studies = run_studies(ctx, only=only)
-    meta = {"git_revision": _git_revision(), "versions": _versions(), "inputs": _inputs(),
-            "quick": quick, "elapsed_s": {s.key: round(getattr(s, "elapsed_s", 0.0), 3) for s in studies},
-            "total_elapsed_s": round(time.perf_counter() - t0, 3)}
-    path = write_report(studies, out_dir, meta)
-    return {"out": str(path), "studies": [s.key for s in studies],
+    summary = _summary_section(ctx)
+    meta = build_metadata(studies, ctx, command=command, started=started, elapsed_s=time.perf_counter() - t0)
+    path = write_report(studies, out_dir, meta, summary)
+    return {"out": str(path.resolve()), "index": str((path / "index.html").resolve()),
+            "studies": [s.key for s in studies],
             "missing": {s.key: s.missing for s in studies if s.missing},
             "elapsed_s": round(time.perf_counter() - t0, 2)}

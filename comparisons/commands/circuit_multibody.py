@@ -47,7 +47,13 @@ def modes(args) -> dict:
     fmax = CIRCUIT_FMAX_HZ if getattr(args, "fmax", None) is None else check_positive("--fmax", args.fmax, "Hz")
     model = cc.build_circuit(*_case(args))
     cc.solve_static(model)
-    m = cc.modes(model, fmax)
+    return modes_result(model, cc.modes(model, fmax), fmax)
+
+
+def modes_result(model, m, fmax) -> dict:
+    """The modes JSON of a solved circuit ``model`` and its modes ``m`` (shapes included)."""
+    from multibody import circuit as cc
+
     out = {"model": "multibody", "case": "circuit", "fmax_hz": float(fmax),
            "frequencies_hz": [float(f) for f in m.frequencies_hz], "kind": list(m.kinds),
            "dominant_span": [int(s) for s in m.dominant_span],
@@ -61,6 +67,11 @@ def modes(args) -> dict:
     out["shape_transverse"] = [{str(s): [float(v) for v in m.pin_shapes[s][2][:, j]] for s in cc.SPANS}
                                for j in range(len(m.frequencies_hz))]
     return out
+
+
+#: Keys of the modes result that hold mode shapes / pin geometry: in ``--json`` and ``--plot``
+#: only, never in the terminal table.
+SHAPE_KEYS = ("static_pin_positions_m", "span_normals", "shape_transverse")
 
 
 def modes_table(result: dict) -> str:

@@ -71,9 +71,9 @@ def run(args) -> dict:
 
 
 def table(result) -> str:
-    if result.get("case") != "test-span":
-        from comparisons.cli import format_table
-        return format_table(result)
+    if result.get("case") != "test-span":   # the circuit: its table; the shapes go to --json / --plot
+        mod = circuit_command()
+        return mod.modes_table(result) + "\n(mode shapes: --json or --plot FILE.png)"
     lines = [f"multibody test span: {result['pitches']} pitches of {result['pitch_length_m']:.5g} m, "
              f"span {result['span_length_m']:.5g} m, k_t = {result['bending_stiffness_nm_per_rad']:g} N m/rad",
              f"static tension {result['static_tension_n']:.6g} N, mid-span sag {result['static_sag_m'] * 1e3:.4g} mm",

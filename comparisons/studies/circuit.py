@@ -11,8 +11,14 @@ A third continuum column is the continuum fed with the multibody's own realised 
 span chords and inclinations, plus the rotary inertia of the track wrapped on the wheels, which
 eq (14) omits): its error against the multibody is the modelling error proper, the difference to
 the nominal continuum is the geometry/inertia mismatch.  In the full (non-quick) report a pitch
-refinement (pitch halved and quartered on the same geometry) shows the multibody converging to
-the continuum of the same layout.
+refinement (pitch halved and quartered on the same geometry) shows where the multibody converges:
+its pitch -> 0 limit (Richardson extrapolation with the observed order) is a continuous chain that
+still carries the multibody's static tension distribution, longitudinal inertia and wrapped-track
+inertia, so it lies a fraction of a percent from the quasi-static continuum of the same layout;
+errors there use the report's convention e = f_continuum / f_multibody - 1.
+
+Figures: ``frequencies`` (paired frequencies and errors), ``fig7_continuum`` and
+``fig7_multibody`` (the paper's Fig 7: the first mode shapes drawn on the track geometry).
 """
 from __future__ import annotations
 
@@ -176,6 +182,7 @@ def run(ctx):
     df = comparison_table(cm_sets, mmodes)
     tables = {"modes": df, "static": static.to_frame()}
     figures = {"frequencies": _figure(df)}
+    figures.update(_figures_fig7(cm_sets["continuum"], model, mmodes))
 
     matched = df[np.isfinite(df["multibody_hz"]) & np.isfinite(df["continuum_hz"])]
     unmatched = df[~np.isfinite(df["multibody_hz"]) | ~np.isfinite(df["continuum_hz"])]
@@ -208,13 +215,71 @@ def run(ctx):
         pitch_counts = [mmodes.pitches, 2 * mmodes.pitches, 4 * mmodes.pitches]
         freqs = run_cases(_refinement_case, pitch_counts, ctx.sweeper, desc="circuit refinement")
         layout = circuit_modes(mc.equivalent_circuit_parameters(geometry="layout"), 12.0)
-        ref_df = _refinement_table(pitch_counts, freqs, layout.frequencies_hz)
+        ref_df = _refinement_table(pitch_counts, freqs, layout.frequencies_hz,
+                                   cm_sets["continuum"].frequencies_hz)
         tables["refinement"] = ref_df
         results["circuit_refinement"] = [_json_row(r) for r in ref_df.to_dict("records")]
-        findings += (" Pitch refinement (pitch halved and quartered on the same layout): observed order of "
-                     "convergence towards the continuum of that layout, per mode: "
-                     + ", ".join(f"{o:.2f}" for o in ref_df["observed_order"] if np.isfinite(o)) + ".")
-    return StudyResult(KEY, TITLE, findings=findings, tables=tables, figures=figures, results=results)
+        lim = ref_df["limit_error"].to_numpy()
+        lim = lim[np.isfinite(lim)]
+        findings += (f" Pitch refinement ({pitch_counts[0]}, {pitch_counts[1]}, {pitch_counts[2]} pitches on the same "
+                     "layout): the multibody frequencies converge with observed order "
+                     + ", ".join(f"{o:.2f}" for o in ref_df["observed_order"] if np.isfinite(o))
+                     + " to their pitch -> 0 limit (Richardson extrapolation), not to the continuum: against the "
+                     f"limit the quasi-static continuum of the same layout (fundamental "
+                     f"{layout.frequencies_hz[0]:.3f} Hz; the nominal continuum's is "
+                     f"{cm_sets['continuum'].frequencies_hz[0]:.3f} Hz, the layout differs slightly) keeps e = "
+                     + (f"{100 * lim.min():+.2f} % to {100 * lim.max():+.2f} %" if lim.size else "n/a")
+                     + " (e = f_continuum / f_multibody - 1, per mode in table refinement): a chain with vanishing "
+                     "pitch still has the multibody's span-to-span static tension differences, its longitudinal "
+                     "inertia and the track wrapped on the wheels, which the quasi-static continuum of eq (14) "
+                     "does not, so refinement removes the discreteness error only.")
+    settings = [
+        f"multibody: {mmodes.pitches} pitches of the circuit (pitch {cases.circuit().track.pitch_length_m:g} m), "
+        f"bushing bending stiffness k_t = {_kt(model):g} N m/rad (the circuit default, not the Table 1 "
+        "identified value), static equilibrium under gravity tensioned to P0, realised geometry from the statics",
+        f"continuum: the paper's quasi-static model on the nominal geometry of data/ (P0 = "
+        f"{cases.circuit().static_tension_n:g} N uniform); 'dynamic stretching' keeps the longitudinal inertia; "
+        "'multibody geometry' = the continuum fed with the multibody's static chords, inclinations and "
+        "wrapped-track inertia",
+        "undamped natural frequencies (no damping enters this section); modes paired by shape (MAC >= "
+        f"{MAC_MIN}), e = f_continuum / f_multibody - 1",
+    ]
+    summary = (f"The paper's continuum reproduces the multibody circuit frequencies below {FMAX_HZ:g} Hz within "
+               f"{100 * max_err:.1f} % (fundamental {cm_sets['continuum'].frequencies_hz[0]:.3f} Hz vs "
+               f"{mmodes.frequencies_hz[0]:.3f} Hz, both localised in span {mmodes.dominant_span[0]}). "
+               f"The one multibody mode it lacks is the longitudinal mode of the upper run "
+               f"({_first_longitudinal(mmodes.frequencies_hz, mmodes.kinds)}), which only the dynamic-stretching "
+               "continuum has. Figure fig7 draws the first modes of both models on the track.")
+    captions = {
+        "frequencies": "Left: each paired continuum frequency against the multibody frequency (on the dotted "
+                       "diagonal = equal). Right: the error e = f_continuum / f_multibody − 1 in %, per continuum "
+                       "variant. Look at how close to 0 the points stay: all paired modes within a few percent.",
+        "fig7_continuum": "Paper's Fig 7, continuum: the first four circuit modes drawn on the track geometry "
+                          "(peak displacement scaled; each span a colour). Look at which span moves: the fundamental "
+                          "is localised in span 3, the next modes in the other long spans.",
+        "fig7_multibody": "Paper's Fig 7, multibody: the first four circuit modes of the exudyn chain, transverse "
+                          "pin motion drawn on its static upper run (scaled). Compare with the continuum figure: "
+                          "the same spans move in the same order.",
+    }
+    return StudyResult(KEY, TITLE, summary=summary, findings=findings, tables=tables, figures=figures,
+                       results=results, settings=settings, captions=captions)
+
+
+def _kt(model) -> float:
+    try:
+        return float(model.chains[0].bushing.bending_stiffness_nm_per_rad)
+    except (AttributeError, IndexError):
+        return float("nan")
+
+
+def _figures_fig7(cmodes, model, mmodes, n=4) -> dict:
+    """Fig 7 analogues of both models (first ``n`` modes on the track geometry)."""
+    from comparisons.commands.circuit_multibody import modes_result, plot_modes
+    from continuum.plots import plot_circuit_modes
+
+    out = {"fig7_continuum": plot_circuit_modes(cmodes, n=n)}
+    out["fig7_multibody"] = plot_modes(modes_result(model, mmodes, FMAX_HZ), max_modes=n)
+    return out
 
 
 def _first_longitudinal(freqs, kinds) -> str:
@@ -233,19 +298,29 @@ def _describe_unmatched(df) -> str:
     return ", ".join(parts) or "none"
 
 
-def _refinement_table(pitch_counts, freqs, continuum_hz):
+def _refinement_table(pitch_counts, freqs, continuum_hz, nominal_hz=None):
+    """Per mode: multibody frequencies at the pitch counts, the continuum of the same layout, the
+    errors e = f_continuum / f_multibody - 1 (the report's convention), the observed order of
+    convergence and the Richardson limit of the multibody (pitch -> 0) with the continuum's error
+    against it."""
     import pandas as pd
     n = min(min(len(f) for f in freqs), len(continuum_hz))
     rows = []
     for m in range(n):
-        errs = [f[m] / continuum_hz[m] - 1.0 for f in freqs]
-        order = (math.log2(abs(errs[1] - errs[0]) / abs(errs[2] - errs[1]))
-                 if abs(errs[2] - errs[1]) > 0 and abs(errs[1] - errs[0]) > 0 else math.nan)
+        fs = [f[m] for f in freqs]
+        d1, d2 = fs[1] - fs[0], fs[2] - fs[1]
+        order = math.log2(abs(d1) / abs(d2)) if abs(d1) > 0 and abs(d2) > 0 else math.nan
+        p = order if np.isfinite(order) and order > 0.5 else 2.0
+        limit = fs[2] + d2 / (2.0 ** p - 1.0)
         row = {"mode": m + 1, "continuum_layout_hz": float(continuum_hz[m])}
-        for p, f, e in zip(pitch_counts, freqs, errs):
-            row[f"multibody_{p}_hz"] = f[m]
-            row[f"error_{p}"] = e
+        if nominal_hz is not None and m < len(nominal_hz):
+            row["continuum_nominal_hz"] = float(nominal_hz[m])
+        for pc, f in zip(pitch_counts, fs):
+            row[f"multibody_{pc}_hz"] = f
+            row[f"error_{pc}"] = continuum_hz[m] / f - 1.0
         row["observed_order"] = order
+        row["multibody_limit_hz"] = limit
+        row["limit_error"] = continuum_hz[m] / limit - 1.0
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -265,6 +340,13 @@ def _json_row(r: dict) -> dict:
     return out
 
 
+#: Legend words of the continuum variants (column prefixes of the modes table).
+LEGEND = {"continuum": "continuum (paper: quasi-static, nominal geometry)",
+          "continuum_dynamic": "continuum, dynamic stretching",
+          "continuum_equivalent": "continuum on the multibody's geometry",
+          "continuum_equivalent_dynamic": "continuum on the multibody's geometry, dynamic stretching"}
+
+
 def _figure(df):
     from comparisons.output import pyplot
     plt = pyplot()
@@ -272,16 +354,16 @@ def _figure(df):
     mb = df["multibody_hz"]
     for label, marker in (("continuum", "o"), ("continuum_dynamic", "s"), ("continuum_equivalent", "^"),
                           ("continuum_equivalent_dynamic", "v")):
-        a1.plot(mb, df[f"{label}_hz"], marker, label=label, alpha=0.8)
-        a2.plot(mb, 100 * df[f"{label}_error"], marker, label=label, alpha=0.8)
+        a1.plot(mb, df[f"{label}_hz"], marker, label=LEGEND[label], alpha=0.8)
+        a2.plot(mb, 100 * df[f"{label}_error"], marker, label=LEGEND[label], alpha=0.8)
     lim = [0, FMAX_HZ]
     a1.plot(lim, lim, "k:", lw=1)
-    a1.set_xlabel("multibody frequency, Hz")
-    a1.set_ylabel("continuum frequency, Hz")
-    a1.legend()
+    a1.set_xlabel("multibody frequency (Hz)")
+    a1.set_ylabel("continuum frequency (Hz)")
+    a1.legend(fontsize=7)
     a2.axhline(0, color="k", lw=0.8)
-    a2.set_xlabel("multibody frequency, Hz")
-    a2.set_ylabel("error e = f_c/f_mb - 1, %")
+    a2.set_xlabel("multibody frequency (Hz)")
+    a2.set_ylabel("error e = f_continuum / f_multibody − 1 (%)")
     a2.set_title("paired modes (MAC >= %.1f)" % MAC_MIN)
     fig.tight_layout()
     return fig

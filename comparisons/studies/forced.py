@@ -612,7 +612,7 @@ def run(ctx):
     df8 = pd.DataFrame(rows8)
     df9 = pd.DataFrame(rows9)
     dfb = pd.DataFrame(rows_b)
-    peaks = rows8 + rows9 + [{"case": "bump", "span": r["span"], "quantity": "midspan_transverse_m",
+    peaks = [{k: v for k, v in r.items() if k != "at_unit"} for r in rows8 + rows9] + [{"case": "bump", "span": r["span"], "quantity": "midspan_transverse_m",
                               "continuum_peak": r["continuum_peak_m"], "continuum_rms": r["continuum_rms_m"],
                               "multibody_peak": r.get("multibody_window_peak_m", float("nan")),
                               "peak_error": r.get("peak_error", float("nan")),
@@ -659,7 +659,159 @@ def run(ctx):
             "notes": notes,
         },
     }
-    return StudyResult(KEY, TITLE, findings=findings, tables=tables, figures=figures, results=results)
+    extra = report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit)
+    tables = {**extra["tables"], **{k: v for k, v in tables.items() if k not in ("fig8_peaks", "fig9_peaks")}}
+    figures.update(extra["figures"])
+    results["forced"]["fig11_ripple"] = extra["ripple"]
+    findings += " " + extra["ripple_text"]
+    return StudyResult(KEY, TITLE, summary=extra["summary"], findings=findings, tables=tables, figures=figures,
+                       results=results, settings=extra["settings"], captions=extra["captions"])
+
+
+# ============================================================================= report page
+#: Pitch-passing band of the Fig 11 ripple check, Hz (either side of the course's pitch passing).
+RIPPLE_HALF_BAND_HZ = 5.0
+
+
+def _unit_tables(df8, df9) -> dict:
+    """The Fig 8 / Fig 9 peak tables with one unit per column (m and N rows split)."""
+    out = {}
+    for q, unit in (("midspan_transverse_m", "m"), ("dynamic_tension_n", "n")):
+        d = df8[df8["quantity"] == q]
+        if not len(d):
+            continue
+        t = {"span": d["span"].to_numpy(),
+             "continuum_peak_hz": d["continuum_at"].to_numpy(), f"continuum_peak_{unit}": d["continuum_peak"].to_numpy(),
+             "multibody_peak_hz": d["multibody_at"].to_numpy(), f"multibody_peak_{unit}": d["multibody_peak"].to_numpy(),
+             "peak_frequency_error": d["at_error"].to_numpy(), "peak_error": d["peak_error"].to_numpy(),
+             "fundamental_hz": d["fundamental_hz"].to_numpy(),
+             f"continuum_at_fundamental_{unit}": d["continuum_at_fundamental"].to_numpy(),
+             f"multibody_at_fundamental_{unit}": d["multibody_at_fundamental"].to_numpy(),
+             "at_fundamental_error": d["at_fundamental_error"].to_numpy()}
+        import pandas as pd
+        out["fig8_midspan_peaks" if unit == "m" else "fig8_tension_peaks"] = pd.DataFrame(t)
+    if len(df9):
+        out["fig9_peaks"] = df9.drop(columns=[c for c in ("case", "quantity", "at_unit") if c in df9]).rename(columns={
+            "continuum_at": "continuum_peak_speed_mph", "continuum_peak": "continuum_peak_m",
+            "multibody_at": "multibody_peak_speed_mph", "multibody_peak": "multibody_peak_m",
+            "at_error": "peak_speed_error", "continuum_at_multibody_speed": "continuum_at_multibody_speed_m"})
+    return out
+
+
+def _ripple(hist, cont, mb_bump) -> dict:
+    """Fig 11's 25 Hz ripple on span 3: pitch-passing amplitude and band energy of both models."""
+    out = {"pitch_passing_hz": None, "continuum_amplitude_m": None, "continuum_band_fraction": None,
+           "multibody_amplitude_m": None, "multibody_band_fraction": None, "band_hz": None}
+    if cont is None:
+        return out
+    fpp = hist.speed_m_s / params.load_circuit().track.pitch_length_m
+    lo, hi = fpp - RIPPLE_HALF_BAND_HZ, fpp + RIPPLE_HALF_BAND_HZ
+    out.update(pitch_passing_hz=float(fpp), band_hz=[float(lo), float(hi)])
+    v3 = cont.midspan_transverse_m[2]
+    out["continuum_amplitude_m"] = first_harmonic_amplitude(cont.time_s, v3, fpp)
+    out["continuum_band_fraction"] = metrics.band_energy_fraction(cont.time_s, v3, hi, lo)
+    out["continuum_span1_amplitude_m"] = first_harmonic_amplitude(cont.time_s, cont.midspan_transverse_m[0], fpp)
+    if mb_bump is not None and "error" not in mb_bump:
+        tm, vm = np.asarray(mb_bump["time_s"]), np.asarray(mb_bump["midspan_transverse_m"][2])
+        out["multibody_amplitude_m"] = first_harmonic_amplitude(tm, vm, fpp)
+        out["multibody_band_fraction"] = metrics.band_energy_fraction(tm, vm, hi, lo, segment_s=4.0)
+    return out
+
+
+def _ripple_text(r) -> str:
+    if r.get("continuum_amplitude_m") is None:
+        return ""
+    t = (f"Fig 11 ripple: the paper's span-3 trace carries a ~25 Hz ripple (pitch passing, here "
+         f"{r['pitch_passing_hz']:.1f} Hz). In the continuum it is practically absent: span-3 amplitude at the pitch "
+         f"passing {1000 * r['continuum_amplitude_m']:.2f} mm ({100 * r['continuum_band_fraction']:.2g} % of the "
+         f"span-3 variance within ±{RIPPLE_HALF_BAND_HZ:g} Hz; span 1, next to the front roadwheel, "
+         f"{1000 * r['continuum_span1_amplitude_m']:.2f} mm), because the continuum's polygonal input acts only at the "
+         "front roadwheel, idler, sprocket and rear roadwheel (eq 23), none of which bounds span 3 (between the support "
+         "rollers), and a 25 Hz excitation far above span 3's 3.7 Hz fundamental is transmitted weakly")
+    if r.get("multibody_amplitude_m") is not None:
+        t += (f"; the multibody running track, whose pitches also ride over the rollers, shows "
+              f"{1000 * r['multibody_amplitude_m']:.2f} mm ({100 * r['multibody_band_fraction']:.2g} % of its variance "
+              "in the band)")
+    else:
+        t += "; the multibody running track (where the pitches also ride over the rollers) is not in this run"
+    return t + "."
+
+
+def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit) -> dict:
+    """What the report page needs beyond the numbers: unit-clean tables, Fig 10, the Fig 11 ripple,
+    the opening sentences, the settings each model uses and the figure captions."""
+    tables = _unit_tables(df8, df9)
+    figures = {}
+    if hist is not None:
+        from multibody.vehicle import plot_roadarm_histories
+        figures["fig10_roadarm"] = plot_roadarm_histories(hist)
+    ripple = _ripple(hist, cont_b, mb_bump)
+    d = df8[df8["quantity"] == "midspan_transverse_m"].set_index("span")
+    d9 = df9.set_index("span")
+    s3 = d.loc[3]
+    parts = []
+    if mb8 is not None and np.isfinite(s3["multibody_peak"]):
+        parts.append(f"Fig 8: the continuum puts every span resonance within "
+                     f"{100 * np.nanmax(np.abs(d['at_error'])):.1f} % of the multibody's frequency, but the peak "
+                     f"amplitudes differ by {100 * np.nanmin(d['peak_error']):+.0f} % to "
+                     f"{100 * np.nanmax(d['peak_error']):+.0f} % (span 3, the paper's resonance: "
+                     f"{100 * s3['peak_error']:+.0f} %), and the dynamic tension, which the multibody drives towards "
+                     "its longitudinal mode, is badly underestimated except in span 3.")
+    else:
+        parts.append(f"Fig 8: continuum span-3 peak {100 * s3['continuum_peak']:.1f} cm at "
+                     f"{s3['continuum_at']:.2f} Hz; the multibody FRF is not available.")
+    p9 = (f"Fig 9: the continuum's largest polygonal resonance is span {int(d9['continuum_peak'].idxmax())} "
+          f"({100 * d9['continuum_peak'].max():.1f} cm) and span 3 hardly responds")
+    ok = [r for r in running if "error" not in r]
+    p9 += (", beside the multibody running track in the table." if ok else
+           f"; the multibody running track is not in this run ({run_missing}).")
+    parts.append(p9)
+    if cont_b is not None:
+        pb = (f"Bump course: continuum span-3 peak {100 * float(np.abs(cont_b.midspan_transverse_m[2]).max()):.1f} cm "
+              f"(paper ≈ {100 * params.load_bump_course().span3_peak_m:.1f} cm)")
+        pb += (", against the multibody running track below." if mb_bump is not None else
+               "; no multibody running track in this run.")
+        parts.append(pb)
+    try:
+        from multibody.chain import load_bushing_defaults
+        kt_txt = f"{float(load_bushing_defaults()['bending_stiffness_nm_per_rad']):g} N m/rad (data/bushing.toml)"
+    except Exception:  # noqa: BLE001 - settings text only
+        kt_txt = "the data/bushing.toml default"
+    pitches = mb8["pitches"] if mb8 is not None else "the default number of"
+    settings = [
+        f"continuum: the paper's quasi-static model, nominal geometry of data/, P0 = {circuit.static_tension_n:g} N, "
+        f"{CONTINUUM_MODES} modes (static correction), {100 * zeta:g} % viscous modal damping",
+        f"multibody Fig 8: the linearised exudyn circuit, {pitches} pitches of "
+        f"{circuit.track.pitch_length_m:g} m, bushing bending stiffness k_t = {kt_txt} (not the Table 1 identified "
+        f"value), {100 * zeta:g} % modal damping on all its modes, realised static geometry",
+        f"multibody Fig 9 / Fig 11: the running track (pitch-wheel engagement, same k_t and pitch), steady "
+        "first-harmonic amplitude after the settling time of data/running.toml; bump course driven by the "
+        "roadarm angles of trackvib's pitch-plane vehicle (multibody.vehicle), not the paper's TACOM histories",
+        "e = continuum / multibody − 1 (fractions in the tables)",
+    ]
+    captions = {
+        "fig8": "Paper's Fig 8: mid-span transverse amplitude (left, cm) and dynamic tension (right, kN) per span for "
+                "the 3.05 cm longitudinal harmonic motion of the front roadwheel. Look at the peak positions (span "
+                "resonances, the same in both models) and heights (where the models differ); the dashed massless "
+                "track shows where inertia starts to matter.",
+        "fig9": "Paper's Fig 9: steady mid-span amplitude vs vehicle speed under polygonal action; the band is the "
+                "continuum with the pitch ±2 %, dots the multibody running track when it ran. Look at which span "
+                "resonates at which speed: span 5 largest, span 3 nearly still.",
+        "bump": "Paper's Fig 11: mid-span transverse displacement of each span over the bump course. Look at the "
+                "bursts after each obstacle and their decay; the multibody (red, when it ran) beside the continuum.",
+        "bump_psd": "Spectrum of the span-3 displacement over the bump course. Look for the span-3 fundamental "
+                    "(≈ 3.7 Hz, where most energy lies) and for a pitch-passing line near 25 Hz: absent in the "
+                    "continuum (its polygonal input does not reach span 3).",
+        "bump_zoom": "Paper's Fig 11(b): span 3 in a 4 s window around its largest continuum excursion. Look at the "
+                     "dominant period (the 3.7 Hz fundamental) and at the absence of a 25 Hz ripple in the continuum.",
+        "fig10_roadarm": "Paper's Fig 10: (a) front and rear roadarm angles over the bump course from trackvib's "
+                         "pitch-plane vehicle (they drive both track models), (b) their power spectral density. "
+                         "Look at the two obstacle passages per wheel and at the spectrum, concentrated below ~5 Hz "
+                         "(hull bounce and pitch, wheel hop).",
+    }
+    return {"tables": tables, "figures": figures, "ripple": metrics.json_clean(ripple),
+            "ripple_text": _ripple_text(ripple), "summary": " ".join(parts), "settings": settings,
+            "captions": captions}
 
 
 def params_running_settle() -> float:

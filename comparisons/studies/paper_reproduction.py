@@ -11,10 +11,19 @@ Each group of claims is one step (:func:`_table1_claims`, :func:`_circuit_claims
 rule (:func:`continuum.shared.metrics.refined_peak`) on the canonical Fig 8 / Fig 9 grids of
 :mod:`comparisons.cases`.
 
-Verdicts: ``reproduced`` (within the stated tolerance of the paper's value), ``differs``
-(outside it), ``anomaly`` (the paper's own numbers are inconsistent, see data/inconsistencies.csv),
-``not available``.  Tolerances: 3 % on frequencies (the paper quotes 2-3 digits; our inferred
-geometry and span length are uncertain at that level), the paper's own ranges where it gives one.
+Two verdicts per claim, in separate columns:
+
+* ``verdict`` -- *paper claim reproduced by the continuum*: ``reproduced`` (the paper's continuum,
+  as trackvib implements it, gives the paper's value within the stated tolerance), ``differs``
+  (outside it), ``anomaly`` (the paper's own numbers are inconsistent, see
+  data/inconsistencies.csv), ``not available``.  Tolerances: 3 % on frequencies (the paper quotes
+  2-3 digits; our inferred geometry and span length are uncertain at that level), the paper's own
+  ranges where it gives one.
+* ``reference_verdict`` -- *continuum agrees with the reference* (the exudyn multibody model):
+  ``agrees`` / ``disagrees`` (3 % on frequencies, 20 % on amplitudes, equality on spans, orders
+  and yes/no answers, the same conclusion on threshold claims), ``by construction`` (the multibody
+  was fitted to the value, so agreement proves nothing), ``not run`` (the multibody result is not
+  in this report, e.g. the running track in ``--quick``).
 """
 from __future__ import annotations
 
@@ -29,6 +38,8 @@ KEY = "paper_reproduction"
 TITLE = "Paper reproduction: every stated number beside trackvib's"
 #: Verdict tolerance on frequencies (trackvib's choice; the paper quotes 2-3 digits).
 FREQ_RTOL = 0.03
+#: Tolerance of the continuum-vs-reference verdict on amplitudes (peaks, resonant amplitudes).
+AMP_RTOL = 0.20
 
 
 def _verdict(value, target, rtol=FREQ_RTOL):
@@ -43,6 +54,27 @@ def _in_range(value, lo, hi):
     return "reproduced" if lo <= value <= hi else "differs"
 
 
+def _agree(value, reference, rtol=FREQ_RTOL):
+    """Continuum-vs-reference verdict: numbers within ``rtol``, anything else equal."""
+    if reference is None or (isinstance(reference, float) and not np.isfinite(reference)):
+        return "not run"
+    if value is None or (isinstance(value, float) and not np.isfinite(value)):
+        return "not available"
+    if isinstance(value, (int, float)) and isinstance(reference, (int, float)) and not isinstance(value, bool) \
+            and not isinstance(reference, bool) and rtol is not None:
+        return "agrees" if abs(float(value) / float(reference) - 1.0) <= rtol else "disagrees"
+    return "agrees" if value == reference else "disagrees"
+
+
+def _same_conclusion(cont_ok, mb_ok):
+    """Threshold claims: the reference agrees when it reaches the same conclusion on the claim."""
+    if mb_ok is None:
+        return "not run"
+    if cont_ok is None:
+        return "not available"
+    return "agrees" if bool(cont_ok) == bool(mb_ok) else "disagrees"
+
+
 def _study(ctx, key):
     res = ctx.results.get(key)
     return None if res is None or res.missing else res.results
@@ -51,10 +83,30 @@ def _study(ctx, key):
 class _Claims(list):
     """The rows of the claims table."""
 
-    def add(self, claim, source, paper, value, verdict, note="", multibody=None):
-        self.append({"claim": claim, "source": source, "paper_value": paper,
-                     "trackvib_continuum": value, "trackvib_multibody": multibody,
-                     "verdict": verdict, "note": note})
+    def add(self, claim, source, paper, value, verdict, note="", multibody=None, reference=None, unit="",
+            paper_range=None):
+        """One claim: ``verdict`` = reproduced by the continuum; ``reference`` = the continuum-vs-
+        multibody verdict (computed with :func:`_agree` when not given); ``paper_range`` =
+        (low, high) numbers of the paper's value (defaults to the value itself when numeric)."""
+        if reference is None:
+            reference = _agree(value, multibody)
+        if paper_range is None:
+            paper_range = (paper, paper) if isinstance(paper, (int, float)) else (None, None)
+        self.append({"claim": claim, "source": source, "unit": unit, "paper_value": paper,
+                     "paper_low": paper_range[0], "paper_high": paper_range[1],
+                     "trackvib_continuum": _native(value), "trackvib_multibody": _native(multibody),
+                     "verdict": verdict, "reference_verdict": reference, "note": note})
+
+
+def _native(v):
+    """Numbers as Python numbers, non-finite as None; lists and strings as they are."""
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (np.floating, float)):
+        return float(v) if np.isfinite(v) else None
+    if isinstance(v, (list, tuple)):
+        return [_native(x) for x in v]
+    return v
 
 
 def _fig8_peaks(circuit_params):
@@ -91,35 +143,45 @@ def _table1_claims(ctx, claims):
     for r in theory.itertuples():
         row = _table1_row(t1, "transverse", r.mode)
         c = row["continuum_hz"] if row else None
+        mb = row["multibody_hz"] if row else None
+        note = ("no uniform sagged span gives f1 < f2/2 (I3)" if r.mode == 1 else
+                "antisymmetric modes are exact multiples: f4 = 2 f2 (I4)" if r.mode == 4 else
+                f"inferred span length {meta['span_length_m']:g} m")
+        if row and mb is not None and c is not None and abs(mb / r.paper_theory_hz - 1) < abs(c / r.paper_theory_hz - 1):
+            note += (f"; the paper's {r.paper_theory_hz:g} Hz is closer to the pinned chain's {mb:.2f} Hz "
+                     f"(k_t = 0) than to the continuum's {c:.2f} Hz")
         claims.add(f"Table 1 theory f{r.mode}", "Table 1", r.paper_theory_hz, c,
-                   "anomaly" if r.mode in (1, 4) and row else _verdict(c, r.paper_theory_hz),
-                   ("no uniform sagged span gives f1 < f2/2 (I3)" if r.mode == 1 else
-                    "antisymmetric modes are exact multiples: f4 = 2 f2 (I4)" if r.mode == 4 else
-                    f"inferred span length {meta['span_length_m']:g} m"),
-                   multibody=row["multibody_hz"] if row else None)
+                   "anomaly" if r.mode in (1, 4) and row else _verdict(c, r.paper_theory_hz), note,
+                   multibody=mb, unit="Hz")
     for r in theory.itertuples():
         row = _table1_row(t1, "transverse", r.mode)
         ident = row["multibody_identified_hz"] if row else None
-        claims.add(f"Table 1 measured f{r.mode}", "Table 1", r.measured_hz, row["continuum_hz"] if row else None,
-                   _verdict(ident, r.measured_hz, 0.05) if row else "not available",
-                   "verdict on the multibody with identified L and k_t (5 %); the continuum column is the paper's model",
-                   multibody=ident)
+        c = row["continuum_hz"] if row else None
+        claims.add(f"Table 1 measured f{r.mode}", "Table 1", r.measured_hz, c,
+                   _verdict(c, r.measured_hz, 0.05) if row else "not available",
+                   "continuum (the paper's model) against the measurement (5 %); multibody column: the chain with "
+                   "span length and k_t identified from these measured frequencies, so its agreement with the "
+                   "measurement is by construction", multibody=ident,
+                   reference=("by construction" if row else "not run"), unit="Hz")
     lrow = _table1_row(t1, "longitudinal")
     f_long = float(meta["longitudinal_measured_hz"])
     claims.add("first longitudinal mode of the test span", "sec 3.2, Fig 5(b)", f_long,
                lrow["continuum_hz"] if lrow else None, _verdict(lrow["multibody_hz"] if lrow else None, f_long, 0.05),
                "fixed-fixed rod interpretation; the quasi-static model has no longitudinal mode. In the modelled rig "
                "the accelerance per load-cell force peaks at the force-driven rod frequencies c/4L and 3c/4L, not at "
-               "the fixed-fixed c/2L", multibody=lrow["multibody_hz"] if lrow else None)
+               "the fixed-fixed c/2L", multibody=lrow["multibody_hz"] if lrow else None, unit="Hz")
     lam = ((_study(ctx, "accuracy") or {}).get("lambda_over_pitch_at_error", {}))
     ratio = float(meta["continuum_accuracy_claim_lambda_over_pitch"])
     err = float(meta["continuum_accuracy_claim_error"])
     for fam, label in (("kt0", "k_t = 0"), ("identified", "identified k_t")):
         x = (lam.get(fam) or {}).get(f"{100 * err:g}")
+        v = "not available" if x is None else ("reproduced" if x <= ratio else "differs")
         claims.add(f"continuum within {100 * err:g} % when lambda >= {ratio:g} L_pitch ({label})", "sec 3.2", ratio,
-                   None, "not available" if x is None else ("reproduced" if x <= ratio else "differs"),
-                   f"value: lambda/L_pitch where |e| crosses {100 * err:g} % (multibody reference); the claim holds "
-                   f"if <= {ratio:g}", multibody=x)
+                   None, v,
+                   f"value: lambda/L_pitch where |e| crosses {100 * err:g} % against the multibody; the claim holds "
+                   f"if <= {ratio:g}; a claim about the continuum-vs-reference error itself, so both verdicts coincide",
+                   multibody=x, unit="lambda/L_pitch",
+                   reference="not run" if x is None else ("agrees" if x <= ratio else "disagrees"))
 
 
 def _circuit_claims(ctx, claims, cm):
@@ -130,104 +192,188 @@ def _circuit_claims(ctx, claims, cm):
     claims.add("circuit fundamental", "sec 4.2, 4.4.3", float(meta["fundamental_hz"]), float(cm.frequencies_hz[0]),
                _verdict(float(cm.frequencies_hz[0]), float(meta["fundamental_hz"])),
                f"dominant span {int(cm.dominant_span[0])} (paper: span 3); summary's '~3 Hz' is inconsistency I2",
-               multibody=mb_first["multibody_hz"] if mb_first else None)
+               multibody=mb_first["multibody_hz"] if mb_first else None, unit="Hz")
     claims.add("fundamental localised in span 3", "sec 4.2, Fig 7", 3, int(cm.dominant_span[0]),
                "reproduced" if int(cm.dominant_span[0]) == 3 else "differs", "span with most kinetic energy",
-               multibody=mb_first["dominant_span"] if mb_first else None)
+               multibody=int(mb_first["dominant_span"]) if mb_first else None, unit="span")
     n8 = float(cm.frequencies_hz[7]) if cm.n_modes >= 8 else math.nan
     mb_freqs = [r["multibody_hz"] for r in mb_rows if r.get("multibody_hz") is not None]
     claims.add("eighth circuit mode", "sec 4.3", float(meta["eighth_mode_hz"]), n8,
                _verdict(n8, float(meta["eighth_mode_hz"]), 0.10), "'approximately 12 Hz' (10 % tolerance)",
-               multibody=mb_freqs[7] if len(mb_freqs) >= 8 else None)
+               multibody=mb_freqs[7] if len(mb_freqs) >= 8 else None, unit="Hz")
 
 
-def _fig8_claims(claims, circuit, cm):
+def _forced_rows(ctx, case):
+    """Mid-span rows of the forced study for ``case`` ("fig8" / "fig9"), keyed by span (empty if absent)."""
+    rows = (_study(ctx, "forced") or {}).get("forced_peaks", [])
+    return {int(r["span"]): r for r in rows if r.get("case") == case and r.get("quantity") == "midspan_transverse_m"}
+
+
+def _mb(row, key):
+    v = None if row is None else row.get(key)
+    return float(v) if v is not None and np.isfinite(v) else None
+
+
+def _fig8_claims(ctx, claims, circuit, cm):
     """Step 3: Fig 8 -- span 3 at the fundamental, resonances ordered by span length."""
     meta = params.load_circuit_meta()
     peaks = _fig8_peaks(circuit)
+    mbr = _forced_rows(ctx, "fig8")
     span3_f, span3_a = peaks[2]
     claims.add("Fig 8: span 3 dominates the first resonance, at the fundamental", "sec 4.4.1",
                float(meta["fundamental_hz"]), span3_f, _verdict(span3_f, float(cm.frequencies_hz[0]), 0.01),
                f"largest span-3 peak {100 * span3_a:.1f} cm for the {100 * params.load_fig8().amplitude_m:.3g} cm "
                f"input (linear); verdict: within 1 % of the continuum fundamental {cm.frequencies_hz[0]:.3f} Hz "
-               "(resonances coincide with natural frequencies)")
+               "(resonances coincide with natural frequencies); multibody: its span-3 peak frequency",
+               multibody=_mb(mbr.get(3), "multibody_at"), unit="Hz")
     spans = range(LAYOUT.n_spans)
     order = sorted(spans, key=lambda s: -circuit.span_lengths_m[s])
     peak_f = [peaks[s][0] for s in order]
-    claims.add("Fig 8: resonances ordered by decreasing span length", "sec 4.4.1", "3,4,2,1,5",
-               ",".join(str(s + 1) for s in sorted(spans, key=lambda s: peaks[s][0])),
+    mb_f = {s: _mb(mbr.get(s + 1), "multibody_at") for s in spans}
+    mb_order = ([s + 1 for s in sorted(spans, key=lambda s: mb_f[s])]
+                if all(v is not None for v in mb_f.values()) else None)
+    claims.add("Fig 8: resonances ordered by decreasing span length", "sec 4.4.1", [3, 4, 2, 1, 5],
+               [s + 1 for s in sorted(spans, key=lambda s: peaks[s][0])],
                "reproduced" if peak_f == sorted(peak_f) else "differs",
-               "spans ordered by the frequency of their largest peak")
+               "spans ordered by the frequency of their largest peak", multibody=mb_order, unit="span order")
 
 
-def _fig9_claims(claims, circuit):
-    """Step 4: Fig 9 -- resonant amplitude range, span 5 largest, span 3 very small."""
+def _fig9_claims(ctx, claims, circuit):
+    """Step 4: Fig 9 -- resonant amplitude range, span 5 largest, span 3 very small.  The multibody
+    column is the running track at each span's resonance speed (forced study, full report)."""
     f9 = params.load_fig9()
     lo, hi = f9.resonant_amplitude_min_m, f9.resonant_amplitude_max_m
     amax, vmax = _fig9_maxima(circuit)
     big = [s for s in range(LAYOUT.n_spans) if s != 2]
-    claims.add(f"Fig 9: resonant amplitudes {100 * lo:.1f}-{100 * hi:.1f} cm", "sec 4.4.2", f"{lo:g}-{hi:g}",
-               f"{amax[big].min():.3f}-{amax[big].max():.3f}",
-               "reproduced" if amax[big].min() >= lo * 0.8 and amax[big].max() <= hi * 1.25 else "differs",
-               "spans 1, 2, 4, 5 (span 3 is the isolated one); 20 % margin on the paper's range")
+    mbr = _forced_rows(ctx, "fig9")
+    mb_amp = [_mb(mbr.get(s + 1), "multibody_peak") for s in range(LAYOUT.n_spans)]
+    have_mb = all(v is not None for v in mb_amp)
+    mb_arr = np.array(mb_amp, dtype=float) if have_mb else None
+    run_note = "" if have_mb else ("; multibody running track not run in this report ("
+                                   + str((_study(ctx, "forced") or {}).get("forced", {}).get(
+                                       "multibody_running_missing") or "forced study absent") + ")")
+    in_range = amax[big].min() >= lo * 0.8 and amax[big].max() <= hi * 1.25
+    ref = "not run"
+    if have_mb:
+        errs = [abs(amax[s] / mb_arr[s] - 1) for s in big]
+        ref = "agrees" if max(errs) <= AMP_RTOL else "disagrees"
+    claims.add(f"Fig 9: resonant amplitudes {100 * lo:.1f}-{100 * hi:.1f} cm", "sec 4.4.2", [lo, hi],
+               [float(amax[big].min()), float(amax[big].max())],
+               "reproduced" if in_range else "differs",
+               "spans 1, 2, 4, 5 (span 3 is the isolated one); 20 % margin on the paper's range; reference verdict: "
+               f"every span's resonant amplitude within {100 * AMP_RTOL:g} % of the multibody running track" + run_note,
+               multibody=[float(mb_arr[big].min()), float(mb_arr[big].max())] if have_mb else None,
+               reference=ref, unit="m", paper_range=(lo, hi))
     claims.add("Fig 9: span 5 largest", "sec 4.4.2", 5, int(np.argmax(amax)) + 1,
                "reproduced" if int(np.argmax(amax)) == 4 else "differs",
-               f"largest amplitude {100 * amax.max():.1f} cm at {vmax[np.argmax(amax)]:.2f} mph")
+               f"largest amplitude {100 * amax.max():.1f} cm at {vmax[np.argmax(amax)]:.2f} mph" + run_note,
+               multibody=int(np.argmax(mb_arr)) + 1 if have_mb else None, unit="span")
     claims.add("Fig 9: span 3 very small", "sec 4.4.2", 3, int(np.argmin(amax)) + 1,
-               "reproduced" if int(np.argmin(amax)) == 2 else "differs", f"span 3 at most {100 * amax[2]:.2f} cm")
+               "reproduced" if int(np.argmin(amax)) == 2 else "differs", f"span 3 at most {100 * amax[2]:.2f} cm"
+               + run_note, multibody=int(np.argmin(mb_arr)) + 1 if have_mb else None, unit="span")
 
 
 def _forced_claims(ctx, claims):
     """Step 5: forced-study values -- massless bandwidth, bump peak and energy, two modes suffice."""
     from comparisons import cases
     forced = _study(ctx, "forced") or {}
-    mbw = forced.get("massless_bandwidth_hz")
+    info = (forced.get("forced") or {}).get("massless_bandwidth") or {}
+    by = info.get("lowest_by_comparison_hz") or {}
+    cbw = by.get("continuum massless vs continuum")
+    mbw = by.get("multibody quasi-static vs multibody")
     bound = cases.massless_paper_bandwidth_hz()
     tol = cases.massless_tolerance()
-    claims.add(f"massless track bandwidth below {bound:g} Hz", "sec 4.2", bound, mbw,
-               "not available" if mbw is None else ("reproduced" if mbw < bound else "differs"),
-               f"frequency where a massless (spring) track departs {100 * tol:g} % from the reference")
+    claims.add(f"massless track bandwidth below {bound:g} Hz", "sec 4.2", bound, cbw,
+               "not available" if cbw is None else ("reproduced" if cbw < bound else "differs"),
+               f"frequency where a massless (spring) track departs {100 * tol:g} % from the dynamic response: continuum "
+               "column the continuum's massless track against the continuum, multibody column the multibody's own "
+               "quasi-static response against the multibody",
+               multibody=mbw, unit="Hz", paper_range=(0.0, bound),
+               reference=_same_conclusion(None if cbw is None else cbw < bound, None if mbw is None else mbw < bound))
     bump = forced.get("bump_span3_peak_m") or {}
     bc = params.load_bump_course()
     cval, mval = bump.get("continuum"), bump.get("multibody")
+    csame = bump.get("continuum_same_window")
     claims.add("Fig 11: span-3 peak about 5 in", "sec 4.4.3", bc.span3_peak_m, cval,
                _verdict(cval, bc.span3_peak_m, 0.5) if cval is not None else "not available",
-               "roadarm histories from trackvib's own vehicle model (the paper's came from TACOM): 50 % tolerance",
-               multibody=mval)
+               "roadarm histories from trackvib's own vehicle model (the paper's came from TACOM): 50 % tolerance; "
+               f"reference verdict: continuum within {100 * AMP_RTOL:g} % of the multibody running track over the same "
+               "window", multibody=mval, unit="m",
+               reference=_agree(csame if csame is not None else cval, mval, AMP_RTOL))
     energy = forced.get("bump_span3_energy_below_5hz") or {}
     ce, me = energy.get("continuum"), energy.get("multibody")
     split = cases.bump_energy_split_hz()
     claims.add(f"Fig 11: span-3 energy below {split:g} Hz", "sec 4.4.3, Fig 11", "most", ce,
                "not available" if ce is None else ("reproduced" if ce > 0.5 else "differs"),
-               f"fraction of the span-3 variance (Welch PSD) below {split:g} Hz; 'most' read as > 50 %", multibody=me)
+               f"fraction of the span-3 variance (Welch PSD) below {split:g} Hz; 'most' read as > 50 %", multibody=me,
+               unit="fraction", paper_range=(0.5, 1.0),
+               reference=_same_conclusion(None if ce is None else ce > 0.5, None if me is None else me > 0.5))
     mc = _study(ctx, "modecount") or {}
     two = [r for r in mc.get("two_modes_suffice", []) if str(r.get("input", "")).startswith("bump")]
     if two:
         # the paper's claim is about modal truncation: judged against the converged continuum;
-        # the multibody rows (modelling error included) are reported beside it
+        # the multibody rows (modelling error included) give the reference verdict
         trunc = [r for r in two if r.get("span") == 3 and r.get("reference") != "multibody"]
         mb = [r for r in two if r.get("span") == 3 and r.get("reference") == "multibody"]
         ok = bool(trunc) and all(bool(r.get("suffices")) for r in trunc)
         mb_ok = None if not mb else ("yes" if all(bool(r.get("suffices")) for r in mb) else "no")
         claims.add("bump course: two modes suffice (span 3)", "sec 4.4.3, 5", "yes", "yes" if ok else "no",
                    "reproduced" if ok else "differs",
-                   "criterion: peak and RMS within 10 % of the converged continuum (truncation, the paper's claim; "
-                   "modecount study); multibody column: the same criterion against the running track, which adds the "
-                   "continuum's modelling error", multibody=mb_ok)
+                   "criterion: peak and RMS within 10 % (modecount study); continuum column: against the converged "
+                   "continuum (truncation, the paper's claim); multibody column: the same criterion against the "
+                   "running track, which adds the continuum's modelling error", multibody=mb_ok, unit="yes/no")
     else:
         claims.add("bump course: two modes suffice (span 3)", "sec 4.4.3, 5", "yes", None, "not available",
-                   "modecount study has no bump rows")
+                   "modecount study has no bump rows", unit="yes/no", reference="not run")
+
+
+def _text(v) -> str:
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return ""
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, (list, tuple)):
+        return (" - " if len(v) == 2 and all(isinstance(x, float) for x in v) else ", ").join(_text(x) for x in v)
+    return str(v)
+
+
+def _number(v):
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) else math.nan
 
 
 def _claims_table(claims):
-    """The claims as a DataFrame with the values printed as text."""
+    """The claims for the page and the CSV: numbers in numeric columns (ranges as low/high), the
+    values also as text (orders, yes/no, ranges) for reading; the two verdicts side by side."""
     import pandas as pd
-    df = pd.DataFrame(claims)
-    df["paper_value"] = df["paper_value"].astype(str)
-    for col in ("trackvib_continuum", "trackvib_multibody"):
-        df[col] = df[col].map(lambda v: "" if v is None or (isinstance(v, float) and not np.isfinite(v))
-                              else (f"{v:.4g}" if isinstance(v, float) else str(v)))
-    return df
+    rows = []
+    for c in claims:
+        cv, mv = c["trackvib_continuum"], c["trackvib_multibody"]
+        rows.append({
+            "claim": c["claim"], "source": c["source"], "unit": c["unit"],
+            "paper": _text(c["paper_value"]),
+            "paper_low": _number(c["paper_low"]), "paper_high": _number(c["paper_high"]),
+            "continuum": _text(cv),
+            "continuum_value": _number(cv) if not isinstance(cv, list) else math.nan,
+            "multibody": _text(mv) if mv is not None else "",
+            "multibody_value": _number(mv) if not isinstance(mv, list) else math.nan,
+            "reproduced_by_continuum": c["verdict"], "continuum_agrees_with_reference": c["reference_verdict"],
+            "note": c["note"]})
+    return pd.DataFrame(rows)
+
+
+def verdict_counts(records) -> dict:
+    """Counts of the two verdicts and of their combinations (for the summary)."""
+    out = {"claims": len(records), "reproduced_by_continuum": {}, "continuum_vs_reference": {}, "both": 0,
+           "reproduced_but_reference_disagrees": 0, "reproduced_reference_not_run": 0}
+    for r in records:
+        out["reproduced_by_continuum"][r["verdict"]] = out["reproduced_by_continuum"].get(r["verdict"], 0) + 1
+        rv = r["reference_verdict"]
+        out["continuum_vs_reference"][rv] = out["continuum_vs_reference"].get(rv, 0) + 1
+        if r["verdict"] == "reproduced":
+            out["both"] += rv == "agrees"
+            out["reproduced_but_reference_disagrees"] += rv == "disagrees"
+            out["reproduced_reference_not_run"] += rv == "not run"
+    return out
 
 
 def run(ctx):
@@ -241,14 +387,26 @@ def run(ctx):
     claims = _Claims()
     _table1_claims(ctx, claims)
     _circuit_claims(ctx, claims, cm)
-    _fig8_claims(claims, circuit, cm)
-    _fig9_claims(claims, circuit)
+    _fig8_claims(ctx, claims, circuit, cm)
+    _fig9_claims(ctx, claims, circuit)
     _forced_claims(ctx, claims)
     df = _claims_table(claims)
-    counts = df["verdict"].value_counts().to_dict()
-    findings = (f"{len(df)} stated numbers checked: " + ", ".join(f"{n} {k}" for k, n in counts.items())
-                + f". Frequencies use a {100 * FREQ_RTOL:g} % tolerance unless a row says otherwise. The paper's own "
-                "inconsistencies are listed below (data/inconsistencies.csv) and no code is tuned to them.")
-    results = {"paper_reproduction": df.to_dict("records")}
-    return StudyResult(KEY, TITLE, findings=findings,
-                       tables={"claims": df, "inconsistencies": params.load_inconsistencies()}, results=results)
+    n = verdict_counts(claims)
+    rc, rr = n["reproduced_by_continuum"], n["continuum_vs_reference"]
+    summary = (f"{n['claims']} numbers the paper states, two verdicts each. Reproduced by the paper's continuum: "
+               + ", ".join(f"{k} {v}" for k, v in rc.items())
+               + ". Continuum against the multibody reference: " + ", ".join(f"{k} {v}" for k, v in rr.items())
+               + f". Both verdicts positive for {n['both']} claims; {n['reproduced_but_reference_disagrees']} "
+               "claims the continuum reproduces are contradicted by the multibody, and "
+               f"{n['reproduced_reference_not_run']} have no multibody result in this run.")
+    findings = (f"Frequencies use a {100 * FREQ_RTOL:g} % tolerance against the paper and against the reference, "
+                f"amplitudes {100 * AMP_RTOL:g} % against the reference, unless a row says otherwise. Table 1 "
+                "measured rows: the multibody's agreement with the measurement is by construction (its span length "
+                "and bushing stiffness were fitted to those frequencies), so the reference column there says so. "
+                "The paper's own inconsistencies are listed below (data/inconsistencies.csv) and no code is tuned "
+                "to them.")
+    results = {"paper_reproduction": [dict(c) for c in claims],
+               "paper_reproduction_counts": n}
+    return StudyResult(KEY, TITLE, summary=summary, findings=findings,
+                       tables={"claims": df, "inconsistencies": params.load_inconsistencies()}, results=results,
+                       captions={})

@@ -462,14 +462,17 @@ def _figure_fig5(acc0, acc_id, meas):
         axes[0].semilogy(acc["frequency_hz"], acc["transverse"], ls, lw=0.9, label=lab)
         axes[1].semilogy(acc["frequency_hz"], acc["longitudinal"], ls, lw=0.9, label=lab)
         axes[2].semilogy(acc["frequency_hz"], acc["load_cell_force_per_m"], ls, lw=0.9, label=lab)
-    for ax in axes:
-        for v in meas:
+    for k, ax in enumerate(axes):
+        for j, v in enumerate(meas):
             ax.axvline(v, color="0.6", lw=0.6, ls=":")
+            if k == 0:   # label each measured natural frequency once, at the top of the first panel
+                ax.text(v, 1.0, f" {v:g} Hz", transform=ax.get_xaxis_transform(), rotation=90, va="top",
+                        ha="left", fontsize=7, color="0.35")
         ax.grid(True, alpha=0.3)
     axes[0].set_ylabel("transverse\n(m/s² per N)")
     axes[1].set_ylabel("longitudinal\n(m/s² per N)")
     axes[2].set_ylabel("load-cell force\n(N per m)")
-    axes[2].set_xlabel("frequency (Hz); dotted: measured Table 1 frequencies")
+    axes[2].set_xlabel("frequency (Hz); dotted lines: measured natural frequencies (Table 1, 110 Hz longitudinal)")
     axes[0].legend(fontsize=8)
     axes[0].set_title(f"Fig 5 analogue: multibody test span, actuator along the chord, {100 * FIG5_DAMPING:g} % modal damping")
     fig.tight_layout()
