@@ -315,9 +315,27 @@ def run(ctx):
     }
     from continuum.shared.metrics import json_clean
     results["accuracy_errors"] = df.to_dict(orient="records")
-    return StudyResult(KEY, TITLE, findings=findings, tables={"crossings": cross_df, "envelope": env_df},
+    k0, ki = families["kt0"], families["identified"]
+    summary = (f"The continuum's frequency error against the chain depends on the wavelength in pitches: with "
+               f"pure discreteness (k_t = 0) it stays within {100 * claim_error:.0f} % beyond lambda = "
+               f"{m0.get(f'{100 * claim_error:g}', float('nan')):.2f} L_pitch, so the paper's "
+               f"{claim_ratio:g} L_pitch rule holds; with the bushing bending stiffness identified from Table 1 "
+               f"it needs lambda >= {mi.get(f'{100 * claim_error:g}', float('nan')):.2f} L_pitch, and the rule fails. "
+               "A straight-chain dispersion law predicts both crossings; sag matters only on the longest spans.")
+    settings = [f"multibody: straight and sagged exudyn spans of {min(counts)}-{max(counts)} pitches; family "
+                f"'k_t = 0': pitch {k0['pitch_m']:g} m, k_t = 0; family 'identified': pitch {ki['pitch_m']:g} m, "
+                f"k_t = {ki['bending_stiffness_nm_per_rad']:.0f} N m/rad ({note})",
+                f"continuum: the paper's span model at the same tension ({base.static_tension_n:g} N) and length, "
+                "quasi-static stretching; undamped frequencies; lambda = distance between nodes (the paper's)"]
+    captions = {"error_vs_lambda": "|e| = |f_continuum / f_multibody − 1| of every transverse mode against its "
+                                   "wavelength in pitches (log-log), both k_t families, with the dispersion law "
+                                   "(lines) and the paper's claim (dashed: 10 % at 2.5 L_pitch). Look at where each "
+                                   "family's points drop below 10 %: left of the dashed line for k_t = 0, right of it "
+                                   "with the identified k_t."}
+    return StudyResult(KEY, TITLE, summary=summary, findings=findings,
+                       tables={"crossings": cross_df, "envelope": env_df},
                        figures={"error_vs_lambda": _figure(df, families, base, claim_ratio, claim_error)},
-                       results=json_clean(results))
+                       results=json_clean(results), settings=settings, captions=captions)
 
 
 def envelope(df, families, tension_n, edges=ENVELOPE_EDGES):

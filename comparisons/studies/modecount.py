@@ -264,9 +264,36 @@ def run(ctx):
                              "mode_counts": list(counts), "modes_below_20_hz": n20,
                              "bump_converged_modes": n_all, "notes": notes,
                              "modes_needed": _records(need)}}
-    return StudyResult(KEY, TITLE, findings=findings,
+    summary, settings, captions = _page_text(two, counts, n20, zeta)
+    return StudyResult(KEY, TITLE, summary=summary, findings=findings,
                        tables={"two_modes_suffice": two, "modes_needed": need, "error_vs_modes": df},
-                       figures={"error_vs_modes": _figure(df, counts)}, results=results)
+                       figures={"error_vs_modes": _figure(df, counts)}, results=results, settings=settings,
+                       captions=captions, linked=("error_vs_modes",))
+
+
+def _page_text(two, counts, n20, zeta):
+    """Opening sentences, settings and caption of the section."""
+    def share(ref):
+        d = two[two["reference"] == ref]
+        return int(d["suffices"].astype(bool).sum()), len(d)
+    a, n = share("converged continuum")
+    b, m = share("multibody")
+    s3 = two[(two["span"] == 3) & (two["reference"] == "converged continuum")]
+    summary = (f"Two retained modes reproduce the converged continuum (peak and RMS within {100 * CRITERION:.0f} %) in "
+               f"{a} of {n} cases, mostly span 3 at its own resonance"
+               + (f" ({int(s3['suffices'].astype(bool).sum())} of {len(s3)} span-3 cases)" if len(s3) else "")
+               + "; the other spans need more modes. "
+               + (f"Against the multibody, two modes suffice in {b} of {m} cases: the modelling error, not the "
+                  "truncation, decides there." if m else "No multibody reference rows in this run.")
+               + " The paper's 'two modes suffice' is a span-3 statement.")
+    settings = [f"continuum: the paper's model with 1-{max(counts)} retained modes ({n20} below 20 Hz), "
+                f"{100 * zeta:g} % modal damping; reference 'converged continuum' = all modes kept",
+                "reference 'multibody': the Fig 8 linearised circuit (and the running track in the full report), with "
+                "the forced study's k_t, pitch and damping"]
+    captions = {"error_vs_modes": "Peak error of the mid-span displacement against the number of retained modes, per "
+                                  "span and input. Look at how fast each curve reaches the ±10 % band: span 3 at "
+                                  "once, the short spans only with many modes; against the multibody some never do."}
+    return summary, settings, captions
 
 
 def _records(df):

@@ -343,16 +343,61 @@ def run(ctx):
     df = pd.DataFrame(rows)
     df["swing"] = df.apply(_swing, axis=1)
     findings = _findings(df, nom.kt_identified_nm_per_rad, nom.kt_source, notes, hist)
-    results = {"sensitivity": _records(df[["input", "low", "high", "output", "value_low", "value_nominal",
-                                          "value_high"]]),
+    df = _numeric_inputs(df)
+    results = {"sensitivity": _records(df[["input", "input_low", "input_high", "input_unit", "output", "output_unit",
+                                          "value_low", "value_nominal", "value_high", "model", "note"]]),
                "sensitivity_details": {"bending_stiffness_identified_nm_per_rad": nom.kt_identified_nm_per_rad,
                                        "bending_stiffness_source": nom.kt_source,
                                        "bending_stiffness_nominal_nm_per_rad": nom.kt_nm_per_rad,
                                        "pitch_length_m": nom.pitch_m,
                                        "test_span_length_m": nom.span_length_m, "notes": notes,
                                        "bump_duration_s": None if hist is None else float(hist.time_s[-1])}}
-    return StudyResult(KEY, TITLE, findings=findings, tables={"tornado": df.drop(columns=["swing"])},
-                       figures={"tornado": _figure(df)}, results=results)
+    q = df[~df["output"].map(_is_error_output) & (df["note"] == "")].sort_values("swing", ascending=False)
+    top = q.iloc[0] if len(q) else None
+    summary = ("Each inferred input (span inclinations, modal damping, pitch, bushing bending stiffness k_t, test-span "
+               "length) is moved over its range with the others at their data/ values. "
+               + (f"The largest swing is {top['output']} ({top['model']}) to {top['input']}: "
+                  f"{100 * top['swing']:.0f} %. " if top is not None else "")
+               + "Modal damping dominates every forced peak; k_t dominates the test-span errors and the "
+                 "wavelength at which the continuum stays within 10 %; the natural frequencies hardly move.")
+    settings = [f"nominal: data/ values; modal damping {nom.zeta:g} (range 0.03-0.07), pitch {nom.pitch_m:g} m "
+                f"(±{100 * PITCH_FRACTION:g} %), inclinations ±{INCLINATION_DEG:g} deg, test-span length "
+                f"{nom.span_length_m:g} m (±{100 * TEST_SPAN_FRACTION:g} %)",
+                f"k_t: nominal {nom.kt_nm_per_rad:g} N m/rad (data/bushing.toml) against the identified "
+                f"{nom.kt_identified_nm_per_rad:.4g} N m/rad ({nom.kt_source})",
+                "one input at a time; the continuum and multibody rows use their own models (column model)"]
+    captions = {"tornado": "Tornado: the change of each headline number (top, % from nominal) and of each test-span "
+                           "frequency error (bottom, percentage points) when one inferred input goes to the low (blue) "
+                           "or high (red) end of its range. Look at the longest bars: those inputs decide the "
+                           "number; labels read output | input (model)."}
+    return StudyResult(KEY, TITLE, summary=summary, findings=findings,
+                       tables={"tornado": df.drop(columns=["swing", "low", "high"])},
+                       figures={"tornado": _figure(df)}, results=results, settings=settings, captions=captions)
+
+
+def _split_value(text):
+    """'0.1931 m' -> (0.1931, 'm'); '-2 deg' -> (-2.0, 'deg'); '0.03' -> (0.03, '')."""
+    parts = str(text).strip().split(None, 1)
+    try:
+        return float(parts[0]), (parts[1] if len(parts) > 1 else "")
+    except (ValueError, IndexError):
+        return float("nan"), str(text)
+
+
+def _numeric_inputs(df):
+    """The input range as numbers (``input_low``, ``input_high``) and one unit (``input_unit``); the
+    output unit split from the output name ("Fig 8 span-3 peak (m)" -> "m")."""
+    import re
+    df = df.copy()
+    lo = df["low"].map(_split_value)
+    hi = df["high"].map(_split_value)
+    df.insert(1, "input_low", [v for v, _ in lo])
+    df.insert(2, "input_high", [v for v, _ in hi])
+    df.insert(3, "input_unit", [uh or ul for (_, ul), (_, uh) in zip(lo, hi)])
+    units = [re.search(r"\(([^()]*)\)$", str(o)) for o in df["output"]]
+    df["output_unit"] = [m.group(1) if m and len(m.group(1)) <= 8 else ("fraction" if "error e" in str(o) else "")
+                         for m, o in zip(units, df["output"])]
+    return df
 
 
 def _is_error_output(name: str) -> bool:
@@ -382,7 +427,7 @@ def _findings(df, kt_id, kt_source, notes, hist):
     if len(q):
         top = q.head(5)
         parts.append("Largest relative swings: " + "; ".join(
-            f"{r['output']} to {r['input']} ({r['low']} / {r['high']}): {r['value_low']:.4g} / {r['value_nominal']:.4g} / "
+            f"{r['output']}, {r['model']}, to {r['input']} ({r['low']} / {r['high']}): {r['value_low']:.4g} / {r['value_nominal']:.4g} / "
             f"{r['value_high']:.4g} ({100 * r['swing']:.1f} %)" for _, r in top.iterrows()) + ".")
     f1 = df[(df["output"] == "circuit fundamental (Hz)") & (df["model"] == "continuum")].set_index("input")
     if len(f1):

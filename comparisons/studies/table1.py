@@ -598,13 +598,18 @@ def _identification_findings(base, meas, sig, cont, mb0, lsource, fits: _Fits, l
 
 
 def _fig5_table(acc0, acc_id):
-    """Step 6: the Fig 5 analogue's peaks and load-cell force extrema as text columns."""
+    """Step 6: the Fig 5 analogue's peaks and load-cell force extrema, one row per feature
+    (model, feature, index, frequency_hz): no lists packed into a cell."""
     import pandas as pd
-    return pd.DataFrame([{"model": lab, "transverse_peaks_hz": " ".join(f"{v:.2f}" for v in a["transverse_peaks_hz"]),
-                          "longitudinal_peaks_hz": " ".join(f"{v:.2f}" for v in a["longitudinal_peaks_hz"]),
-                          "load_cell_force_minima_hz": " ".join(f"{v:.2f}" for v in a["force_minima_hz"]),
-                          "load_cell_force_maxima_hz": " ".join(f"{v:.2f}" for v in a["force_maxima_hz"])}
-                         for lab, a in (("k_t = 0", acc0), ("identified", acc_id))])
+    rows = []
+    for lab, a in (("k_t = 0", acc0), ("identified L, k_t", acc_id)):
+        for feature, key in (("transverse accelerance peak", "transverse_peaks_hz"),
+                             ("longitudinal accelerance peak", "longitudinal_peaks_hz"),
+                             ("load-cell force minimum", "force_minima_hz"),
+                             ("load-cell force maximum", "force_maxima_hz")):
+            rows += [{"model": lab, "feature": feature, "index": i + 1, "frequency_hz": float(v)}
+                     for i, v in enumerate(a[key])]
+    return pd.DataFrame(rows)
 
 
 def _fig5_sweep_findings(acc0, mb0, meas, sweep_df) -> str:
@@ -679,10 +684,46 @@ def run(ctx):
                "kt_vs_length": _figure_profile(prof_df, fits.full, base),
                "fig5_accelerance": _figure_fig5(acc0, acc_id, meas)}
     results = _results(table, sig, lsource, fits, prof_df, anom_df, acc0, acc_id, sweep_df)
-    return StudyResult(KEY, TITLE, findings=findings,
+    summary, settings, captions = _page_text(base, meas, cont, mb0, fits)
+    return StudyResult(KEY, TITLE, summary=summary, findings=findings,
                        tables={"frequencies": table, "fits": fits_df, "kt_vs_length": prof_df, "anomalies": anom_df,
                                "fig5_peaks": fig5_df, "tension_sweep": sweep_df},
-                       figures=figures, results=json_clean(results))
+                       figures=figures, results=json_clean(results), settings=settings, captions=captions,
+                       linked=("fig5_peaks",))
+
+
+def _page_text(base, meas, cont, mb0, fits):
+    """Opening sentences, per-model settings and figure captions of the section."""
+    m = np.asarray(meas[:4], dtype=float)
+    c = np.asarray(cont[:4], dtype=float)
+    b = np.asarray(mb0[:4], dtype=float)
+    ec = c / m - 1
+    summary = (f"The paper's continuum matches the measured f1 and f2 within {100 * max(abs(ec[0]), abs(ec[1])):.0f} % "
+               f"but is {100 * -ec[2]:.0f} % and {100 * -ec[3]:.0f} % low on f3 and f4 "
+               f"({c[2]:.1f} and {c[3]:.1f} Hz against {m[2]:g} and {m[3]:g} Hz). "
+               f"The pinned chain (k_t = 0) closes about half of that gap by discreteness alone "
+               f"({b[2]:.2f}, {b[3]:.2f} Hz; the paper's theory f3 = 23.2 Hz equals the chain's {b[2]:.2f} Hz, not "
+               f"the continuum's {c[2]:.1f} Hz); fitting span length and bushing bending stiffness gives "
+               f"L = {fits.full.span_length_m:.3f} m and k_t = {fits.full.bending_stiffness_nm_per_rad:.0f} N m/rad, "
+               "with wide, correlated intervals.")
+    settings = [f"continuum: the paper's test-span model, span length {base.span_length_m:g} m (inferred, not "
+                f"stated), tension {base.static_tension_n:g} N, quasi-static stretching for f1-f4 (the longitudinal "
+                "mode from dynamic stretching)",
+                f"multibody 'k_t = 0': the pinned exudyn chain on the same span length; 'identified': span length and "
+                f"k_t fitted to the measured frequencies (so its agreement with them is by construction)",
+                "undamped natural frequencies; Fig 5 analogue with the modal damping stated in its title"]
+    captions = {
+        "frequencies": "Each model's f1-f4 divided by the measured value (1 = exact). Look at modes 3 and 4: the "
+                       "continuum falls away, the pinned chain sits between, the identified chain on the line "
+                       "(fitted to it).",
+        "kt_vs_length": "The bushing bending stiffness k_t identified at each assumed span length (band: 95 % CI) "
+                        "and the fit's chi² (dotted). Look at the slope: k_t is only as well known as the length.",
+        "fig5_accelerance": "Fig 5 analogue: transverse and longitudinal accelerance and load-cell force of the "
+                            "multibody test span driven along the chord; dotted lines labelled with the measured "
+                            "natural frequencies. Look at where the transverse peaks sit against the labels, and at the "
+                            "longitudinal peaks, which are force zeros, not the fixed-fixed rod mode.",
+    }
+    return summary, settings, captions
 
 
 def _records(df) -> list:

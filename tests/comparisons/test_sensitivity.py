@@ -46,7 +46,9 @@ def test_json_rows(quick_result):
     rows = res["sensitivity"]
     assert len(rows) >= 20
     for r in rows:
-        assert set(r) == {"input", "low", "high", "output", "value_low", "value_nominal", "value_high"}
+        assert set(r) == {"input", "input_low", "input_high", "input_unit", "output", "output_unit", "value_low",
+                          "value_nominal", "value_high", "model", "note"}
+        assert isinstance(r["input_low"], (int, float)) and isinstance(r["input_high"], (int, float))
     assert {r["input"] for r in rows} == {"pitch length", "test-span length", "span inclinations",
                                           "bushing bending k_t", "modal damping"}
     assert res["sensitivity_details"]["bending_stiffness_identified_nm_per_rad"] == KT
