@@ -29,7 +29,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _model_arg(p):
-    p.add_argument("--model", required=True, choices=MODELS, help="which model to run")
+    p.add_argument("--model", required=True, choices=MODELS,
+                   help="which model: continuum (the paper's) or multibody (exudyn reference); required")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,73 +38,110 @@ def build_parser() -> argparse.ArgumentParser:
     fig8 = cases.fig8()
     modes, damping = cases.continuum_modes(), cases.modal_damping_ratio()
     vmin_mph, vmax_mph = cases.fig9_speed_range_mph()
-    parser = _Parser(prog="trackvib", description="Continuum vs multibody track vibration benchmark")
+    parser = _Parser(prog="trackvib", description="Continuum vs multibody track vibration benchmark. "
+                     "Units: SI (m, N, Hz, s, rad) except speeds in mph.")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True)
 
-    p = sub.add_parser("modes", help="natural frequencies and modes")
+    p = sub.add_parser("modes", help="natural frequencies and modes",
+                       description="Natural frequencies (and mode shapes with --json / --plot) of the test span or "
+                                   "the track circuit.")
     _model_arg(p)
-    p.add_argument("--case", required=True, choices=("test-span", "circuit"))
-    p.add_argument("--fmax", type=float, default=None, help="highest frequency, Hz (20 circuit / 150 test span)")
+    p.add_argument("--case", required=True, choices=("test-span", "circuit"),
+                   help="test-span (the paper's 7-pitch rig) or circuit (the closed track); required")
+    p.add_argument("--fmax", type=float, default=None, metavar="HZ",
+                   help="highest frequency listed, Hz (default 20 for the circuit, 150 for the test span)")
     p.add_argument("--stretching", choices=("quasi-static", "dynamic"), default="quasi-static",
-                   help="continuum span stretching model")
-    p.add_argument("--pitches", type=int, default=None, help="multibody: number of pitches")
-    p.add_argument("--span-length", type=float, default=None, help="test span chord length, m")
-    p.add_argument("--tension", type=float, default=None, help="static tension, N (test span; circuit: P0 of both models)")
-    p.add_argument("--bending-stiffness", type=float, default=None, help="multibody bushing k_t, N m/rad")
+                   help="continuum only: quasi-static = the paper's model; dynamic keeps the longitudinal inertia "
+                        "(default quasi-static)")
+    p.add_argument("--pitches", type=int, default=None, metavar="N",
+                   help="multibody only: number of pitches (default from data/: 7 test span, circuit layout)")
+    p.add_argument("--span-length", type=float, default=None, metavar="M",
+                   help="test span chord length, m (default: the inferred length of data/test_span.toml)")
+    p.add_argument("--tension", type=float, default=None, metavar="N_FORCE",
+                   help="static tension, N (test span; circuit: P0 of both models) (default from data/)")
+    p.add_argument("--bending-stiffness", type=float, default=None, metavar="NM_PER_RAD",
+                   help="multibody bushing bending stiffness k_t, N m/rad (default from data/bushing.toml)")
     _common(p, plot=True)
 
-    p = sub.add_parser("frf", help="harmonic frequency response")
+    p = sub.add_parser("frf", help="harmonic frequency response",
+                       description="Steady harmonic response (amplitudes) to roadwheel or actuator motion.")
     _model_arg(p)
-    p.add_argument("--case", choices=("circuit", "test-span"), default="circuit")
-    p.add_argument("--input", choices=("front-roadwheel", "rear-roadwheel", "actuator"), default=None)
-    p.add_argument("--direction", choices=("longitudinal", "transverse"), default="longitudinal")
-    p.add_argument("--amplitude", type=float, default=fig8.amplitude_m, help="input amplitude, m")
-    p.add_argument("--fmin", type=float, default=0.0, help="Hz")
-    p.add_argument("--fmax", type=float, default=None, help="Hz (14 circuit / 140 test span)")
-    p.add_argument("--points", type=int, default=cases.fig8_points())
-    p.add_argument("--modes", type=int, default=modes, help="continuum: retained modes")
-    p.add_argument("--damping", type=float, default=damping, help="modal damping ratio")
+    p.add_argument("--case", choices=("circuit", "test-span"), default="circuit",
+                   help="circuit or test-span (default circuit)")
+    p.add_argument("--input", choices=("front-roadwheel", "rear-roadwheel", "actuator"), default=None,
+                   help="driven point (default front-roadwheel for the circuit, actuator for the test span)")
+    p.add_argument("--direction", choices=("longitudinal", "transverse"), default="longitudinal",
+                   help="input direction relative to the span-1 tangent (default longitudinal)")
+    p.add_argument("--amplitude", type=float, default=fig8.amplitude_m, metavar="M",
+                   help=f"input amplitude, m (default {fig8.amplitude_m:g}, the paper's Fig 8)")
+    p.add_argument("--fmin", type=float, default=0.0, metavar="HZ", help="lowest frequency, Hz (default 0)")
+    p.add_argument("--fmax", type=float, default=None, metavar="HZ",
+                   help="highest frequency, Hz (default 14 circuit / 140 test span)")
+    p.add_argument("--points", type=int, default=cases.fig8_points(), metavar="N",
+                   help=f"number of frequencies (default {cases.fig8_points()})")
+    p.add_argument("--modes", type=int, default=modes, metavar="N",
+                   help=f"continuum: retained modes (default {modes})")
+    p.add_argument("--damping", type=float, default=damping, metavar="ZETA",
+                   help=f"modal damping ratio of both models, fraction (default {damping:g})")
     _common(p, plot=True)
 
-    p = sub.add_parser("polygonal", help="steady-state response to polygonal action vs speed")
+    p = sub.add_parser("polygonal", help="steady-state response to polygonal action vs speed",
+                       description="Steady mid-span amplitude under polygonal action over a range of vehicle speeds.")
     _model_arg(p)
-    p.add_argument("--vmin-mph", type=float, default=vmin_mph)
-    p.add_argument("--vmax-mph", type=float, default=vmax_mph)
-    p.add_argument("--points", type=int, default=None,
-                   help=f"{cases.fig9_points('continuum')} continuum / {cases.fig9_points('multibody')} multibody")
-    p.add_argument("--modes", type=int, default=modes)
-    p.add_argument("--damping", type=float, default=damping)
+    p.add_argument("--vmin-mph", type=float, default=vmin_mph, metavar="V",
+                   help=f"lowest vehicle speed, mph (default {vmin_mph:g})")
+    p.add_argument("--vmax-mph", type=float, default=vmax_mph, metavar="V",
+                   help=f"highest vehicle speed, mph (default {vmax_mph:g})")
+    p.add_argument("--points", type=int, default=None, metavar="N",
+                   help=f"number of speeds (default {cases.fig9_points('continuum')} continuum / "
+                        f"{cases.fig9_points('multibody')} multibody)")
+    p.add_argument("--modes", type=int, default=modes, metavar="N", help=f"continuum: retained modes (default {modes})")
+    p.add_argument("--damping", type=float, default=damping, metavar="ZETA",
+                   help=f"modal damping ratio, fraction (default {damping:g})")
     _common(p, plot=True)
 
-    p = sub.add_parser("bump", help=f"{cases.bump_duration_s():g} s bump-course response")
+    p = sub.add_parser("bump", help=f"{cases.bump_duration_s():g} s bump-course response",
+                       description="Response to the bump course (roadarm histories of trackvib's vehicle model).")
     _model_arg(p)
-    p.add_argument("--duration", type=float, default=cases.bump_duration_s(), help="s")
-    p.add_argument("--modes", type=int, default=modes)
-    p.add_argument("--sample-rate", type=float, default=cases.bump_sample_rate_hz(), help="output sampling, Hz")
+    p.add_argument("--duration", type=float, default=cases.bump_duration_s(), metavar="S",
+                   help=f"course duration, s (default {cases.bump_duration_s():g})")
+    p.add_argument("--modes", type=int, default=modes, metavar="N", help=f"continuum: retained modes (default {modes})")
+    p.add_argument("--sample-rate", type=float, default=cases.bump_sample_rate_hz(), metavar="HZ",
+                   help=f"output sampling, Hz (default {cases.bump_sample_rate_hz():g})")
     _common(p, plot=True)
 
-    p = sub.add_parser("export", help="N-mode continuum model as a state-space .npz")
-    p.add_argument("--modes", type=int, default=modes)
-    p.add_argument("--out", default="trackvib-statespace.npz")
-    p.add_argument("--json", action="store_true")
+    p = sub.add_parser("export", help="N-mode continuum model as a state-space .npz",
+                       description="Write the N-mode continuum model as a state-space system (A, B, C, D).")
+    p.add_argument("--modes", type=int, default=modes, metavar="N", help=f"retained modes (default {modes})")
+    p.add_argument("--out", default="trackvib-statespace.npz", metavar="FILE.npz",
+                   help="output file (default trackvib-statespace.npz)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout (default: a table)")
 
-    p = sub.add_parser("report", help="run the paper's cases through both models and write the report")
-    p.add_argument("--out", default="trackvib-report")
-    p.add_argument("--quick", action="store_true")
-    p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
-    p.add_argument("--workers", type=int, default=None, help="local Dask workers")
-    p.add_argument("--json", action="store_true")
+    p = sub.add_parser("report", help="run the paper's cases through both models and write the report",
+                       description="Run every study and write index.html, report.md, results.json, figures/ and "
+                                   "tables/ into DIR atomically; prints the path of index.html last.")
+    p.add_argument("--out", default="trackvib-report", metavar="DIR",
+                   help="report folder, replaced as a whole (default trackvib-report in the current folder)")
+    p.add_argument("--quick", action="store_true",
+                   help="shortened runs (no multibody running track, coarser grids): ~1-3 min instead of ~30 min "
+                        "(default: the full report)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="address of an existing Dask scheduler, e.g. tcp://host:8786 (default: none, local)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local Dask worker processes (default: one per CPU when dask is installed, else serial)")
+    p.add_argument("--json", action="store_true", help="print one JSON summary on stdout, no progress bar "
+                   "(default: a short text summary)")
 
-    p = sub.add_parser("bench", help="benchmark suite")
-    p.add_argument("--quick", action="store_true")
-    p.add_argument("--json", action="store_true")
+    p = sub.add_parser("bench", help="benchmark suite", description="Time the benchmark suite.")
+    p.add_argument("--quick", action="store_true", help="the short suite (default: the full suite)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout (default: a table)")
     return parser
 
 
 def _common(p, plot=False):
-    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout (default: a table)")
     if plot:
-        p.add_argument("--plot", default=None, metavar="FILE.png", help="write a figure")
+        p.add_argument("--plot", default=None, metavar="FILE.png", help="write a figure to FILE.png (default: none)")
 
 
 def _command_module(args):

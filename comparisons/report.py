@@ -187,9 +187,19 @@ def _md_table(df) -> str:
     return "\n".join(lines)
 
 
+def _number(x) -> str:
+    """A float for reading: 4 significant digits, no exponent between 1e-4 and 1e7."""
+    if x != x:
+        return ""
+    ax = abs(x)
+    if ax >= 1e4 and ax < 1e7:
+        return f"{x:.0f}"
+    return f"{x:.4g}"
+
+
 def _cell(v) -> str:
     if isinstance(v, float):
-        return "" if v != v else f"{v:.4g}"
+        return _number(v)
     return str(v)
 
 
@@ -288,14 +298,14 @@ def render_markdown(studies, meta, summary=(None, None, "")) -> str:
 
 
 def _html_table(df) -> str:
-    return ("<div class='scroll'>" + df.to_html(index=False, float_format=lambda x: f"{x:.4g}", na_rep="", border=0)
+    return ("<div class='scroll'>" + df.to_html(index=False, float_format=_number, na_rep="", border=0)
             + "</div>")
 
 
 _STYLE = ("body{font-family:sans-serif;max-width:1150px;margin:auto;padding:1em;line-height:1.4}"
           ".scroll{overflow-x:auto;max-width:100%;margin:0.4em 0 1em}"
           "table{border-collapse:collapse;font-size:85%}td,th{border:1px solid #ccc;padding:2px 6px;"
-          "vertical-align:top}th{background:#eee;position:sticky;top:0}"
+          "vertical-align:top;text-align:left}th{background:#eee}"
           ".summary td{max-width:32em}.lead{font-size:105%}"
           "figure{margin:1em 0}figcaption{font-size:90%;color:#333;max-width:60em}"
           "details{margin:0.5em 0 1.5em;color:#222}summary{cursor:pointer;font-weight:bold}"
@@ -335,7 +345,7 @@ def render_html(studies, meta, summary=(None, None, "")) -> str:
                             f"tables/{s.key}_{name}.csv</a></p>")
         for name in s.figures:
             body.append(f"<figure id='fig-{s.key}-{name}'><img src='figures/{s.key}_{name}.png' "
-                        f"style='max-width:100%' alt='{e(s.key)} {e(name)}'>"
+                        f"style='max-width:min(100%,860px)' alt='{e(s.key)} {e(name)}'>"
                         f"<figcaption><b>Figure {e(s.key)}/{e(name)}.</b> {e(_caption(s, name))}</figcaption></figure>")
         details = _details_of(s)
         if details:

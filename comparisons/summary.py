@@ -97,7 +97,7 @@ def validity_table(ctx):
             f"|e| < 10 % / 5 % / 1 % for lambda/L_pitch above {k0.get('10', math.nan):.2f} / "
             f"{k0.get('5', math.nan):.2f} / {k0.get('1', math.nan):.2f} (k_t = 0); "
             f"{kid.get('10', math.nan):.2f} / {kid.get('5', math.nan):.2f} / {kid.get('1', math.nan):.2f} "
-            "(identified k_t)", 0.10,
+            "(identified k_t)", math.nan,
             "lambda = distance between nodes; the paper's claim: 10 % at lambda >= 2.5 L_pitch")
     # -- circuit
     circ = _res(ctx, "circuit") or {}

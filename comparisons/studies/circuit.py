@@ -258,8 +258,8 @@ def run(ctx):
                           "(peak displacement scaled; each span a colour). Look at which span moves: the fundamental "
                           "is localised in span 3, the next modes in the other long spans.",
         "fig7_multibody": "Paper's Fig 7, multibody: the first four circuit modes of the exudyn chain, transverse "
-                          "pin motion drawn on its static upper run (scaled). Compare with the continuum figure: "
-                          "the same spans move in the same order.",
+                          "pin motion drawn on its static upper run (scaled). Look at which span moves in each "
+                          "mode and compare with the continuum figure: the same spans move in the same order.",
     }
     return StudyResult(KEY, TITLE, summary=summary, findings=findings, tables=tables, figures=figures,
                        results=results, settings=settings, captions=captions)

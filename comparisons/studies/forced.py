@@ -774,7 +774,7 @@ def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, ze
         parts.append(pb)
     try:
         from multibody.chain import load_bushing_defaults
-        kt_txt = f"{float(load_bushing_defaults()['bending_stiffness_nm_per_rad']):g} N m/rad (data/bushing.toml)"
+        kt_txt = f"{float(load_bushing_defaults()['bending_stiffness_nm_per_rad']):g} N m/rad from data/bushing.toml"
     except Exception:  # noqa: BLE001 - settings text only
         kt_txt = "the data/bushing.toml default"
     pitches = mb8["pitches"] if mb8 is not None else "the default number of"
@@ -782,8 +782,8 @@ def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, ze
         f"continuum: the paper's quasi-static model, nominal geometry of data/, P0 = {circuit.static_tension_n:g} N, "
         f"{CONTINUUM_MODES} modes (static correction), {100 * zeta:g} % viscous modal damping",
         f"multibody Fig 8: the linearised exudyn circuit, {pitches} pitches of "
-        f"{circuit.track.pitch_length_m:g} m, bushing bending stiffness k_t = {kt_txt} (not the Table 1 identified "
-        f"value), {100 * zeta:g} % modal damping on all its modes, realised static geometry",
+        f"{circuit.track.pitch_length_m:g} m, bushing bending stiffness k_t = {kt_txt}, not the Table 1 identified "
+        f"value; {100 * zeta:g} % modal damping on all its modes, realised static geometry",
         f"multibody Fig 9 / Fig 11: the running track (pitch-wheel engagement, same k_t and pitch), steady "
         "first-harmonic amplitude after the settling time of data/running.toml; bump course driven by the "
         "roadarm angles of trackvib's pitch-plane vehicle (multibody.vehicle), not the paper's TACOM histories",
@@ -798,7 +798,9 @@ def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, ze
                 "continuum with the pitch ±2 %, dots the multibody running track when it ran. Look at which span "
                 "resonates at which speed: span 5 largest, span 3 nearly still.",
         "bump": "Paper's Fig 11: mid-span transverse displacement of each span over the bump course. Look at the "
-                "bursts after each obstacle and their decay; the multibody (red, when it ran) beside the continuum.",
+                "bursts after each obstacle and their decay, and at the fast pitch-passing ripple (≈ 25 Hz) on the "
+                "spans that end at the sprocket, idler or a driven roadwheel (1, 5, less 2 and 4) but not on span 3; "
+                "the multibody (red, when it ran) beside the continuum.",
         "bump_psd": "Spectrum of the span-3 displacement over the bump course. Look for the span-3 fundamental "
                     "(≈ 3.7 Hz, where most energy lies) and for a pitch-passing line near 25 Hz: absent in the "
                     "continuum (its polygonal input does not reach span 3).",
@@ -943,13 +945,30 @@ def _figure_fig8(f, cont, ml, mb):
         axt.set_yscale("log")
         ax.grid(True, which="both", alpha=0.3)
         axt.grid(True, which="both", alpha=0.3)
+    _natural_frequency_lines(axes, f, mb)
     axes[0, 0].legend(fontsize=7)
-    axes[-1, 0].set_xlabel("frequency (Hz)")
+    axes[-1, 0].set_xlabel("frequency (Hz); dotted: multibody natural frequencies")
     axes[-1, 1].set_xlabel("frequency (Hz)")
     fig.suptitle(f"Fig 8: {100 * cases.fig8().amplitude_m:.3g} cm longitudinal harmonic input at the front roadwheel, "
                  f"{100 * MODAL_DAMPING:g} % modal damping")
     fig.tight_layout()
     return fig
+
+
+def _natural_frequency_lines(axes, f, mb):
+    """Dotted vertical lines at the multibody's natural frequencies in the band, labelled on the top row."""
+    if mb is None or "modes_hz" not in mb:
+        return
+    kinds = mb.get("kinds") or [""] * len(mb["modes_hz"])
+    fmax = float(np.max(f))
+    for j, (fn, kind) in enumerate(zip(mb["modes_hz"], kinds)):
+        if fn > fmax:
+            continue
+        for ax in axes.ravel():
+            ax.axvline(fn, color="0.55", lw=0.6, ls=":")
+        for ax in axes[0]:
+            ax.text(fn, 1.0, f"{fn:.2f}" + (" L" if kind == "longitudinal" else ""), rotation=90, va="bottom",
+                    ha="center", fontsize=6, color="0.35", transform=ax.get_xaxis_transform())
 
 
 def _figure_fig9(v_mph, pr, running):

@@ -28,6 +28,8 @@ and all below 20 Hz (12), every continuum model with the static (residual-flexib
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from continuum.shared import metrics, params
@@ -266,9 +268,33 @@ def run(ctx):
                              "modes_needed": _records(need)}}
     summary, settings, captions = _page_text(two, counts, n20, zeta)
     return StudyResult(KEY, TITLE, summary=summary, findings=findings,
-                       tables={"two_modes_suffice": two, "modes_needed": need, "error_vs_modes": df},
+                       tables={"two_modes_suffice": _speed_columns(two), "modes_needed": _speed_columns(need),
+                               "error_vs_modes": _speed_columns(df)},
                        figures={"error_vs_modes": _figure(df, counts)}, results=results, settings=settings,
                        captions=captions, linked=("error_vs_modes",))
+
+
+def _speed_columns(df):
+    """For the CSV: the speed cell (a number, a band label "0.5-2" or empty) as two numeric
+    columns ``speed_low_mph`` / ``speed_high_mph`` (equal for a single speed)."""
+    if "speed_mph" not in df:
+        return df
+
+    def bounds(v):
+        if v is None or (isinstance(v, float) and not np.isfinite(v)):
+            return math.nan, math.nan
+        if isinstance(v, str) and "-" in v.strip("-"):
+            a, b = v.split("-", 1)
+            return float(a), float(b)
+        return float(v), float(v)
+
+    out = df.copy()
+    lo_hi = [bounds(v) for v in out["speed_mph"]]
+    i = list(out.columns).index("speed_mph")
+    out = out.drop(columns=["speed_mph"])
+    out.insert(i, "speed_high_mph", [b for _, b in lo_hi])
+    out.insert(i, "speed_low_mph", [a for a, _ in lo_hi])
+    return out
 
 
 def _page_text(two, counts, n20, zeta):

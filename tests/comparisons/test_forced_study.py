@@ -52,15 +52,16 @@ def test_json_keys_and_types(quick_result):
 def test_fig8_span3_peak_at_the_continuum_fundamental(quick_result):
     circuit = params.load_circuit()
     f1 = forcing.circuit_basis(circuit, 1).frequencies_rad_s[0] / (2 * np.pi)
-    df = quick_result.tables["fig8_peaks"]
-    row = df[(df["span"] == 3) & (df["quantity"] == "midspan_transverse_m")].iloc[0]
+    df = quick_result.tables["fig8_midspan_peaks"]    # one unit per column (m); tension in fig8_tension_peaks
+    row = df[df["span"] == 3].iloc[0]
     # 5 % damping moves a displacement resonance by f1 (sqrt(1 - 2 zeta^2) - 1) = -0.25 %;
     # neighbouring modes a little more: 1 %
-    assert row["continuum_at"] == pytest.approx(f1, rel=0.01)
-    assert row["continuum_peak"] > 0.05      # span 3 is the resonant span of Fig 8 (paper: ~15 cm)
-    if np.isfinite(row["multibody_at"]):
+    assert row["continuum_peak_hz"] == pytest.approx(f1, rel=0.01)
+    assert row["continuum_peak_m"] > 0.05      # span 3 is the resonant span of Fig 8 (paper: ~15 cm)
+    if np.isfinite(row["multibody_peak_hz"]):
         # both models' fundamentals agree to < 1 % (circuit study): the peaks to 3 %
-        assert abs(row["at_error"]) < 0.03
+        assert abs(row["peak_frequency_error"]) < 0.03
+    assert "dynamic_tension_n" not in set(df.columns) and "continuum_peak_n" in quick_result.tables["fig8_tension_peaks"]
 
 
 def test_massless_bandwidth_of_span3_matches_the_single_mode_estimate(quick_result):

@@ -18,7 +18,8 @@ def test_standalone_run_computes_continuum_claims_and_marks_the_rest():
     rows = {r["claim"]: r for r in res.results["paper_reproduction"]}
     fund = rows["circuit fundamental"]
     assert abs(float(fund["trackvib_continuum"]) / 3.7 - 1) < 0.03 and fund["verdict"] == "reproduced"
-    assert rows["Fig 9: span 5 largest"]["trackvib_continuum"] == "5"
+    assert rows["Fig 9: span 5 largest"]["trackvib_continuum"] == 5
+    assert rows["Fig 9: span 5 largest"]["reference_verdict"] == "not run"    # no forced study: no running track
     # without the other studies the dependent claims say so instead of inventing a value
     assert rows["massless track bandwidth below 3 Hz"]["verdict"] == "not available"
     assert rows["Table 1 measured f1"]["verdict"] == "not available"

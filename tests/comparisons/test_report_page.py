@@ -1,0 +1,146 @@
+"""The rendered quick report: summary first, two verdicts, Fig 7 / Fig 10 with captions,
+provenance metadata, tables a script can read, terminal output and help texts (issue 17)."""
+import csv
+import json
+import re
+
+import pytest
+
+from comparisons import provenance, report
+
+#: Column-name endings that carry a unit: such a column must parse as numbers.
+UNIT_SUFFIXES = ("_m", "_n", "_hz", "_s", "_mph", "_rad", "_nm_per_rad", "_m_s2_per_n", "_kg", "_deg")
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rep") / "r"
+    summary = report.make_report(out, quick=True, progress=False, command="trackvib report --quick --out r")
+    return out, summary
+
+
+def test_summary_comes_first_with_the_validity_table(quick_report):
+    out, _ = quick_report
+    page = (out / "index.html").read_text()
+    h2 = re.findall(r"<h2[^>]*>(.*?)</h2>", page)
+    assert h2[0].startswith("Summary"), h2[:3]
+    first = page.split("<h2", 2)[1]          # the summary section, up to the next heading
+    assert "Validity" in first and "<table" in first and "Headline numbers" in first
+    for row in ("test-span frequencies", "circuit natural frequencies", "Fig 8 harmonic", "Fig 9 polygonal",
+                "bump course"):
+        assert row in first, row
+    assert "corrected continuum" in first and "not yet computed" in first
+    res = json.loads((out / "results.json").read_text())
+    assert 5 <= len(res["summary"]["headlines"]) <= 8
+    assert all(isinstance(h["value"], (int, float)) for h in res["summary"]["headlines"])
+    md = (out / "report.md").read_text()
+    assert md.index("## Summary") < md.index("## Contents") < md.index("## Table 1")
+
+
+def test_every_scorecard_row_has_both_verdicts(quick_report):
+    out, _ = quick_report
+    res = json.loads((out / "results.json").read_text())
+    rows = res["paper_reproduction"]
+    assert rows
+    for r in rows:
+        assert r["verdict"] in ("reproduced", "differs", "anomaly", "not available"), r
+        assert r["reference_verdict"] in ("agrees", "disagrees", "by construction", "not run", "not available"), r
+    by = {r["claim"]: r for r in rows}
+    # Table 1 measured f3/f4: the continuum does not reproduce them; the chain's agreement is by construction
+    assert by["Table 1 measured f3"]["verdict"] == "differs"
+    assert by["Table 1 measured f4"]["reference_verdict"] == "by construction"
+    # Fig 9 rows name the missing multibody run (quick) instead of leaving the column empty
+    assert by["Fig 9: span 5 largest"]["reference_verdict"] == "not run"
+    with open(out / "tables" / "paper_reproduction_claims.csv") as fh:
+        cols = next(csv.reader(fh))
+    assert "reproduced_by_continuum" in cols and "continuum_agrees_with_reference" in cols
+    counts = res["paper_reproduction_counts"]
+    assert counts["claims"] == len(rows)
+    page = (out / "index.html").read_text()
+    assert f"Paper-reproduction scorecard ({len(rows)} stated numbers)" in page
+
+
+def test_fig7_and_fig10_with_captions(quick_report):
+    out, _ = quick_report
+    figs = {p.name for p in (out / "figures").iterdir()}
+    assert {"circuit_fig7_continuum.png", "circuit_fig7_multibody.png", "forced_fig10_roadarm.png"} <= figs
+    page = (out / "index.html").read_text()
+    caps = dict(re.findall(r"<figcaption><b>Figure ([^<]+)\.</b> (.*?)</figcaption>", page))
+    assert len(caps) == len(figs)
+    for key in ("circuit/fig7_continuum", "circuit/fig7_multibody", "forced/fig10_roadarm"):
+        assert "Look at" in caps[key] and "Fig" in caps[key], key
+    assert all(len(c) > 40 for c in caps.values()), caps   # a sentence, not a file name
+    assert "continuum_equivalent_dynamic" not in "".join(caps.values())
+
+
+def test_metadata_and_provenance(quick_report):
+    out, _ = quick_report
+    meta = json.loads((out / "results.json").read_text())["metadata"]
+    for key in ("command", "quick", "elapsed_s", "workers", "scheduler", "threads", "git_revision",
+                "code_sha256", "inputs_sha256", "date"):
+        assert key in meta, key
+    assert meta["quick"] is True and meta["command"].startswith("trackvib report")
+    assert isinstance(meta["elapsed_s"], float) and meta["elapsed_s"] > 0
+    assert meta["git_revision"] != "unknown"
+    assert len(meta["code_sha256"]) == 64 and len(meta["inputs_sha256"]) == 64
+    assert all(len(r["sha256"]) == 64 for r in meta["inputs"])
+    page = (out / "index.html").read_text()
+    for word in ("quick", "command", "elapsed", "scheduler", "workers", "threads", "git revision", "exudyn"):
+        assert word in page, word
+
+
+def test_git_revision_of_a_non_editable_install(monkeypatch):
+    """Without a checkout (site-packages), the revision setuptools-scm recorded at build time is used."""
+    monkeypatch.setattr(provenance, "_checkout_revision", lambda: None)
+    assert provenance.git_revision() != "unknown"
+
+
+def test_tables_a_script_can_read(quick_report):
+    out, _ = quick_report
+    bad = []
+    for path in sorted((out / "tables").glob("*.csv")):
+        with open(path) as fh:
+            rows = list(csv.DictReader(fh))
+        if not rows:
+            continue
+        assert "at_unit" not in rows[0], path.name
+        for col in rows[0]:
+            if col.endswith(UNIT_SUFFIXES):
+                for r in rows:
+                    v = r[col]
+                    if v == "":
+                        continue
+                    try:
+                        float(v)
+                    except ValueError:
+                        bad.append((path.name, col, v))
+    assert not bad, bad[:10]
+    page = (out / "index.html").read_text()
+    assert "overflow-x:auto" in page
+    assert "modecount_error_vs_modes.csv" in page                 # the long table is linked ...
+    assert page.count("<tr>") < 700                               # ... not inlined
+
+
+def test_terminal_prints_index_last(tmp_path, monkeypatch, capsys):
+    from comparisons import cli
+    from comparisons.commands import report as cmd
+
+    fake = {"out": str(tmp_path), "index": str(tmp_path / "index.html"), "studies": ["a"], "missing": {},
+            "elapsed_s": 1.0}
+    monkeypatch.setattr(cmd, "make_report", lambda *a, **k: fake)
+    assert cli.run(["report", "--out", str(tmp_path), "--workers", "1"]) == 0
+    assert capsys.readouterr().out.strip().splitlines()[-1] == str(tmp_path / "index.html")
+
+
+def test_every_flag_has_help_with_default():
+    from comparisons.cli import build_parser
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+    missing = []
+    for name, p in sub.choices.items():
+        for a in p._actions:
+            if not a.option_strings or a.dest == "help":
+                continue
+            if not a.help or ("default" not in a.help and "required" not in a.help):
+                missing.append(f"{name} {a.option_strings[0]}")
+    assert not missing, missing
