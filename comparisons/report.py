@@ -279,15 +279,15 @@ def render_markdown(studies, meta, summary=(None, None, "")) -> str:
         parts += ["", f"## {s.title}", "", _summary_of(s), ""]
         if s.settings:
             parts += ["Settings used here:", ""] + [f"- {x}" for x in s.settings] + [""]
+        for name in s.figures:
+            parts += [f"![{s.key} {name}](figures/{s.key}_{name}.png)", "",
+                      f"*Figure {s.key}/{name}.* {_caption(s, name)}", ""]
         for name, df in s.tables.items():
             if _inline(s, name, df):
                 parts += [f"**Table {s.key}/{name}** (`tables/{s.key}_{name}.csv`)", "", _md_table(df), ""]
             else:
                 parts += [f"**Table {s.key}/{name}**: {len(df)} rows, in [`tables/{s.key}_{name}.csv`]"
                           f"(tables/{s.key}_{name}.csv)", ""]
-        for name in s.figures:
-            parts += [f"![{s.key} {name}](figures/{s.key}_{name}.png)", "",
-                      f"*Figure {s.key}/{name}.* {_caption(s, name)}", ""]
         details = _details_of(s)
         if details:
             parts += [f"**Details.** {details}", ""]
@@ -307,7 +307,9 @@ _STYLE = ("body{font-family:sans-serif;max-width:1150px;margin:auto;padding:1em;
           "table{border-collapse:collapse;font-size:85%}td,th{border:1px solid #ccc;padding:2px 6px;"
           "vertical-align:top;text-align:left}th{background:#eee}"
           ".summary td{max-width:32em}.lead{font-size:105%}"
-          "figure{margin:1em 0}figcaption{font-size:90%;color:#333;max-width:60em}"
+          ".figs{display:flex;flex-wrap:wrap;gap:1em 1.5em;align-items:flex-start}"
+          "figure{margin:0.5em 0;flex:1 1 520px;max-width:560px}figure img{width:100%}"
+          "figcaption{font-size:88%;color:#333}"
           "details{margin:0.5em 0 1.5em;color:#222}summary{cursor:pointer;font-weight:bold}"
           ".settings{background:#f6f6f0;border-left:3px solid #cc9;padding:0.3em 0.8em;font-size:92%}"
           ".prov td:first-child{white-space:nowrap;font-weight:bold}code{word-break:break-all}")
@@ -335,6 +337,14 @@ def render_html(studies, meta, summary=(None, None, "")) -> str:
         if s.settings:
             body.append("<div class='settings'><b>Settings used here</b><ul>"
                         + "".join(f"<li>{e(x)}</li>" for x in s.settings) + "</ul></div>")
+        if s.figures:
+            body.append("<div class='figs'>")
+            for name in s.figures:
+                body.append(f"<figure id='fig-{s.key}-{name}'><a href='figures/{s.key}_{name}.png'>"
+                            f"<img src='figures/{s.key}_{name}.png' alt='{e(s.key)} {e(name)}'></a>"
+                            f"<figcaption><b>Figure {e(s.key)}/{e(name)}.</b> {e(_caption(s, name))}</figcaption>"
+                            "</figure>")
+            body.append("</div>")
         for name, df in s.tables.items():
             link = f"<a href='tables/{s.key}_{name}.csv'>csv</a>"
             if _inline(s, name, df):
@@ -343,10 +353,6 @@ def render_html(studies, meta, summary=(None, None, "")) -> str:
                 body.append(f"<p><b>Table {e(s.key)}/{e(name)}</b>: {len(df)} rows, columns "
                             f"{e(', '.join(map(str, df.columns)))} — <a href='tables/{s.key}_{name}.csv'>"
                             f"tables/{s.key}_{name}.csv</a></p>")
-        for name in s.figures:
-            body.append(f"<figure id='fig-{s.key}-{name}'><img src='figures/{s.key}_{name}.png' "
-                        f"style='max-width:min(100%,860px)' alt='{e(s.key)} {e(name)}'>"
-                        f"<figcaption><b>Figure {e(s.key)}/{e(name)}.</b> {e(_caption(s, name))}</figcaption></figure>")
         details = _details_of(s)
         if details:
             body.append(f"<details><summary>Details</summary><p>{e(details)}</p></details>")

@@ -409,4 +409,9 @@ def run(ctx):
                "paper_reproduction_counts": n}
     return StudyResult(KEY, TITLE, summary=summary, findings=findings,
                        tables={"claims": df, "inconsistencies": params.load_inconsistencies()}, results=results,
-                       captions={})
+                       settings=[f"verdict against the paper: {100 * FREQ_RTOL:g} % on frequencies unless a row states "
+                                 "its own tolerance or range", f"verdict against the reference: {100 * FREQ_RTOL:g} % on "
+                                 f"frequencies, {100 * AMP_RTOL:g} % on amplitudes, equality on spans / orders / yes-no, "
+                                 "the same conclusion on threshold claims",
+                                 "each row's multibody value comes from the study named in its source (k_t, pitch and "
+                                 "damping as stated there)"])
