@@ -242,6 +242,16 @@ _INTRO = ("Continuum track model (the paper's) against the exudyn multibody refe
           "are relative to the measurement.")
 
 
+def _no_budget(validity) -> bool:
+    from .summary import NOT_YET
+    return bool((validity["corrected_continuum"] == NOT_YET).any())
+
+
+def _budget_note() -> str:
+    from .summary import NOT_YET_NOTE
+    return NOT_YET_NOTE
+
+
 def _validity_view(df):
     return df.drop(columns=["key"]).rename(columns={
         "use": "use of the model", "paper_continuum_accuracy": "paper's continuum vs multibody",
@@ -269,6 +279,8 @@ def render_markdown(studies, meta, summary=(None, None, "")) -> str:
     parts += ["## Summary: when can the continuum replace the multibody model?", ""]
     if validity is not None:
         parts += ["**Validity**", "", _md_table(_validity_view(validity)), ""]
+        if _no_budget(validity):
+            parts += [_budget_note(), ""]
     if headlines is not None and len(headlines):
         parts += ["**Headline numbers** (value, range = uncertainty)", "", _md_table(headlines), ""]
     parts += [score, ""]
@@ -322,6 +334,8 @@ def render_html(studies, meta, summary=(None, None, "")) -> str:
             "<section id='summary'><h2>Summary: when can the continuum replace the multibody model?</h2>"]
     if validity is not None:
         body.append("<h3>Validity</h3><div class='summary'>" + _html_table(_validity_view(validity)) + "</div>")
+        if _no_budget(validity):
+            body.append(f"<p>{e(_budget_note())}</p>")
     if headlines is not None and len(headlines):
         body.append("<h3>Headline numbers</h3><p>Value with its range (the uncertainty named in the last "
                     "column).</p>" + _html_table(headlines))

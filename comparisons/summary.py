@@ -20,7 +20,10 @@ import math
 
 import numpy as np
 
-NOT_YET = "not yet computed (error-budget study not in this report)"
+NOT_YET = "not yet computed"
+#: Said once under the validity table when no error-budget study ran.
+NOT_YET_NOTE = ("Corrected continuum: not yet computed — the error-budget study (the continuum with the "
+                "corrections of its error budget) is not in this report.")
 
 
 def _res(ctx, key):
@@ -135,6 +138,8 @@ def validity_table(ctx):
             f"0-14 Hz; {modes} modes")
     f9 = [r for r in peaks if r.get("case") == "fig9"]
     missing_run = fmeta.get("multibody_running_missing")
+    if missing_run:
+        missing_run = str(missing_run).split(" (")[0].split(";")[0]
     e9 = _finite(r.get("peak_error") for r in f9)
     vlo, vhi = cases.fig9_study_speed_min_mph(), params.load_fig9().speed_max_mph
     pitch = params.load_circuit().track.pitch_length_m
@@ -149,7 +154,7 @@ def validity_table(ctx):
             max(abs(e) for e in e9), cond9 + "; multibody: running track (emergent polygonal action)")
     else:
         add("fig9", "Fig 9 polygonal action (steady resonant amplitude)",
-            f"multibody running track not run ({missing_run or 'forced study absent'})", math.nan, cond9)
+            f"multibody not run: {missing_run or 'forced study absent'}", math.nan, cond9)
     bump = forced.get("bump_span3_peak_m") or {}
     bdur = fmeta.get("bump_duration_s")
     condb = (f"bump course at {cases.bump().speed_mph:g} mph"
@@ -161,7 +166,7 @@ def validity_table(ctx):
             condb + "; multibody: running track, prescribed roadarm angles")
     else:
         add("bump", "bump course (span-3 peak, Fig 11)",
-            f"multibody running track not run ({missing_run or 'forced study absent'})", math.nan, condb)
+            f"multibody not run: {missing_run or 'forced study absent'}", math.nan, condb)
     return pd.DataFrame(rows)
 
 
@@ -242,7 +247,12 @@ def headline_table(ctx):
 
 def scorecard_counts(ctx) -> dict | None:
     res = _res(ctx, "paper_reproduction")
-    return None if res is None else res.get("paper_reproduction_counts")
+    if res is None or "paper_reproduction_counts" not in res:
+        return None
+    out = dict(res["paper_reproduction_counts"])
+    out["contradicted_claims"] = [r["claim"] for r in res.get("paper_reproduction", [])
+                                  if r["verdict"] == "reproduced" and r["reference_verdict"] == "disagrees"]
+    return out
 
 
 def scorecard_sentence(counts) -> str:
@@ -252,6 +262,8 @@ def scorecard_sentence(counts) -> str:
     return (f"Paper-reproduction scorecard ({counts['claims']} stated numbers): {rc.get('reproduced', 0)} reproduced "
             f"by the paper's continuum ({rc.get('differs', 0)} differ, {rc.get('anomaly', 0)} paper anomalies); of the "
             f"reproduced ones {counts['both']} also agree with the multibody reference, "
-            f"{counts['reproduced_but_reference_disagrees']} are contradicted by it and "
+            f"{counts['reproduced_but_reference_disagrees']} are contradicted by it"
+            + (f" ({'; '.join(counts['contradicted_claims'])})" if counts.get("contradicted_claims") else "")
+            + " and "
             f"{counts['reproduced_reference_not_run']} have no multibody result in this run. Continuum vs reference "
             "over all claims: " + ", ".join(f"{k} {v}" for k, v in rr.items()) + ".")
