@@ -13,7 +13,13 @@ timestamps or revisions: rewriting unchanged models leaves the files byte-identi
 
 Sets (see :data:`SETS`): ``continuum_test_span``, ``continuum_circuit``, ``continuum_forced``
 (Fig 8 and Fig 9 peaks of the 8-mode continuum), ``multibody_test_span``, ``multibody_circuit``
-(statics, modes and Fig 8 peaks of the exudyn circuit).
+(statics, modes and Fig 8 peaks of the exudyn circuit), and the report's headlines:
+``continuum_circuit_shapes`` / ``multibody_circuit_shapes`` (mode shapes at fixed points, compared
+by MAC), ``continuum_bump`` (Fig 11: bump-course RMS and peak per span), ``vehicle`` (hull and
+wheel-hop frequencies, roadarm statistics over the course), ``table1_identification`` (L, k_t and
+their intervals), ``accuracy_crossings`` (lambda/L_pitch at 10, 5, 1 %).
+
+The folder is ``data/reference`` unless ``$TRACKVIB_REFERENCE_DIR`` names another one.
 """
 from __future__ import annotations
 
@@ -22,6 +28,7 @@ import json
 import math
 import sys
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -29,8 +36,18 @@ import numpy as np
 from continuum.shared.errors import TrackvibError
 
 
+#: environment variable naming another folder of reference files (tests, a user's own frozen copy)
+REFERENCE_DIR_ENV = "TRACKVIB_REFERENCE_DIR"
+
+
 def reference_dir() -> Path:
-    """Folder of the reference files (source tree or installed ``trackvib_data.reference``)."""
+    """Folder of the reference files: ``$TRACKVIB_REFERENCE_DIR`` when set, else the source tree's or
+    the installed ``trackvib_data.reference``."""
+    import os
+
+    override = os.environ.get(REFERENCE_DIR_ENV)
+    if override:
+        return Path(override)
     from continuum.shared.params import data_dir
     return data_dir() / "reference"
 
@@ -42,9 +59,15 @@ class Tolerance:
     rtol: float
     atol: float
     why: str
+    #: ``"mac"``: the value is a list of mode shapes (lists of numbers); each passes when
+    #: ``1 - MAC(new, ref) <= atol`` (sign and scale free); ``""``: elementwise as above
+    compare: str = ""
 
     def to_dict(self) -> dict:
-        return {"rtol": self.rtol, "atol": self.atol, "why": self.why}
+        out = {"rtol": self.rtol, "atol": self.atol, "why": self.why}
+        if self.compare:
+            out["compare"] = self.compare
+        return out
 
 
 EXACT = Tolerance(0.0, 0.0, "discrete result (kind, count, span number): must not change")
@@ -212,9 +235,240 @@ def multibody_circuit() -> tuple:
                         "span), Fig 8 peaks per span (3.05 cm longitudinal front-roadwheel input, 5 % modal damping)"
 
 
+# ----------------------------------------------------------------------------- headline sets (issue 18)
+def _unit_shapes(columns) -> list:
+    """Shape columns (n_points, n_modes) -> list of shapes, each scaled to max |x| = 1 with its
+    largest component positive (a deterministic file; the comparison is by MAC, sign-free)."""
+    a = np.asarray(columns, dtype=float)
+    out = []
+    for j in range(a.shape[1]):
+        col = a[:, j]
+        k = int(np.argmax(np.abs(col)))
+        out.append(_floats(col / col[k]))
+    return out
+
+
+#: fractions of each free span at which the frozen circuit mode shapes are sampled
+SHAPE_FRACTIONS = tuple(i / 10 for i in range(11))
+
+
+def continuum_circuit_shapes() -> tuple:
+    """Mode shapes of the continuum circuit (Table 3, quasi-static), sampled at fixed points."""
+    from comparisons import cases
+    from continuum.modes import circuit_modes
+
+    m = circuit_modes(cases.circuit(), 20.0)
+    v_blocks, u_blocks = [], []
+    for span in range(1, 6):
+        s = np.asarray(SHAPE_FRACTIONS) * m.chain.spans[span - 1].length_m
+        v = np.empty((s.size, m.n_modes))
+        u = np.empty_like(v)
+        for j in range(m.n_modes):
+            u[:, j], v[:, j], _ = m.fields(j, span, s)
+        v_blocks.append(v)
+        u_blocks.append(u)
+    radii = np.array([w.radius_m for w in cases.circuit().wheels])
+    arcs = m.wheel_rotations_rad * radii[:, None]          # wheel rim motion r theta, m
+    values = {"frequencies_hz": _floats(m.frequencies_hz),
+              "shapes": _unit_shapes(np.vstack(v_blocks + u_blocks + [arcs]))}
+    mac = Tolerance(0.0, 1e-10, "1 - MAC against the frozen shape (sign and scale free); shapes are null vectors of "
+                                "R(w) at roots refined to ~1e-12: a 1e-8 change of one span length moves 1 - MAC by "
+                                "< 1e-15 (measured), 1 % by 1e-6 (V) to 2e-5 (U): 1e-10 (a shape direction change "
+                                "of 1e-5 rad) lies between; the closest mode pair below 20 Hz is 0.3 % apart, so the "
+                                "shapes do not mix under round-off")
+    values_tol = {"frequencies_hz": Tolerance(1e-8, 0.0, "as continuum_circuit: exact roots refined to ~1e-12"),
+                  "shapes": mac}
+    return values, values_tol, ("Continuum circuit mode shapes (quasi-static, all modes < 20 Hz), one vector per mode: "
+                                "transverse V of spans 1-5, then longitudinal U of spans 1-5, at 11 equally spaced "
+                                "fractions of each span, then the rim motions r theta of the idler, rollers and "
+                                "sprocket (m); compared by MAC")
+
+
+@lru_cache(maxsize=1)
+def _multibody_circuit_modes():
+    from multibody import circuit as cc
+
+    model = cc.build_circuit()
+    cc.solve_static(model)
+    return model, cc.modes(model, 20.0)
+
+
+def multibody_circuit_shapes() -> tuple:
+    """Mode shapes of the exudyn circuit at its pins (transverse and longitudinal, every free span)."""
+    from comparisons.studies.circuit import multibody_pin_shapes
+
+    _, modes = _multibody_circuit_modes()
+    shapes = multibody_pin_shapes(modes)
+    values = {"frequencies_hz": _floats(modes.frequencies_hz), "kinds": list(modes.kinds),
+              "pin_counts": [int(len(modes.pin_shapes[s][0])) for s in range(1, 6)],
+              "shapes": _unit_shapes(shapes)}
+    mac = Tolerance(0.0, 1e-8, "1 - MAC against the frozen pin shape; eigenvectors of the shift-invert solve "
+                               "(tol 1e-12) about a static state solved to 1e-8; the closest pair (11.119 / 11.125 Hz, "
+                               "5e-4 apart) mixes by ~delta / 5e-4 under a relative stiffness perturbation delta, "
+                               "1 - MAC ~ 4e6 delta^2: 1e-8 tolerates delta = 5e-5 (the statics are good to 1e-8) and "
+                               "is a shape direction change of 1e-4 rad")
+    tol = {"frequencies_hz": Tolerance(1e-6, 0.0, "as multibody_circuit (Newton 1e-8, shift-invert 1e-12)"),
+           "kinds": EXACT, "pin_counts": EXACT, "shapes": mac}
+    return values, tol, ("Multibody circuit mode shapes (all modes < 20 Hz), one vector per mode: transverse V of the "
+                         "static pins of spans 1-5, then longitudinal U (comparisons.studies.circuit."
+                         "multibody_pin_shapes); compared by MAC")
+
+
+#: Welch PSD bands of the roadarm angles, Hz: hull pitch/bounce (0.6-0.9 Hz), obstacle passing,
+#: track/span band, wheel hop (15.5 Hz), above
+ROADARM_BANDS_HZ = (0.0, 2.0, 5.0, 10.0, 20.0, 50.0)
+
+
+def _band_energies(f, p, edges=ROADARM_BANDS_HZ) -> list:
+    out = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (f >= lo) & (f < hi)
+        out.append(float(np.trapezoid(p[m], f[m])))
+    return out
+
+
+_NEWTON = ("the exudyn run uses a modified-Newton relative tolerance of 1e-6, so a different platform or BLAS may "
+           "change the iterates at that level (~1e-7 rad on alpha, data/vehicle.toml); the run is not chaotic: a "
+           "1e-10 relative change of the contact stiffness moves every output by <= 1e-10 relative (measured)")
+
+
+def vehicle() -> tuple:
+    """Pitch-plane vehicle: hull and wheel-hop frequencies, roadarm statistics over the bump course."""
+    from comparisons.studies import forced
+    from multibody.vehicle import natural_frequencies_hz, roadarm_psd
+
+    freqs = np.sort(natural_frequencies_hz(count=3))
+    hist = forced.bump_histories()            # the report's full course, 1000 Hz (cached per process)
+    f, p_front, p_rear = roadarm_psd(hist)
+    values = {"hull_pitch_hz": float(freqs[0]), "hull_bounce_hz": float(freqs[1]), "wheel_hop_hz": float(freqs[2]),
+              "course_duration_s": float(hist.time_s[-1]), "speed_m_s": float(hist.speed_m_s)}
+    for name, a in (("alpha_front", hist.alpha_front_rad), ("alpha_rear", hist.alpha_rear_rad)):
+        values[f"{name}_rms_rad"] = float(np.sqrt(np.mean(a ** 2)))
+        values[f"{name}_peak_rad"] = float(np.max(np.abs(a)))
+    values["alpha_front_psd_band_energy_rad2"] = _band_energies(f, p_front)
+    values["alpha_rear_psd_band_energy_rad2"] = _band_energies(f, p_rear)
+    values["hull_bounce_rms_m"] = float(np.sqrt(np.mean(hist.hull_bounce_m ** 2)))
+    values["hull_pitch_rms_rad"] = float(np.sqrt(np.mean(hist.hull_pitch_rad ** 2)))
+    values["max_jounce_m"] = float(hist.max_jounce_m)
+    values["lift_off_fraction"] = float(hist.lift_off_fraction)
+    freq = Tolerance(1e-6, 0.0, "exudyn linearisation about a static state solved by Newton (1e-9 of the geometry) "
+                                "and a dense eigen-solve: round-off only; the hand 2-dof model agrees to 0.5 % "
+                                "(tests/multibody/test_vehicle.py)")
+    time_tol = Tolerance(1e-4, 0.0, _NEWTON + "; 1e-4 relative is 100 x the Newton level and still 1/300 of the "
+                                    "3 % a +4 % torsion-bar change moves the hull bounce")
+    tol = {k: time_tol for k in values}
+    tol.update({"hull_pitch_hz": freq, "hull_bounce_hz": freq, "wheel_hop_hz": freq,
+                "course_duration_s": Tolerance(1e-12, 0.0, "data/excitations.toml course, sampled at 1000 Hz"),
+                "speed_m_s": Tolerance(1e-12, 0.0, "data/excitations.toml course speed"),
+                "lift_off_fraction": Tolerance(0.0, 1e-4, "fraction of (sample, station) pairs off the road: one pair "
+                                                          "flipping at a touch-down instant moves it by 1/(7 x 90001) "
+                                                          "= 1.6e-6; 1e-4 absolute allows ~60 such flips")})
+    band = ", ".join(f"{a:g}-{b:g}" for a, b in zip(ROADARM_BANDS_HZ[:-1], ROADARM_BANDS_HZ[1:]))
+    return values, tol, ("Pitch-plane vehicle (multibody/vehicle.py, data/vehicle.toml): exudyn hull pitch, bounce "
+                         "and wheel-hop frequencies; over the whole bump course (the report's, 1000 Hz sampling) "
+                         "roadarm alpha_1 / alpha_5 RMS and peak, Welch PSD (10 s Hann segments) energies in the "
+                         f"bands {band} Hz, hull bounce/pitch RMS, largest jounce, lift-off fraction")
+
+
+def continuum_bump() -> tuple:
+    """The continuum over the bump course driven by the vehicle's roadarm histories (Fig 11 headlines)."""
+    from comparisons.report import ReportContext
+    from comparisons.studies import forced
+
+    circuit = params_circuit()
+    hist, cont = forced._bump(ReportContext(quick=False, progress=False), circuit, circuit.modal_damping_ratio)
+    rows = forced._bump_rows(hist, cont, None)
+    values = {"duration_s": float(hist.time_s[-1])}
+    for key in ("continuum_rms_m", "continuum_peak_m", "continuum_tension_peak_n", "continuum_min_clearance_m"):
+        values[f"{key[len('continuum_'):]}"] = [float(r[key]) for r in rows]
+    values["span3_energy_below_5hz_fraction"] = float(
+        forced._span3_energy_below(cont, None, forced.BUMP_ENERGY_SPLIT_HZ)["continuum"])
+    lin = Tolerance(1e-4, 0.0, "the continuum is linear in the roadarm histories (modal superposition, exact "
+                               "discretisation): it inherits their reproducibility; " + _NEWTON)
+    tol = {k: lin for k in values}
+    tol["duration_s"] = Tolerance(1e-12, 0.0, "data/excitations.toml course, sampled at 1000 Hz")
+    return values, tol, ("Continuum bump course (comparisons/studies/forced.py, 8 modes, 5 % damping, polygonal "
+                         "action at the course speed): per span 1-5 the mid-span transverse RMS and peak |v|, peak "
+                         "dynamic tension and smallest hull clearance over the whole course; span-3 energy fraction "
+                         "below 5 Hz")
+
+
+def params_circuit():
+    from comparisons import cases
+    return cases.circuit()
+
+
+@lru_cache(maxsize=1)
+def _table1_identification():
+    from comparisons.studies import table1
+    return table1.identify(table1.measured_table1(), table1.measurement_sigmas())
+
+
+def table1_identification() -> tuple:
+    """Table 1 identification: span length L and bushing k_t fitted to the measured frequencies."""
+    ident = _table1_identification()
+    values = {"span_length_m": float(ident.span_length_m),
+              "bending_stiffness_nm_per_rad": float(ident.bending_stiffness_nm_per_rad),
+              "span_length_ci_m": _floats(ident.ci["span_length_m"]),
+              "bending_stiffness_ci_nm_per_rad": _floats(ident.ci["bending_stiffness_nm_per_rad"]),
+              "span_length_std_assumed_m": float(ident.std_assumed["span_length_m"]),
+              "bending_stiffness_std_assumed_nm_per_rad": float(ident.std_assumed["bending_stiffness_nm_per_rad"]),
+              "chi2": float(ident.chi2), "dof": int(ident.dof), "model_hz": _floats(ident.model_hz)}
+    est = Tolerance(1e-5, 0.0, "least-squares optimum (xtol 1e-10) of frequencies reproducible to ~1e-9: two start "
+                               "values (k_t 2500 N m/rad, L 1.62 m) give estimates within 6e-7 (k_t) and 7e-8 (L); "
+                               "1e-5 is ~10 x that and 1e-4 of the intervals' half width")
+    ci = Tolerance(1e-5, 0.0, "Student-t interval from the central-difference Jacobian at the optimum: the two start "
+                              "values give interval ends within 1.2e-6; 1e-5 ~ 10 x")
+    tol = {k: est for k in values}
+    tol.update({"span_length_ci_m": ci, "bending_stiffness_ci_nm_per_rad": ci,
+                "span_length_std_assumed_m": ci, "bending_stiffness_std_assumed_nm_per_rad": ci,
+                "chi2": Tolerance(1e-6, 0.0, "the minimum of the objective is flat: start values change it by 1e-11"),
+                "dof": EXACT,
+                "model_hz": Tolerance(1e-6, 0.0, "model frequencies at the optimum: estimates to 1e-5 move them by "
+                                                 "< 1e-6 (f ~ L^-1, k_t enters weakly)")})
+    return values, tol, ("Table 1 identification (comparisons/studies/table1.py identify): span length and bushing "
+                         "bending stiffness fitted to the five measured frequencies (data/table1.csv, sigmas of "
+                         "data/identification.toml), 95 % intervals scaled by the residual variance, chi2, model "
+                         "frequencies at the optimum")
+
+
+def accuracy_crossings() -> tuple:
+    """lambda/L_pitch crossings of the accuracy study (full sweep, 3-60 pitches), both families."""
+    from comparisons.report import ReportContext
+    from comparisons.studies import accuracy
+
+    ident = _table1_identification()
+
+    class _Table1:
+        missing = None
+        results = {"identified_bending_stiffness_nm_per_rad": float(ident.bending_stiffness_nm_per_rad),
+                   "identified_span_length_m": float(ident.span_length_m)}
+
+    families, _ = accuracy._family_parameters(ReportContext(quick=False, progress=False, results={"table1": _Table1()}))
+    by_family = accuracy.sweep(families, accuracy.PITCHES_FULL)
+    values = {}
+    for name, res in by_family.items():
+        r, e, *_ = accuracy.samples(res)
+        cross = accuracy.crossings(r, e)
+        values[f"{name}_lambda_over_pitch_at_error"] = [float(cross[f"{100 * t:g}"]) for t in accuracy.THRESHOLDS]
+        values[f"{name}_max_abs_error"] = float(np.max(np.abs(e)))
+        values[f"{name}_samples"] = int(r.size)
+    cross = Tolerance(1e-6, 0.0, "the crossing is interpolated (or a sample ratio) between samples of e reproducible "
+                                 "to ~1e-9 (exudyn statics 1e-8 and eigen-solve, Irvine roots); it jumps only when "
+                                 "a sample's |e| crosses a threshold, and the closest sample is 4.6e-4 relative away "
+                                 "from its threshold")
+    tol = {k: (EXACT if k.endswith("_samples") else cross) for k in values}
+    return values, tol, ("Accuracy vs lambda/L_pitch (comparisons/studies/accuracy.py, full sweep 3-60 pitches): "
+                         "lambda/L_pitch beyond which every |e| < 10 %, 5 %, 1 %, for k_t = 0 and for the Table 1 "
+                         "identified k_t and pitch; largest |e| and sample count per family")
+
+
 SETS = {"continuum_test_span": continuum_test_span, "continuum_circuit": continuum_circuit,
         "continuum_forced": continuum_forced, "multibody_test_span": multibody_test_span,
-        "multibody_circuit": multibody_circuit}
+        "multibody_circuit": multibody_circuit, "continuum_circuit_shapes": continuum_circuit_shapes,
+        "multibody_circuit_shapes": multibody_circuit_shapes, "continuum_bump": continuum_bump,
+        "vehicle": vehicle, "table1_identification": table1_identification,
+        "accuracy_crossings": accuracy_crossings}
 
 
 # ----------------------------------------------------------------------------- read / write / compare
@@ -270,6 +524,9 @@ def compare(stored: dict, fresh: dict) -> list:
             continue
         a, b = fv[key], sv[key]
         t = tol.get(key, {"rtol": 0.0, "atol": 0.0})
+        if t.get("compare") == "mac":
+            problems.extend(_compare_mac(key, a, b, t))
+            continue
         if isinstance(b, list) and b and isinstance(b[0], (str, bool)) or isinstance(b, (str, bool)) \
                 or (isinstance(b, int) and not isinstance(b, bool)) or (isinstance(b, list) and b and
                                                                          isinstance(b[0], int) and
@@ -287,6 +544,30 @@ def compare(stored: dict, fresh: dict) -> list:
             problems.append(f"{key}[{i}]: {av[i]:.12g} vs reference {bv[i]:.12g} "
                             f"(rtol {t['rtol']:g}, atol {t['atol']:g}; {int(bad.sum())} of {bad.size} differ)")
     return problems
+
+
+def mac(a, b) -> float:
+    """Modal assurance criterion |a . b|^2 / (|a|^2 |b|^2) of two shape vectors (1 = same direction)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    den = float(a @ a) * float(b @ b)
+    return float((a @ b) ** 2 / den) if den > 0 else (1.0 if not a.any() and not b.any() else 0.0)
+
+
+def _compare_mac(key, fresh, stored, t) -> list:
+    if len(fresh) != len(stored):
+        return [f"{key}: {len(fresh)} shapes, reference has {len(stored)}"]
+    bad = []
+    for j, (a, b) in enumerate(zip(fresh, stored)):
+        if len(a) != len(b):
+            return [f"{key}[{j}]: shape of {len(a)} points, reference has {len(b)}"]
+        loss = 1.0 - mac(a, b)
+        if loss > t["atol"]:
+            bad.append((j, loss))
+    if not bad:
+        return []
+    j, loss = max(bad, key=lambda x: x[1])
+    return [f"{key}[{j}]: 1 - MAC = {loss:.3g} vs the reference shape (tolerance {t['atol']:g}; "
+            f"{len(bad)} of {len(stored)} shapes differ)"]
 
 
 def check(names=None) -> dict:

@@ -62,3 +62,27 @@ def test_peak_refinement_is_exact_for_a_gaussian():
     xp, yp = reference._peak(x, y)
     assert xp == pytest.approx(4.237, rel=1e-12)
     assert yp == pytest.approx(3.0, rel=1e-12)
+
+
+def test_mac_comparison_is_sign_and_scale_free_and_catches_a_changed_shape():
+    import numpy as np
+    shape = np.sin(np.linspace(0.0, np.pi, 21))
+    other = np.sin(np.linspace(0.0, 2 * np.pi, 21))
+    tol = {"shapes": {"rtol": 0.0, "atol": 1e-10, "compare": "mac", "why": "test"}}
+    stored = {"values": {"shapes": [list(shape), list(other)]}, "tolerances": tol}
+    same = {"values": {"shapes": [list(-3.0 * shape), list(0.5 * other)]}}
+    assert reference.compare(stored, same) == []
+    # a shape rotated by 1e-4 rad towards another direction: 1 - MAC = 1e-8 > 1e-10
+    mixed = np.cos(1e-4) * shape / np.linalg.norm(shape) + np.sin(1e-4) * other / np.linalg.norm(other)
+    problems = reference.compare(stored, {"values": {"shapes": [list(mixed), list(other)]}})
+    assert len(problems) == 1 and problems[0].startswith("shapes[0]: 1 - MAC = 1e-08")
+    assert "shapes" in reference.compare(stored, {"values": {"shapes": [list(shape)]}})[0]   # a mode lost
+    assert reference.mac(shape, other) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_headline_sets_are_registered():
+    # every headline of the report has a frozen reference (issue 18)
+    for name in ("vehicle", "table1_identification", "accuracy_crossings", "continuum_circuit_shapes",
+                 "multibody_circuit_shapes", "continuum_bump"):
+        assert name in reference.SETS
+        assert reference.path_of(name).exists()
