@@ -89,6 +89,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="benchmark suite")
     p.add_argument("--quick", action="store_true")
     p.add_argument("--json", action="store_true")
+
+    from comparisons.commands import check
+    check.add_parser(sub)
     return parser
 
 
@@ -166,7 +169,7 @@ def run(argv=None) -> int:
     else:
         text = module.table(result) if hasattr(module, "table") else format_table(result)
         sys.stdout.write(text + "\n")
-    return 0
+    return module.exit_code(result) if hasattr(module, "exit_code") else 0
 
 
 def main(argv=None) -> None:

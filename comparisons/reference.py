@@ -511,39 +511,66 @@ def read(name: str) -> dict:
             from None
 
 
-def compare(stored: dict, fresh: dict) -> list:
-    """Differences between a stored and a freshly computed set: list of one-line messages."""
-    problems = []
+def _diff(key, message, value=None, reference=None, index=None, t=None, metric=None) -> dict:
+    t = t or {}
+    return {"key": key, "index": index, "value": value, "reference": reference, "rtol": t.get("rtol"),
+            "atol": t.get("atol"), "compare": t.get("compare", "value"), "metric": metric, "message": message}
+
+
+def _is_exact(b) -> bool:
+    if isinstance(b, (str, bool)) or (isinstance(b, int) and not isinstance(b, bool)):
+        return True
+    return isinstance(b, list) and bool(b) and (isinstance(b[0], (str, bool)) or
+                                                (isinstance(b[0], int) and not isinstance(b[0], bool)))
+
+
+def differences(stored: dict, fresh: dict) -> list:
+    """Differences between a stored and a freshly computed set, one dict per differing key.
+
+    Each: ``key``, ``index`` (element or shape number, None for the whole key), ``value`` (new),
+    ``reference`` (stored), ``rtol``, ``atol``, ``compare`` ("value" or "mac"), ``metric`` (1 - MAC
+    for shapes), ``message`` (one line naming all of them).  Empty when the set passes.
+    """
+    out = []
     sv, fv, tol = stored["values"], fresh["values"], stored["tolerances"]
     for key in sorted(set(sv) | set(fv)):
+        t = tol.get(key, {"rtol": 0.0, "atol": 0.0})
         if key not in fv:
-            problems.append(f"{key}: in the reference, no longer computed")
+            out.append(_diff(key, f"{key}: in the reference, no longer computed", reference=sv[key], t=t))
             continue
         if key not in sv:
-            problems.append(f"{key}: computed, not in the reference (rewrite the references)")
+            out.append(_diff(key, f"{key}: computed, not in the reference (rewrite the references)", value=fv[key]))
             continue
         a, b = fv[key], sv[key]
-        t = tol.get(key, {"rtol": 0.0, "atol": 0.0})
         if t.get("compare") == "mac":
-            problems.extend(_compare_mac(key, a, b, t))
+            out.extend(_compare_mac(key, a, b, t))
             continue
-        if isinstance(b, list) and b and isinstance(b[0], (str, bool)) or isinstance(b, (str, bool)) \
-                or (isinstance(b, int) and not isinstance(b, bool)) or (isinstance(b, list) and b and
-                                                                         isinstance(b[0], int) and
-                                                                         not isinstance(b[0], bool)):
+        if _is_exact(b):
             if a != b:
-                problems.append(f"{key}: {a!r} != reference {b!r}")
+                out.append(_diff(key, f"{key}: {a!r} != reference {b!r} (must be equal)", a, b, t=t))
             continue
         av, bv = np.atleast_1d(np.asarray(a, dtype=float)), np.atleast_1d(np.asarray(b, dtype=float))
         if av.shape != bv.shape:
-            problems.append(f"{key}: {av.size} values, reference has {bv.size}")
+            out.append(_diff(key, f"{key}: {av.size} values, reference has {bv.size}", a, b, t=t))
             continue
-        bad = np.abs(av - bv) > t["atol"] + t["rtol"] * np.abs(bv)
+        allowed = t["atol"] + t["rtol"] * np.abs(bv)
+        bad = np.abs(av - bv) > allowed
         if np.any(bad):
-            i = int(np.argmax(bad))
-            problems.append(f"{key}[{i}]: {av[i]:.12g} vs reference {bv[i]:.12g} "
-                            f"(rtol {t['rtol']:g}, atol {t['atol']:g}; {int(bad.sum())} of {bad.size} differ)")
-    return problems
+            with np.errstate(divide="ignore", invalid="ignore"):
+                excess = np.where(bad, np.abs(av - bv) / np.where(allowed > 0, allowed, np.inf), -1.0)
+                excess = np.where(bad & (allowed == 0), np.inf, excess)
+            i = int(np.argmax(excess))
+            scalar = not isinstance(b, list)
+            name = key if scalar else f"{key}[{i}]"
+            out.append(_diff(key, f"{name}: {av[i]:.12g} vs reference {bv[i]:.12g} "
+                                  f"(rtol {t['rtol']:g}, atol {t['atol']:g}; {int(bad.sum())} of {bad.size} differ)",
+                             float(av[i]), float(bv[i]), None if scalar else i, t))
+    return out
+
+
+def compare(stored: dict, fresh: dict) -> list:
+    """Differences between a stored and a freshly computed set: list of one-line messages."""
+    return [d["message"] for d in differences(stored, fresh)]
 
 
 def mac(a, b) -> float:
@@ -555,24 +582,36 @@ def mac(a, b) -> float:
 
 def _compare_mac(key, fresh, stored, t) -> list:
     if len(fresh) != len(stored):
-        return [f"{key}: {len(fresh)} shapes, reference has {len(stored)}"]
+        return [_diff(key, f"{key}: {len(fresh)} shapes, reference has {len(stored)}", t=t)]
     bad = []
     for j, (a, b) in enumerate(zip(fresh, stored)):
         if len(a) != len(b):
-            return [f"{key}[{j}]: shape of {len(a)} points, reference has {len(b)}"]
+            return [_diff(key, f"{key}[{j}]: shape of {len(a)} points, reference has {len(b)}", index=j, t=t)]
         loss = 1.0 - mac(a, b)
         if loss > t["atol"]:
             bad.append((j, loss))
     if not bad:
         return []
     j, loss = max(bad, key=lambda x: x[1])
-    return [f"{key}[{j}]: 1 - MAC = {loss:.3g} vs the reference shape (tolerance {t['atol']:g}; "
-            f"{len(bad)} of {len(stored)} shapes differ)"]
+    return [_diff(key, f"{key}[{j}]: 1 - MAC = {loss:.3g} vs the reference shape (tolerance {t['atol']:g}; "
+                       f"{len(bad)} of {len(stored)} shapes differ)", index=j, t=t, metric=float(loss))]
 
 
 def check(names=None) -> dict:
     """Recompute and compare the stored sets; {name: [problems]}."""
     return {name: compare(read(name), compute(name)) for name in names or SETS}
+
+
+def check_detailed(names=None) -> dict:
+    """Recompute and compare the stored sets: {name: {"description", "keys", "differences"}} with
+    :func:`differences` per set (empty list = the set passes)."""
+    out = {}
+    for name in names or SETS:
+        stored = read(name)
+        fresh = compute(name)
+        out[name] = {"description": stored.get("description", ""), "keys": len(stored["values"]),
+                     "differences": differences(stored, fresh)}
+    return out
 
 
 def main(argv=None) -> int:
