@@ -108,7 +108,6 @@ def test_one_span_case_pairs_modes_by_node_count_and_follows_the_law():
     assert np.all(e < 0)  # the chain is stiffer than the continuum
 
 
-@pytest.mark.slow
 @pytest.mark.skipif(not dask_available(), reason="dask.distributed not installed")
 def test_dask_sweep_identical_to_serial():
     p = params.load_test_span()

@@ -196,7 +196,6 @@ def test_pitch_refinement_converges_to_continuum_fast():
     assert np.all(e78 / e156 > 2.5), e78 / e156
 
 
-@pytest.mark.slow
 def test_pitch_refinement_second_order_with_and_without_gravity():
     for gravity in (0.0, 9.81):
         fc = _continuum_reference(gravity)[:8]
@@ -342,7 +341,6 @@ def test_time_integration_confirms_the_linear_response_at_resonance():
     assert r.linear_midspan_amplitude_m[3] > 10 * max(r.linear_midspan_amplitude_m[s] for s in (1, 5))
 
 
-@pytest.mark.slow
 def test_time_integration_small_amplitude_at_several_frequencies():
     for f in (2.0, 5.5, 10.6):
         r = cr.time_domain_check(f, 1.0e-3, steps_per_period=100)

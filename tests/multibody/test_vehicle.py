@@ -256,7 +256,6 @@ def test_bad_speed_raises():
 
 
 # ----------------------------------------------------------------------------- convergence (slow)
-@pytest.mark.slow
 def test_time_step_convergence(vehicle):
     """Halving the integration step (data/vehicle.toml [solver]) changes the peak roadarm angles of
     a 20 s bump run by < 1 % and the histories by < 2 % RMS."""
