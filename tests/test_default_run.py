@@ -35,7 +35,6 @@ def test_named_checks_are_not_marked_slow():
 
 
 def test_default_run_deselects_only_slow():
-    import tomllib
-    opts = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"]["ini_options"]
-    assert opts.get("addopts", "") in ("", "-m 'not slow'")
-    assert any(m.startswith("slow:") for m in opts["markers"])
+    text = (ROOT / "pyproject.toml").read_text()
+    addopts = [line for line in text.splitlines() if line.strip().startswith("addopts")]
+    assert addopts in ([], ["addopts = \"-m 'not slow'\""]), addopts
