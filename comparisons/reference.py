@@ -327,6 +327,10 @@ def _band_energies(f, p, edges=ROADARM_BANDS_HZ) -> list:
     return out
 
 
+#: window (s) and sampling (Hz) of the ``first_window_*`` roadarm statistics of the vehicle set
+FIRST_WINDOW_S = 1.5
+FIRST_WINDOW_RATE_HZ = 200.0
+
 _NEWTON = ("the exudyn run uses a modified-Newton relative tolerance of 1e-6, so a different platform or BLAS may "
            "change the iterates at that level (~1e-7 rad on alpha, data/vehicle.toml); the run is not chaotic: a "
            "1e-10 relative change of the contact stiffness moves every output by <= 1e-10 relative (measured)")
@@ -347,6 +351,14 @@ def vehicle() -> tuple:
         values[f"{name}_peak_rad"] = float(np.max(np.abs(a)))
     values["alpha_front_psd_band_energy_rad2"] = _band_energies(f, p_front)
     values["alpha_rear_psd_band_energy_rad2"] = _band_energies(f, p_rear)
+    # the first FIRST_WINDOW_S of the course at 200 Hz (the front wheel over the first obstacle): the
+    # independent value of the short `trackvib bump --model multibody` run in the tests
+    step = int(round(hist.sample_rate_hz / FIRST_WINDOW_RATE_HZ))
+    first = hist.time_s <= FIRST_WINDOW_S + 1e-9
+    for name, a in (("alpha_front", hist.alpha_front_rad), ("alpha_rear", hist.alpha_rear_rad)):
+        w = a[first][::step]
+        values[f"first_window_{name}_rms_rad"] = float(np.sqrt(np.mean(w ** 2)))
+        values[f"first_window_{name}_peak_rad"] = float(np.max(np.abs(w)))
     values["hull_bounce_rms_m"] = float(np.sqrt(np.mean(hist.hull_bounce_m ** 2)))
     values["hull_pitch_rms_rad"] = float(np.sqrt(np.mean(hist.hull_pitch_rad ** 2)))
     values["max_jounce_m"] = float(hist.max_jounce_m)
@@ -366,7 +378,8 @@ def vehicle() -> tuple:
     band = ", ".join(f"{a:g}-{b:g}" for a, b in zip(ROADARM_BANDS_HZ[:-1], ROADARM_BANDS_HZ[1:]))
     return values, tol, ("Pitch-plane vehicle (multibody/vehicle.py, data/vehicle.toml): exudyn hull pitch, bounce "
                          "and wheel-hop frequencies; over the whole bump course (the report's, 1000 Hz sampling) "
-                         "roadarm alpha_1 / alpha_5 RMS and peak, Welch PSD (10 s Hann segments) energies in the "
+                         "roadarm alpha_1 / alpha_5 RMS and peak (also over the first 1.5 s at 200 Hz: the front "
+                         "wheel over the first obstacle), Welch PSD (10 s Hann segments) energies in the "
                          f"bands {band} Hz, hull bounce/pitch RMS, largest jounce, lift-off fraction")
 
 
