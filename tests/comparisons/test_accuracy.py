@@ -103,8 +103,14 @@ def test_one_span_case_pairs_modes_by_node_count_and_follows_the_law():
     np.testing.assert_allclose(res["lambda_over_pitch"], 6 / np.arange(1, 6))
     e = np.array(res["error"])
     law = dl.predicted_error(np.array(res["lambda_over_pitch"]), p.static_tension_n, pitch)
-    # sagged span, real bushings vs the straight-chain law: the seen deviation is < 0.6 % in e
-    np.testing.assert_allclose(e, law, atol=1e-2)
+    # sagged span, real bushings vs the straight-chain law: sag (Irvine lambda^2 of the symmetric
+    # modes), bushing compliance (T / (k p) ~ 6e-7) and the continuum's quasi-static stretching are
+    # second order here: measured |e - law| <= 1.3e-3 (mode 5, lambda = 1.2 pitches; e is
+    # reproducible to ~1e-9, so the margin is for physics only): 2e-3 = "the law holds to 0.2 %",
+    # under 1/10 of the smallest step of the law between neighbouring modes (2.2e-2, modes 4 -> 5):
+    # a mode paired with its neighbour fails
+    np.testing.assert_allclose(e, law, atol=2e-3)
+    assert np.min(np.abs(np.diff(law))) > 10 * 2e-3
     assert np.all(e < 0)  # the chain is stiffer than the continuum
 
 

@@ -30,7 +30,7 @@ def test_subspace_mac_sees_through_mixing_of_near_double_modes():
 
 
 def test_circuit_study_pairs_the_fundamental():
-    pytest.importorskip("multibody.circuit")
+    import multibody.circuit  # noqa: F401  (part of the package: a broken import must fail, not skip)
     from comparisons.report import ReportContext
     res = study.run(ReportContext(quick=True, progress=False))
     rows = res.results["circuit"]

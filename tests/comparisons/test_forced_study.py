@@ -41,7 +41,19 @@ def test_first_harmonic_amplitude_of_a_synthetic_signal():
 def test_json_keys_and_types(quick_result):
     res = json.loads(json.dumps(quick_result.results, allow_nan=False))
     bw = res["massless_bandwidth_hz"]
-    assert isinstance(bw, float) and 0.2 < bw < 10.0
+    assert isinstance(bw, float)
+    # independent value: the single-mode (SDOF) estimate r f1 of the first 10 % departure of a
+    # quasi-static response, r sqrt(r^2 + 4 zeta^2) = 0.10 (see the span-3 test below), at the
+    # fundamental of the reference model the headline is defined on (multibody when available);
+    # the other modes add ~ (f / f_j)^2 of static content and the headline is the lowest over
+    # spans and outputs: 15 %
+    zeta = params.load_circuit().modal_damping_ratio
+    r = float(np.sqrt((-4 * zeta ** 2 + math.sqrt(16 * zeta ** 4 + 4 * 0.1 ** 2)) / 2))
+    if res["forced"]["massless_bandwidth"]["reference"] == "multibody":
+        f1 = res["forced"]["multibody_fig8"]["modes_hz"][0]
+    else:
+        f1 = forcing.circuit_basis(params.load_circuit(), 1).frequencies_rad_s[0] / (2 * np.pi)
+    assert bw == pytest.approx(r * f1, rel=0.15)
     rows = res["forced_peaks"]
     assert {r["case"] for r in rows} >= {"fig8", "fig9"}
     assert all(r["span"] in (1, 2, 3, 4, 5) for r in rows)

@@ -3,7 +3,8 @@
 The identification must recover a known span length and bending stiffness from frequencies the
 multibody model itself generated (a test that fails if the fit, its parametrisation or its bounds
 are wrong); the anomalies are recomputed from data/table1.csv by hand here; the study's results
-carry the contract keys with computed values.
+carry the contract keys, and its identified L, k_t and intervals equal the frozen reference
+(data/reference/table1_identification.json) and lie between the lengths the data imply alone.
 """
 import math
 
@@ -127,10 +128,28 @@ def test_study_results_carry_computed_contract_keys(study):
             abs(row["multibody_hz"] / row["measured_hz"] - 1)
     kt, length = r["identified_bending_stiffness_nm_per_rad"], r["identified_span_length_m"]
     s = table1.load_identification_settings()
-    assert kt > 0 and s["span_length_min_m"] < length < s["span_length_max_m"]
+    assert s["span_length_min_m"] < length < s["span_length_max_m"]
     ci = r["table1_identification"]["fit"]["ci"]
     assert ci["span_length_m"][0] < length < ci["span_length_m"][1]
     assert ci["bending_stiffness_nm_per_rad"][0] <= kt < ci["bending_stiffness_nm_per_rad"][1]
+    # the report's headline values against the frozen identification (data/reference/
+    # table1_identification.json, tolerances and their reasons there): L, k_t, their intervals
+    from comparisons import reference
+    ref = reference.read("table1_identification")
+    vals, tol = ref["values"], ref["tolerances"]
+    assert length == pytest.approx(vals["span_length_m"], rel=tol["span_length_m"]["rtol"])
+    assert kt == pytest.approx(vals["bending_stiffness_nm_per_rad"], rel=tol["bending_stiffness_nm_per_rad"]["rtol"])
+    np.testing.assert_allclose(ci["span_length_m"], vals["span_length_ci_m"], rtol=tol["span_length_ci_m"]["rtol"])
+    np.testing.assert_allclose(ci["bending_stiffness_nm_per_rad"], vals["bending_stiffness_ci_nm_per_rad"],
+                               rtol=tol["bending_stiffness_ci_nm_per_rad"]["rtol"])
+    # independent of the fit: the identified L is bracketed by the two lengths the data imply on
+    # their own -- the fixed-fixed rod L = sqrt(EA/rho) / (2 f_long) of the measured longitudinal
+    # mode and the transverse-only fit (the study's finding: the two disagree, the joint fit lies
+    # between them)
+    base = table1._test_span()
+    rod = math.sqrt(base.track.ea_n / base.track.density_kg_per_m) / (2 * table1.measured_table1()[4])
+    transverse_l = r["table1_identification"]["transverse_only"]["span_length_m"]
+    assert min(rod, transverse_l) < length < max(rod, transverse_l)
     # the identified frequencies are those of the multibody model at the identified parameters
     np.testing.assert_allclose([x["multibody_identified_hz"] for x in rows],
                                table1.multibody_table1_hz(length, kt), rtol=1e-9)

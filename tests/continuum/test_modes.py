@@ -159,12 +159,27 @@ def test_property_random_valid_circuits(circuit, tension, density, ea, lengths, 
                    for w, i, r in zip(circuit.wheels, inertias, radii))
     p = dataclasses.replace(circuit, track=track, static_tension_n=tension, span_lengths_m=tuple(lengths),
                             span_inclinations_rad=tuple(inclinations), wheels=wheels)
-    for stretching in ("quasi-static", "dynamic"):
-        m = modes.circuit_modes(p, 12.0, stretching)  # certified against the Ritz model or raises
-        f = m.frequencies_hz
-        assert np.all(np.isfinite(f)) and np.all(f > 0) and np.all(np.diff(f) >= 0) and np.all(f < 12.0)
-        assert np.all(m.modal_masses_kg > 0)
-        assert set(m.dominant_span) <= {1, 2, 3, 4, 5}
+    # any valid circuit, checked against values computed independently of the root finder:
+    from continuum.circuit import natural_frequencies
+
+    qs = modes.circuit_modes(p, 12.0, "quasi-static")
+    dyn = modes.circuit_modes(p, 12.0, "dynamic")
+    # (1) the closed-form (Wittrick-Williams) count and the transfer-matrix subdivision count are two
+    # independent isolations of the same roots: equal to the refinement accuracy (~1e-12): 1e-8
+    sub = natural_frequencies(qs.chain, 12.0, "quasi-static", method="subdivision") / (2 * math.pi)
+    assert sub.size == qs.n_modes
+    np.testing.assert_allclose(sub, qs.frequencies_hz, rtol=1e-8)
+    # (2) the shapes (null vectors at the roots) are orthogonal in the kinetic-energy product, a
+    # property the roots alone do not give (a wrong root gives a non-orthogonal vector); the paper
+    # circuit reaches 1e-8 up to 100 Hz (test below); random circuits 1e-6
+    for m in (qs, dyn):
+        if m.n_modes:
+            assert np.max(np.abs(m.orthogonality() - np.eye(m.n_modes))) <= 1e-6
+    # (3) Courant-Fischer: quasi-static stretching is the dynamic model with the longitudinal inertia
+    # removed (same stiffness, less mass), so the j-th dynamic frequency never exceeds the j-th
+    # quasi-static one, and the dynamic model has at least as many modes below the band top
+    assert dyn.n_modes >= qs.n_modes
+    assert np.all(dyn.frequencies_hz[: qs.n_modes] <= qs.frequencies_hz * (1 + 1e-9))
 
 
 @pytest.mark.parametrize("fmax", [0.0, -3.0, float("nan"), float("inf")])

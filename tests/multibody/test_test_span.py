@@ -218,7 +218,7 @@ def test_tension_sweep_against_the_continuum_discreteness_factor_is_tension_inde
     # discreteness factor of the periodic chain, a function of x = pi n / N only; sag (which varies
     # with T) changes it by < 1e-3 (measured 4e-4).  Mode 2 (antisymmetric, no sag effect) equals the
     # dispersion-law factor sqrt(4 tan^2(x/2) / (x^2 (1 + tan^2(x/2)/3))) to 1e-3 (T/EA, sag).
-    modes = pytest.importorskip("continuum.modes")
+    from continuum import modes  # part of the package: a broken import must fail, not skip
     rows = ts.tension_sweep([44545.0, 66818.0, 89091.0], fmax_hz=40.0,
                             continuum_modes=lambda sp, f: modes.test_span_modes(sp, f, "quasi-static").frequencies_hz)
     ratios = np.array([np.array(r["frequencies_hz"][:4]) / np.array(r["continuum_hz"][:4]) for r in rows])
