@@ -86,3 +86,27 @@ def test_headline_sets_are_registered():
                  "multibody_circuit_shapes", "continuum_bump"):
         assert name in reference.SETS
         assert reference.path_of(name).exists()
+
+
+def test_peak_refinement_edge_cases_return_the_grid_value():
+    # found by mutation testing (benchmarks/README.md): the fall-backs of the log-parabola refinement
+    import numpy as np
+    x = np.linspace(0.0, 1.0, 11)
+    assert reference._peak(x, np.exp(x)) == (1.0, float(np.exp(1.0)))            # maximum at the last sample
+    assert reference._peak(x, np.exp(-x)) == (0.0, 1.0)                            # ... at the first
+    assert 0.1 < reference._peak(x[:3], [1.0, 2.0, 1.5])[0] < 0.15                # 3 samples: refined
+    xs = np.array([0.0, 1.0, 1.5, 3.0])                                           # uneven spacing: grid value
+    assert reference._peak(xs, [1.0, 3.0, 2.0, 1.0]) == (1.0, 3.0)
+    assert reference._peak(np.arange(4), [-1.0, -5.0, 2.0, 0.5])[1] > 5.0 - 1e-12  # magnitudes: |-5| counts
+    xp, yp = reference._peak([0.0, 0.5, 1.0], np.array([1.0, 2.0, 1.5]) * 1e-3)
+    assert 0.5 < xp < 1.0 and yp > 2e-3                                           # tiny values refined too
+
+
+def test_mac_of_small_and_zero_shapes():
+    import numpy as np
+    a = np.array([1.0, 2.0, 0.0]) * 1e-4
+    assert reference.mac(a, 2 * a) == pytest.approx(1.0, abs=1e-12)               # |a|^2 |b|^2 ~ 1e-15
+    assert reference.mac(a, np.array([0.0, 0.0, 1e-4])) == pytest.approx(0.0, abs=1e-12)
+    assert reference.mac(np.zeros(3), np.zeros(3)) == 1.0                          # both zero: same shape
+    assert reference.mac(np.zeros(3), a) == 0.0 and reference.mac(a, np.zeros(3)) == 0.0
+    assert reference.mac([1, 2, 0], [2, 4, 0]) == pytest.approx(1.0)               # integer input
