@@ -141,6 +141,7 @@ def test_every_flag_has_help_with_default():
         for a in p._actions:
             if not a.option_strings or a.dest == "help":
                 continue
-            if not a.help or ("default" not in a.help and "required" not in a.help):
+            switch = a.nargs == 0      # an on/off flag (--json, --quick): off unless given
+            if not a.help or (not switch and "default" not in a.help and "required" not in a.help):
                 missing.append(f"{name} {a.option_strings[0]}")
     assert not missing, missing
