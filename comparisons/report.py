@@ -129,7 +129,18 @@ def _execution(sweeper) -> dict:
     """Scheduler, workers and thread policy of the run (from :mod:`continuum.shared.sweep`)."""
     from continuum.shared import sweep as sw
 
-    policy = getattr(sw, "thread_policy", None)
+    policy = next((getattr(sw, n) for n in ("thread_policy", "threads_policy", "describe_threads")
+                   if callable(getattr(sw, n, None))), None)
+    described = getattr(sweeper, "describe", None)
+    if callable(described):     # the sweeper's own account of itself, when it gives one
+        try:
+            d = dict(described())
+            if {"scheduler", "workers"} <= set(d):
+                return {"scheduler": d["scheduler"], "workers": d["workers"],
+                        "threads": d.get("threads") or (policy() if policy and not _takes_argument(policy)
+                                                        else None)}
+        except Exception:  # noqa: BLE001 - fall back to what the report can see
+            pass
     if sweeper is None:
         out = {"scheduler": "serial (this process)", "workers": 0}
     elif getattr(sweeper, "mode", "serial") == "serial":

@@ -955,20 +955,27 @@ def _figure_fig8(f, cont, ml, mb):
     return fig
 
 
-def _natural_frequency_lines(axes, f, mb):
-    """Dotted vertical lines at the multibody's natural frequencies in the band, labelled on the top row."""
+def _natural_frequency_lines(axes, f, mb, merge_hz=0.35):
+    """Dotted vertical lines at the multibody's natural frequencies in the band; labels (Hz) on the
+    top row, one per cluster of modes closer than ``merge_hz``."""
     if mb is None or "modes_hz" not in mb:
         return
-    kinds = mb.get("kinds") or [""] * len(mb["modes_hz"])
     fmax = float(np.max(f))
-    for j, (fn, kind) in enumerate(zip(mb["modes_hz"], kinds)):
-        if fn > fmax:
-            continue
+    freqs = sorted(float(x) for x in mb["modes_hz"] if x <= fmax)
+    for fn in freqs:
         for ax in axes.ravel():
             ax.axvline(fn, color="0.55", lw=0.6, ls=":")
+    clusters = []
+    for fn in freqs:
+        if clusters and fn - clusters[-1][-1] < merge_hz:
+            clusters[-1].append(fn)
+        else:
+            clusters.append([fn])
+    for c in clusters:
+        label = f"{c[0]:.2f}" if len(c) == 1 else f"{c[0]:.2f}-{c[-1]:.2f} ({len(c)})"
         for ax in axes[0]:
-            ax.text(fn, 1.0, f"{fn:.2f}" + (" L" if kind == "longitudinal" else ""), rotation=90, va="bottom",
-                    ha="center", fontsize=6, color="0.35", transform=ax.get_xaxis_transform())
+            ax.text(float(np.mean(c)), 1.0, label, rotation=90, va="bottom", ha="center", fontsize=6, color="0.35",
+                    transform=ax.get_xaxis_transform())
 
 
 def _figure_fig9(v_mph, pr, running):
