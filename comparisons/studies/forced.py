@@ -737,6 +737,21 @@ def _ripple_text(r) -> str:
     return t + "."
 
 
+def _fig10_caption(hist) -> str:
+    if hist is None:
+        return "Paper's Fig 10: roadarm angle histories (not available in this run)."
+    course = params.load_bump_course()
+    dur = float(hist.time_s[-1])
+    n_obst = int(hist.speed_m_s * dur // course.obstacle_spacing_m)
+    low = metrics.band_energy_fraction(hist.time_s, hist.alpha_front_rad, BUMP_ENERGY_SPLIT_HZ)
+    return (f"Paper's Fig 10: (a) front and rear roadarm angles over {dur:.0f} s of the bump course (about {n_obst} "
+            f"obstacles, {course.obstacle_spacing_m:g} m apart) from trackvib's pitch-plane vehicle; these histories "
+            "drive both track models. (b) their power spectral density. Look at the rear wheel repeating the front "
+            "wheel's excursions a wheelbase later, and at the spectrum: "
+            f"{100 * low:.0f} % of the front roadarm's variance lies below {BUMP_ENERGY_SPLIT_HZ:g} Hz (hull bounce, "
+            "pitch and the obstacle passing rate); the rest is wheel hop and the pitch-passing content.")
+
+
 def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit) -> dict:
     """What the report page needs beyond the numbers: unit-clean tables, Fig 10, the Fig 11 ripple,
     the opening sentences, the settings each model uses and the figure captions."""
@@ -806,10 +821,7 @@ def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, ze
                     "continuum (its polygonal input does not reach span 3).",
         "bump_zoom": "Paper's Fig 11(b): span 3 in a 4 s window around its largest continuum excursion. Look at the "
                      "dominant period (the 3.7 Hz fundamental) and at the absence of a 25 Hz ripple in the continuum.",
-        "fig10_roadarm": "Paper's Fig 10: (a) front and rear roadarm angles over the bump course from trackvib's "
-                         "pitch-plane vehicle (they drive both track models), (b) their power spectral density. "
-                         "Look at the two obstacle passages per wheel and at the spectrum, concentrated below ~5 Hz "
-                         "(hull bounce and pitch, wheel hop).",
+        "fig10_roadarm": _fig10_caption(hist),
     }
     return {"tables": tables, "figures": figures, "ripple": metrics.json_clean(ripple),
             "ripple_text": _ripple_text(ripple), "summary": " ".join(parts), "settings": settings,
