@@ -44,6 +44,8 @@ class StudyResult:
         ``INLINE_ROWS`` rows and not in ``linked``), else linked.
     linked : tuple of str
         Table names only linked (CSV), never inline.
+    shown : dict of str -> list of str
+        Columns shown on the page for a table (the CSV keeps every column).
     figures : dict of str -> matplotlib Figure
         Written to ``figures/<key>_<name>.png`` and shown inline.
     captions : dict of str -> str
@@ -65,6 +67,7 @@ class StudyResult:
     settings: list = field(default_factory=list)
     captions: dict = field(default_factory=dict)
     linked: tuple = ()
+    shown: dict = field(default_factory=dict)
 
     @classmethod
     def unavailable(cls, key, title, reason):
@@ -327,7 +330,8 @@ def _html_table(df) -> str:
 
 _STYLE = ("body{font-family:sans-serif;max-width:1150px;margin:auto;padding:1em;line-height:1.4}"
           ".scroll{overflow-x:auto;max-width:100%;margin:0.4em 0 1em}"
-          "table{border-collapse:collapse;font-size:85%}td,th{border:1px solid #ccc;padding:2px 6px;"
+          "table{border-collapse:collapse;font-size:85%;width:max-content}td,th{border:1px solid #ccc;padding:2px 6px;"
+          "max-width:26em;"
           "vertical-align:top;text-align:left}th{background:#eee}"
           ".summary td{max-width:32em}.lead{font-size:105%}"
           ".figs{display:flex;flex-wrap:wrap;gap:1em 1.5em;align-items:flex-start}"
@@ -373,7 +377,10 @@ def render_html(studies, meta, summary=(None, None, "")) -> str:
         for name, df in s.tables.items():
             link = f"<a href='tables/{s.key}_{name}.csv'>csv</a>"
             if _inline(s, name, df):
-                body.append(f"<h4>Table {e(s.key)}/{e(name)} ({link})</h4>" + _html_table(df))
+                view = df[[c for c in s.shown[name] if c in df]] if name in s.shown else df
+                more = (f"; the csv adds {', '.join(c for c in df.columns if c not in view.columns)}"
+                        if view.shape[1] < df.shape[1] else "")
+                body.append(f"<h4>Table {e(s.key)}/{e(name)} ({link}{e(more)})</h4>" + _html_table(view))
             else:
                 body.append(f"<p><b>Table {e(s.key)}/{e(name)}</b>: {len(df)} rows, columns "
                             f"{e(', '.join(map(str, df.columns)))} — <a href='tables/{s.key}_{name}.csv'>"

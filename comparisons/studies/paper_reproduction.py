@@ -409,6 +409,8 @@ def run(ctx):
                "paper_reproduction_counts": n}
     return StudyResult(KEY, TITLE, summary=summary, findings=findings,
                        tables={"claims": df, "inconsistencies": params.load_inconsistencies()}, results=results,
+                       shown={"claims": ["claim", "reproduced_by_continuum", "continuum_agrees_with_reference",
+                                         "paper", "continuum", "multibody", "unit", "source", "note"]},
                        settings=[f"verdict against the paper: {100 * FREQ_RTOL:g} % on frequencies unless a row states "
                                  "its own tolerance or range", f"verdict against the reference: {100 * FREQ_RTOL:g} % on "
                                  f"frequencies, {100 * AMP_RTOL:g} % on amplitudes, equality on spans / orders / yes-no, "
