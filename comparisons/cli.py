@@ -65,6 +65,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--points", type=int, default=None, help="281 continuum / 14 multibody")
     p.add_argument("--modes", type=int, default=8)
     p.add_argument("--damping", type=float, default=0.05)
+    p.add_argument("--workers", type=int, default=None, help="multibody: Dask workers (0 = serial in process)")
+    p.add_argument("--scheduler", default=None, help="multibody: address of an existing Dask scheduler")
     _common(p, plot=True)
 
     p = sub.add_parser("bump", help="90 s bump-course response")
@@ -72,6 +74,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=90.0, help="s")
     p.add_argument("--modes", type=int, default=8)
     p.add_argument("--sample-rate", type=float, default=200.0, help="output sampling, Hz")
+    p.add_argument("--ensemble", type=int, default=None, help="multibody: ensemble members (>= 3 usable)")
+    p.add_argument("--workers", type=int, default=None, help="multibody: Dask workers (0 = serial in process)")
+    p.add_argument("--scheduler", default=None, help="multibody: address of an existing Dask scheduler")
     _common(p, plot=True)
 
     p = sub.add_parser("export", help="N-mode continuum model as a state-space .npz")
@@ -82,8 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("report", help="run the paper's cases through both models and write the report")
     p.add_argument("--out", default="trackvib-report")
     p.add_argument("--quick", action="store_true")
+    p.add_argument("--ensemble", type=int, default=None, help="bump-course ensemble members (8; 4 quick)")
     p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
-    p.add_argument("--workers", type=int, default=None, help="local Dask workers")
+    p.add_argument("--workers", type=int, default=None, help="local Dask workers (0 = serial in process)")
     p.add_argument("--json", action="store_true")
 
     p = sub.add_parser("bench", help="benchmark suite")
@@ -170,6 +176,8 @@ def run(argv=None) -> int:
 
 
 def main(argv=None) -> None:
+    from continuum.shared.sweep import apply_thread_policy
+    apply_thread_policy()       # one BLAS thread, set before numpy loads (continuum.shared.sweep)
     try:
         code = run(argv)
     except TrackvibError as exc:

@@ -671,6 +671,7 @@ def _prescribed_coordinates(tr):
 
 def _calibrate_damping(tr):
     """Per-span transverse dashpot c_i = 2 zeta omega_i m_pitch from the linearised modes."""
+    from continuum.shared.sweep import single_threaded
     mbs = tr.mbs
     q0 = np.asarray(mbs.systemData.GetODE2Coordinates())
     pins = tr.pin_positions(q0)
@@ -682,8 +683,11 @@ def _calibrate_damping(tr):
         mbs.SetObjectParameter(int(tr.ground_connectors[j]), "stiffness", [ks, ks, 0.0])
         mbs.SetObjectParameter(int(tr.ground_connectors[j]), "offset", [float(pins[j, 0]), 0.0, 0.0])
     try:
-        sysl = linearized_system(mbs, _prescribed_coordinates(tr))
-        modes = linear_modes(sysl, fmax_hz=40.0)
+        # the calibrated dampers feed a chaotic simulation: one BLAS thread, whatever the caller's
+        # thread settings (continuum.shared.sweep thread policy), so the bits never depend on them
+        with single_threaded():
+            sysl = linearized_system(mbs, _prescribed_coordinates(tr))
+            modes = linear_modes(sysl, fmax_hz=40.0)
     finally:
         for j in held:
             mbs.SetObjectParameter(int(tr.ground_connectors[j]), "stiffness", [0.0, ks, 0.0])
@@ -900,6 +904,15 @@ def prescribed_roadarm(time_s, alpha_rad, rate_rad_s, start_s: float, time_step_
     return alpha
 
 
+def _perturbed_input(fn, delay_s, scale):
+    """t -> scale * fn(t - delay_s) (0 for a missing input)."""
+    if fn is None:
+        return lambda t: 0.0
+    if delay_s == 0.0 and scale == 1.0:
+        return fn
+    return lambda t: scale * float(fn(t - delay_s))
+
+
 @dataclass
 class RunningResult:
     """Time histories of a running simulation (sampled at ``sample_rate_hz``).
@@ -945,7 +958,9 @@ class RunningResult:
 def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadarm_front=None,
              roadarm_rear=None, progress: bool = False, ramp_time_s: float | None = None,
              tensioner_lock_time_s: float | None = None, time_step_s: float | None = None,
-             sample_rate_hz: float | None = None, newton_tolerance: float = 1e-6) -> RunningResult:
+             sample_rate_hz: float | None = None, newton_tolerance: float = 1e-6,
+             sprocket_delay_s: float = 0.0, roadarm_delay_s: float = 0.0,
+             roadarm_scale: float = 1.0) -> RunningResult:
     """Run the track from its static state: sprocket ramp to ``speed_m_s``, then steady running.
 
     Parameters
@@ -963,6 +978,12 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     ramp_time_s, tensioner_lock_time_s, time_step_s, sample_rate_hz : float, optional
         Defaults from data/running.toml; ``tensioner_lock_time_s`` = 0 disables the running
         tensioner.
+    sprocket_delay_s, roadarm_delay_s, roadarm_scale : float
+        Ensemble-member perturbations (physically meaningless, see
+        :mod:`comparisons.studies.running`): the sprocket ramp starts ``sprocket_delay_s`` later
+        (pitch phase relative to the clock, the tensioner lock and the steady window); the roadarm
+        histories are applied ``roadarm_delay_s`` later (course phase relative to the sprocket's pitch
+        phase) and scaled by ``roadarm_scale`` (e.g. 1 + 1e-9: an input perturbation).  Defaults: none.
 
     Raises
     ------
@@ -980,6 +1001,9 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     t_lock = p.tensioner_lock_time_s if tensioner_lock_time_s is None else check_nonnegative(
         "tensioner_lock_time_s", tensioner_lock_time_s, "s")
     fs = p.sample_rate_hz if sample_rate_hz is None else check_positive("sample_rate_hz", sample_rate_hz, "Hz")
+    t_sp = check_nonnegative("sprocket_delay_s", sprocket_delay_s, "s")
+    t_ra = check_nonnegative("roadarm_delay_s", roadarm_delay_s, "s")
+    scale = check_positive("roadarm_scale", roadarm_scale, "")
     mbs = track.mbs
     n_steps = int(round(t_end / dt))
     sample_every = max(1, int(round(1.0 / (fs * dt))))
@@ -992,8 +1016,8 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     tdir = np.array(p.tensioner_direction)
     cx, cy = track.axle_constraints[IDLER]
     x_idler = [0.0]
-    ra_f = roadarm_front or (lambda t: 0.0)
-    ra_r = roadarm_rear or (lambda t: 0.0)
+    ra_f = _perturbed_input(roadarm_front, t_ra, scale)
+    ra_r = _perturbed_input(roadarm_rear, t_ra, scale)
     moving_arms = roadarm_front is not None or roadarm_rear is not None
     idx_w = track.indices()["wheel"]
     state = track.state
@@ -1027,9 +1051,10 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
                               f"try a smaller time step (now {dt:g} s) or a softer seat (seat_stiffness_factor)")
             return False
         # prescribed motions at the end of the step
-        mbs_.SetObjectParameter(track.sprocket_constraint, "offset", float(_ramp_angle(t_next, omega, t_ramp)))
-        if t <= t_ramp + dt and k % 4 == 0:
-            _set_transport_speed(track, v * _ramp_rate(t_next, t_ramp))
+        t_drive = max(0.0, t_next - t_sp)
+        mbs_.SetObjectParameter(track.sprocket_constraint, "offset", float(_ramp_angle(t_drive, omega, t_ramp)))
+        if t <= t_ramp + t_sp + dt and k % 4 == 0:
+            _set_transport_speed(track, v * _ramp_rate(t_drive, t_ramp))
         if moving_arms:
             for which, fn in ((0, ra_f), (1, ra_r)):
                 d = _roadwheel_centre(track, which, float(fn(t_next)))
@@ -1255,8 +1280,9 @@ def run_speed_case(case: dict) -> dict:
     ----------
     case : dict
         ``speed_mph`` (required); optional ``time_step_s``, ``settle_time_s``, ``window_min_s``,
-        ``release_force_n``, ``seat_stiffness_factor``, ``spectral_radius``,
-        ``bending_stiffness_nm_per_rad``, ``progress``.
+        ``release_force_n``, ``seat_stiffness_factor``, ``spectral_radius``, ``damping_ratio``,
+        ``bending_stiffness_nm_per_rad``, ``progress``, ``sprocket_delay_s`` (phase perturbation:
+        the run and its steady window are lengthened / shifted by it).
 
     Returns
     -------
@@ -1266,11 +1292,13 @@ def run_speed_case(case: dict) -> dict:
     """
     speed = check_positive("speed_mph", case["speed_mph"], "mph") * MPH
     over = {k: case[k] for k in ("time_step_s", "settle_time_s", "window_min_s", "release_force_n",
-                                 "seat_stiffness_factor", "spectral_radius") if k in case}
+                                 "seat_stiffness_factor", "spectral_radius", "damping_ratio") if k in case}
     p = load_running_parameters().replace(**over) if over else load_running_parameters()
-    tr = build_running_track(p, bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad"))
+    tr = build_running_track(params=p, bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad"))
     duration, start = case_duration_s(speed, p, tr.running_pitch_m)
-    res = simulate(tr, speed, duration, progress=bool(case.get("progress", False)))
+    delay = float(case.get("sprocket_delay_s", 0.0))
+    res = simulate(tr, speed, duration + delay, progress=bool(case.get("progress", False)), sprocket_delay_s=delay)
+    start += delay
     st = steady_amplitudes(res, start)
     out = {"speed_mph": float(case["speed_mph"]), "speed_m_s": float(speed),
            "pitch_passing_hz": float(res.pitch_passing_hz), "time_step_s": float(res.time_step_s),
@@ -1280,95 +1308,3 @@ def run_speed_case(case: dict) -> dict:
         out[k] = [float(x) for x in np.atleast_1d(v)]
     out["mean_span_tension_n"] = float(st["mean_span_tension_n"])
     return out
-
-
-def polygonal_sweep(speeds_mph, sweeper=None, **case) -> "pandas.DataFrame":
-    """Steady mid-span amplitude per span over speeds (Fig 9 analog), one exudyn run per speed.
-
-    Parameters
-    ----------
-    speeds_mph : sequence of float
-    sweeper : continuum.shared.sweep.Sweeper, optional
-        Serial by default; Dask for parallel runs.
-    **case
-        Extra keys of :func:`run_speed_case` (e.g. ``time_step_s``).
-
-    Returns
-    -------
-    pandas.DataFrame
-        One row per speed: ``speed_mph``, ``pitch_passing_hz``, ``amplitude_span1_m`` ..
-        ``amplitude_span5_m`` (pitch-passing harmonic), ``half_ptp_span1_m`` .., and
-        ``mean_span_tension_n``.
-    """
-    import pandas as pd
-    from continuum.shared.sweep import run_cases
-    speeds = [check_positive("speed_mph", s, "mph") for s in speeds_mph]
-    cases = [dict(case, speed_mph=float(s)) for s in speeds]
-    results = run_cases(run_speed_case, cases, sweeper, desc="polygonal multibody")
-    rows = [{"speed_mph": r["speed_mph"], "pitch_passing_hz": r["pitch_passing_hz"],
-             **_span_columns("amplitude", r["midspan_transverse_amplitude_m"]),
-             **_span_columns("half_ptp", r["midspan_half_peak_to_peak_m"]),
-             "mean_span_tension_n": r["mean_span_tension_n"], "wall_time_s": r["wall_time_s"]} for r in results]
-    return pd.DataFrame(rows)
-
-
-def _span_columns(name, values) -> dict:
-    """``{name}_span1_m`` .. ``{name}_span5_m`` from five per-span values."""
-    return {f"{name}_span{i}_m": values[i - 1] for i in SPANS}
-
-
-def convergence_study(speeds_mph=(1.6, 5.0), time_steps_s=(1e-3, 5e-4, 2.5e-4), sweeper=None) -> "pandas.DataFrame":
-    """Time-step convergence of the steady amplitudes (the study behind ``time_step_s``).
-
-    Each speed is run at each step; for each step but the smallest, ``change_on_halving`` is the
-    largest change of a span's steady pitch-passing amplitude when the step is halved, relative to
-    the largest span amplitude at that speed (the 2 % criterion of data/running.toml).
-
-    Returns
-    -------
-    pandas.DataFrame
-        One row per (speed, step): ``speed_mph``, ``time_step_s``, ``amplitude_span1_m`` ..
-        ``amplitude_span5_m``, ``mean_span_tension_n``, ``wall_time_s``, ``rtf`` (wall time per
-        simulated second) and ``change_on_halving`` (NaN for the smallest step).
-    """
-    import pandas as pd
-    from continuum.shared.sweep import run_cases
-    steps = sorted((check_positive("time_step_s", h, "s") for h in time_steps_s), reverse=True)
-    cases = [{"speed_mph": float(v), "time_step_s": float(h)} for v in speeds_mph for h in steps]
-    results = run_cases(run_speed_case, cases, sweeper, desc="running-track step convergence")
-    df = pd.DataFrame([{"speed_mph": r["speed_mph"], "time_step_s": r["time_step_s"],
-                        **_span_columns("amplitude", r["midspan_transverse_amplitude_m"]),
-                        "mean_span_tension_n": r["mean_span_tension_n"], "wall_time_s": r["wall_time_s"],
-                        "rtf": r["wall_time_s"] / r["simulated_s"]} for r in results])
-    cols = [f"amplitude_span{i}_m" for i in SPANS]
-    change = np.full(len(df), np.nan)
-    for v, g in df.groupby("speed_mph"):
-        g = g.sort_values("time_step_s", ascending=False)
-        a = g[cols].to_numpy()
-        for k in range(len(g) - 1):
-            if math.isclose(g["time_step_s"].iloc[k + 1] * 2.0, g["time_step_s"].iloc[k], rel_tol=1e-9):
-                change[g.index[k]] = float(np.max(np.abs(a[k] - a[k + 1])) / np.max(np.abs(a[k + 1])))
-    df["change_on_halving"] = change
-    return df
-
-
-def _main(argv=None):
-    import argparse
-    ap = argparse.ArgumentParser(prog="python -m multibody.running",
-                                 description="running-track studies (time-step convergence)")
-    ap.add_argument("--convergence", action="store_true", help="time-step convergence of the steady amplitudes")
-    ap.add_argument("--speeds", type=float, nargs="+", default=[1.6, 5.0], help="speeds, mph")
-    ap.add_argument("--steps", type=float, nargs="+", default=[1e-3, 5e-4, 2.5e-4], help="time steps, s")
-    args = ap.parse_args(argv)
-    if not args.convergence:
-        ap.error("nothing to do: pass --convergence")
-    from continuum.shared.sweep import Sweeper
-    import pandas as pd
-    with Sweeper.default(progress=True) as sw:
-        df = convergence_study(args.speeds, args.steps, sw)
-    with pd.option_context("display.width", 200, "display.max_columns", 20):
-        print(df.to_string(index=False, float_format=lambda x: f"{x:.5g}"))
-
-
-if __name__ == "__main__":
-    _main()

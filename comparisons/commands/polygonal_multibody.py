@@ -3,8 +3,9 @@
 The multibody running track of :mod:`multibody.running` (pitches seating on the wheels; the
 polygonal excitation emerges from the polygon geometry) is run to steady state at each speed:
 sprocket ramp, running tensioner, decay, then a window of whole pitch periods.  One exudyn run per
-speed through :func:`continuum.shared.sweep.run_cases` (Dask when installed, else serial; a tqdm bar on
-stderr).  ``--damping`` is the ratio matched on each span's fundamental (per-span transverse
+speed through :func:`continuum.shared.sweep.run_cases` (``--workers N`` Dask workers, 0 = serial in
+this process, ``--scheduler ADDRESS`` an existing cluster; default one worker per core when Dask is
+installed; a tqdm bar on stderr; bit-identical numbers for every choice).  ``--damping`` is the ratio matched on each span's fundamental (passed to the model) (per-span transverse
 Rayleigh damping, see the module docstring of :mod:`multibody.running`); ``--modes`` is not used
 (the time simulation keeps all dynamics).  The reported amplitude is that of the pitch-passing
 harmonic Omega = 2 pi V / L at the fixed mid-span stations (``midspan_half_peak_to_peak_m``: the
@@ -32,8 +33,19 @@ def _speeds(args) -> np.ndarray:
     return np.linspace(vmin, vmax, points)
 
 
-def run(args) -> dict:
+def sweeper_from_args(args):
+    """The :class:`~continuum.shared.sweep.Sweeper` of ``--workers N`` (0 = serial in this process)
+    and ``--scheduler ADDRESS`` (bad values: one-line error, exit 2)."""
     from continuum.shared.sweep import Sweeper
+    workers = getattr(args, "workers", None)
+    if workers is not None:
+        workers = check_int("--workers", workers, 0)
+    return Sweeper.default(scheduler=getattr(args, "scheduler", None), workers=workers, progress=not args.json)
+
+
+def run(args) -> dict:
+    from comparisons.studies.running import polygonal_sweep
+    from continuum.shared.sweep import thread_policy
     from multibody import running
 
     speeds = _speeds(args)
@@ -41,8 +53,9 @@ def run(args) -> dict:
     if damping >= 0.5:
         raise TrackvibError(f"--damping must lie in [0, 0.5), got {args.damping!r}")
     params = running.load_running_parameters()
-    with Sweeper.default(progress=True) as sweeper:
-        df = running.polygonal_sweep(speeds, sweeper, damping_ratio=float(damping))
+    with sweeper_from_args(args) as sweeper:
+        df = polygonal_sweep(speeds, sweeper, damping_ratio=float(damping))
+        policy = thread_policy(sweeper)
     out = {
         "model": "multibody",
         "damping": float(damping),
@@ -52,6 +65,7 @@ def run(args) -> dict:
         "midspan_transverse_amplitude_m": {s: [float(v) for v in df[f"amplitude_span{s}_m"]] for s in SPANS},
         "midspan_half_peak_to_peak_m": {s: [float(v) for v in df[f"half_ptp_span{s}_m"]] for s in SPANS},
         "mean_span_tension_n": [float(v) for v in df["mean_span_tension_n"]],
+        "threads": policy,
     }
     return out
 

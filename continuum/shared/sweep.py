@@ -1,12 +1,41 @@
-"""Serial or Dask execution of independent study cases (issue: performance and scale).
+"""Serial or Dask execution of independent study cases, under one thread policy.
 
 ``run_cases(fn, cases)`` maps a *module-level* function over a list of picklable case
 descriptions and returns the results in input order.  With ``dask.distributed`` installed (the
 ``trackvib[distributed]`` extra) and a :class:`Sweeper` configured for it, the cases run on a
-local cluster (one single-threaded process per core, BLAS threads set to 1) or on an existing
-scheduler.  Models (exudyn systems included) are built inside the worker from the case
-description; nothing unpicklable crosses the wire.  Results are identical to a serial run
-because each case is a pure function of its description.
+local cluster (``workers`` single-threaded processes) or on an existing scheduler.  Models
+(exudyn systems included) are built inside the worker from the case description; nothing
+unpicklable crosses the wire.
+
+Thread policy (one for every path: CLI, Python API, serial, local and remote workers)
+------------------------------------------------------------------------------------
+Every case runs with **one BLAS/OpenMP thread**.  The reason is reproducibility, not speed:
+OpenBLAS's multithreaded LAPACK kernels (the eigen-solve of the running track's damping
+calibration) give results that differ in the last bits from the single-threaded ones, and the
+running track with engagement switching is chaotic (e-folding ~0.06 s), so a 1e-14 difference
+in a calibrated damper became centimetres within 2 s.  Parallelism comes from independent cases
+on separate processes instead.  The policy is enforced twice, because neither way alone covers
+every path:
+
+* **environment** (:func:`apply_thread_policy`): ``OMP_NUM_THREADS``, ``OPENBLAS_NUM_THREADS``,
+  ``MKL_NUM_THREADS``, ``BLIS_NUM_THREADS``, ``VECLIB_MAXIMUM_THREADS``, ``NUMEXPR_NUM_THREADS``
+  are set to 1 (overriding the user's value).  This acts on BLAS libraries loaded *later* (numpy
+  when the CLI sets it first thing in ``main``; scipy's own OpenBLAS, loaded when scipy.linalg is
+  first imported) and on every process started from here (local Dask workers inherit it).
+* **threadpoolctl** (:func:`single_threaded`): ``threadpool_limits(1)`` on the libraries already
+  loaded.  Every case of :meth:`Sweeper.map` runs inside it, in the serial loop and in the worker
+  (a remote ``dask worker`` started by someone else has whatever environment it was given), and
+  the running track's calibration (:func:`multibody.running._calibrate_damping`) uses it too, so
+  a plain Python-API call (numpy already loaded with its default threads) computes the same bits.
+
+Measured: serial, 1 worker, 2 workers and a scheduler with two ``dask worker`` processes on
+127.0.0.1 give bit-identical running-track outputs (tests/comparisons/test_threads.py).  Machines
+with a different CPU may still differ (OpenBLAS picks kernels per CPU); that is outside this
+policy.  :func:`thread_policy` returns the policy for report metadata.
+
+Workers: ``workers=0`` = serial in this process; ``workers=N >= 1`` = N worker processes (one is a
+real worker, never silently serial); ``workers=None`` = one per core; ``scheduler`` = an existing
+cluster (its workers).
 """
 from __future__ import annotations
 
@@ -15,7 +44,13 @@ from dataclasses import dataclass, field
 
 from continuum.shared.errors import TrackvibError
 
-_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+#: BLAS/OpenMP threads of every case (see the module docstring)
+BLAS_THREADS = 1
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS",
+                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+POLICY = ("BLAS/OpenMP threads = 1 everywhere: OMP/OPENBLAS/MKL/BLIS/VECLIB/NUMEXPR thread variables = 1 "
+          "(before numpy loads in the CLI; inherited by local workers) and threadpoolctl.threadpool_limits(1) "
+          "around every case (serial and on every worker) and the running-track damping calibration")
 
 
 def dask_available() -> bool:
@@ -26,9 +61,61 @@ def dask_available() -> bool:
     return True
 
 
-def _single_thread_env():
+def apply_thread_policy() -> None:
+    """Set the thread variables to 1 in this process's environment (call before numpy loads)."""
     for var in _THREAD_VARS:
-        os.environ.setdefault(var, "1")
+        os.environ[var] = str(BLAS_THREADS)
+
+
+class single_threaded:
+    """Context manager: the environment policy plus ``threadpool_limits(1)`` on loaded libraries."""
+
+    def __enter__(self):
+        apply_thread_policy()
+        try:
+            from threadpoolctl import threadpool_limits
+        except ImportError:          # the environment alone (numpy loaded after it) still holds
+            self._limits = None
+        else:
+            self._limits = threadpool_limits(limits=BLAS_THREADS)
+        return self
+
+    def __exit__(self, *exc):
+        if self._limits is not None:
+            self._limits.restore_original_limits()
+        return False
+
+
+class _Policed:
+    """Picklable wrapper: run ``fn(case)`` under :class:`single_threaded` (serial or in a worker)."""
+
+    def __init__(self, fn):
+        self.fn = fn
+
+    def __call__(self, case):
+        with single_threaded():
+            return self.fn(case)
+
+
+def thread_policy(sweeper: "Sweeper | None" = None) -> dict:
+    """The thread policy and where cases run, for report metadata.
+
+    Returns
+    -------
+    dict
+        ``blas_threads``, ``policy`` (text), ``mode`` (serial/dask), ``workers`` (0 = serial in
+        process, N local workers, or the remote count once connected, None if unknown),
+        ``scheduler`` (address or None).
+    """
+    sw = sweeper or Sweeper("serial")
+    workers = 0 if sw.mode == "serial" else sw.workers
+    if sw.mode == "dask" and sw._client is not None:
+        try:
+            workers = len(sw._client.scheduler_info()["workers"])
+        except Exception:  # metadata only
+            pass
+    return {"blas_threads": BLAS_THREADS, "policy": POLICY, "mode": sw.mode, "workers": workers,
+            "scheduler": sw.scheduler}
 
 
 @dataclass
@@ -40,7 +127,7 @@ class Sweeper:
     mode : {"serial", "dask"}
         ``"dask"`` starts a local cluster (``workers`` processes) unless ``scheduler`` is given.
     workers : int, optional
-        Number of local worker processes (default: CPU count).
+        Number of local worker processes (default: CPU count); 0 only with ``mode="serial"``.
     scheduler : str, optional
         Address of an existing Dask scheduler (``tcp://host:8786``).
     progress : bool
@@ -57,16 +144,29 @@ class Sweeper:
     def __post_init__(self):
         if self.mode not in ("serial", "dask"):
             raise TrackvibError(f"unknown sweep mode {self.mode!r}; valid: serial, dask")
-        if self.workers is not None and (not isinstance(self.workers, int) or self.workers < 1):
-            raise TrackvibError(f"workers must be an integer >= 1, got {self.workers!r}")
+        low = 0 if self.mode == "serial" else 1
+        if self.workers is not None and (isinstance(self.workers, bool) or not isinstance(self.workers, int)
+                                         or self.workers < low):
+            raise TrackvibError(f"workers must be an integer >= {low} for {self.mode} sweeps, got {self.workers!r}")
         if self.mode == "dask" and not dask_available():
             raise TrackvibError("dask.distributed is not installed: pip install 'trackvib[distributed]'")
 
     @classmethod
     def default(cls, scheduler=None, workers=None, progress=False) -> "Sweeper":
-        """Dask when installed (local cluster or ``scheduler``), else serial."""
-        if scheduler is not None or (dask_available() and (workers is None or workers > 1)):
+        """``workers=0``: serial in this process; ``workers=N``: N local Dask workers; ``scheduler``:
+        that cluster; neither: one local worker per core when Dask is installed, else serial."""
+        if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
+            raise TrackvibError(f"--workers must be an integer >= 0 (0 = serial), got {workers!r}")
+        if scheduler is not None:
+            if workers == 0:
+                raise TrackvibError("--workers 0 (serial) contradicts --scheduler; give one of them")
             return cls("dask", workers=workers, scheduler=scheduler, progress=progress)
+        if workers == 0:
+            return cls("serial", workers=0, progress=progress)
+        if workers is not None:     # explicit N >= 1: really N workers
+            return cls("dask", workers=workers, progress=progress)
+        if dask_available():
+            return cls("dask", workers=None, progress=progress)
         return cls("serial", progress=progress)
 
     # -- lifecycle
@@ -74,7 +174,7 @@ class Sweeper:
         if self.mode != "dask":
             return None
         if self._client is None:
-            _single_thread_env()
+            apply_thread_policy()          # inherited by the local worker processes
             from distributed import Client, LocalCluster
             if self.scheduler:
                 try:
@@ -86,7 +186,7 @@ class Sweeper:
                 self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                              dashboard_address=None, silence_logs=40)
                 self._client = Client(self._cluster)
-            self._client.run(_single_thread_env)
+            self._client.run(apply_thread_policy)
         return self._client
 
     def close(self):
@@ -105,20 +205,23 @@ class Sweeper:
 
     # -- the one operation
     def map(self, fn, cases, desc=None) -> list:
-        """``[fn(c) for c in cases]``, in order, serially or on the cluster."""
+        """``[fn(c) for c in cases]``, in order, serially or on the cluster (one BLAS thread each).
+
+        A Dask sweeper sends even a single case to its worker (same path as many cases)."""
         cases = list(cases)
+        task = _Policed(fn)
         bar = _bar(len(cases), desc) if self.progress else None
         try:
-            if self.mode == "serial" or len(cases) <= 1:
+            if self.mode == "serial" or not cases:
                 out = []
                 for c in cases:
-                    out.append(fn(c))
+                    out.append(task(c))
                     if bar:
                         bar.update()
                 return out
             from distributed import as_completed
             client = self.client()
-            futures = client.map(fn, cases, pure=False)
+            futures = client.map(task, cases, pure=False)
             index = {f.key: i for i, f in enumerate(futures)}
             out = [None] * len(cases)
             for fut in as_completed(futures):

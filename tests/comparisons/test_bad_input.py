@@ -43,7 +43,7 @@ ROWS = [
     ("bump --model continuum --sample-rate -5", "sample-rate"),
     ("bump --model continuum --modes 0", "modes"),
     ("export --modes 0", "modes"),
-    ("report --workers 0", "workers"),
+    ("report --workers -1", "workers"),
 ]
 
 

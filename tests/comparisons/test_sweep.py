@@ -21,6 +21,25 @@ def test_dask_identical_to_serial():
 
 def test_bad_sweeper_arguments():
     with pytest.raises(TrackvibError, match="workers"):
-        Sweeper("serial", workers=0)
+        Sweeper("serial", workers=-1)
+    with pytest.raises(TrackvibError, match="workers"):
+        Sweeper("dask", workers=0)
+    with pytest.raises(TrackvibError, match="workers"):
+        Sweeper.default(workers=-1)
     with pytest.raises(TrackvibError, match="sweep mode"):
         Sweeper("threads")
+
+
+def test_default_worker_counts():
+    """workers=0 is serial in process; workers=1 is one real worker (never silently serial)."""
+    assert Sweeper.default(workers=0).mode == "serial"
+    if dask_available():
+        one = Sweeper.default(workers=1)
+        assert (one.mode, one.workers) == ("dask", 1)
+
+
+def test_thread_policy_metadata():
+    from continuum.shared.sweep import thread_policy
+    pol = thread_policy(Sweeper.default(workers=0))
+    assert pol["blas_threads"] == 1 and pol["workers"] == 0 and pol["scheduler"] is None
+    assert "threadpool_limits" in pol["policy"]

@@ -1,0 +1,325 @@
+"""Running-track studies (moved out of :mod:`multibody.running`): Fig 9 speed sweep, time-step
+convergence, flat-ground phase spread and the bump-course ensemble.
+
+Ensembles (issue 14)
+--------------------
+With engagement switching the bump course has sensitive dependence on initial conditions (a 1e-9
+relative roadarm perturbation diverges within ~1 s after the first obstacle), so a single run's
+peak is not a reference value.  :func:`bump_ensemble` runs N members that differ only by
+physically meaningless perturbations (:data:`PERTURBATION`): member k (0 .. N-1) applies the
+course ``k / N`` of a pitch-passing period later relative to the sprocket's pitch phase
+(``roadarm_delay_s`` of :func:`multibody.running.simulate`; its reporting window starts as much
+later, so every member reports the same span of the course) and scales the roadarm inputs by
+(1 + 1e-9 k).  Member 0 is the unperturbed run.  Each output is reported as
+``{"median", "p05", "p95", "members": [...]}`` over the usable members (linear-interpolated
+percentiles, :func:`numpy.percentile`); a member that diverges or loses a pin is listed in
+``failed`` with its cause; fewer than :data:`MIN_USABLE` usable members is an error.
+
+Per member and span (over the reported window, after the settling time): ``peak_m`` = max |v|,
+``rms_m`` (v about the static shape), ``tension_p01_n`` / ``tension_p99_n`` = 1st / 99th
+percentile of the station bushing tension, ``energy_below_5hz_fraction`` = share of the variance
+of v (Welch PSD, 10 s Hann segments, mean removed) below 5 Hz.
+
+Command line: ``python -m comparisons.studies.running --convergence [--speeds ..] [--steps ..]``
+or ``--phases [--speeds ..]`` (flat-ground phase spread).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from continuum.shared.errors import TrackvibError, check_int, check_positive
+
+SPANS = (1, 2, 3, 4, 5)
+MIN_USABLE = 3
+INPUT_PERTURBATION = 1e-9
+PERTURBATION = ("member k of N: course (roadarm histories) applied k/N of a pitch-passing period later relative "
+                "to the sprocket's pitch phase (reporting window shifted with it), roadarm inputs scaled by "
+                "(1 + 1e-9 k); member 0 unperturbed")
+ENSEMBLE_KEYS = ("peak_m", "rms_m", "tension_p01_n", "tension_p99_n", "energy_below_5hz_fraction")
+ENERGY_SPLIT_HZ = 5.0
+
+
+# ============================================================================= Fig 9 speed sweep
+def polygonal_sweep(speeds_mph, sweeper=None, **case) -> "pandas.DataFrame":
+    """Steady mid-span amplitude per span over speeds (Fig 9 analog), one exudyn run per speed.
+
+    Parameters
+    ----------
+    speeds_mph : sequence of float
+    sweeper : continuum.shared.sweep.Sweeper, optional
+        Serial by default; Dask for parallel runs.
+    **case
+        Extra keys of :func:`multibody.running.run_speed_case` (e.g. ``time_step_s``,
+        ``damping_ratio``, ``sprocket_delay_s``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per speed: ``speed_mph``, ``pitch_passing_hz``, ``amplitude_span1_m`` ..
+        ``amplitude_span5_m`` (pitch-passing harmonic), ``half_ptp_span1_m`` .., and
+        ``mean_span_tension_n``.
+    """
+    import pandas as pd
+    from continuum.shared.sweep import run_cases
+    from multibody.running import run_speed_case
+    speeds = [check_positive("speed_mph", s, "mph") for s in speeds_mph]
+    cases = [dict(case, speed_mph=float(s)) for s in speeds]
+    results = run_cases(run_speed_case, cases, sweeper, desc="polygonal multibody")
+    rows = [{"speed_mph": r["speed_mph"], "pitch_passing_hz": r["pitch_passing_hz"],
+             **span_columns("amplitude", r["midspan_transverse_amplitude_m"]),
+             **span_columns("half_ptp", r["midspan_half_peak_to_peak_m"]),
+             "mean_span_tension_n": r["mean_span_tension_n"], "wall_time_s": r["wall_time_s"]} for r in results]
+    return pd.DataFrame(rows)
+
+
+def span_columns(name, values) -> dict:
+    """``{name}_span1_m`` .. ``{name}_span5_m`` from five per-span values."""
+    return {f"{name}_span{i}_m": values[i - 1] for i in SPANS}
+
+
+def convergence_study(speeds_mph=(1.6, 5.0), time_steps_s=(1e-3, 5e-4, 2.5e-4), sweeper=None) -> "pandas.DataFrame":
+    """Time-step convergence of the steady amplitudes (the study behind ``time_step_s``).
+
+    Each speed is run at each step; for each step but the smallest, ``change_on_halving`` is the
+    largest change of a span's steady pitch-passing amplitude when the step is halved, relative to
+    the largest span amplitude at that speed (the 2 % criterion of data/running.toml).  Measured
+    table: benchmarks/README.md ("Running track: time-step convergence").
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (speed, step): ``speed_mph``, ``time_step_s``, ``amplitude_span1_m`` ..
+        ``amplitude_span5_m``, ``mean_span_tension_n``, ``wall_time_s``, ``rtf`` (wall time per
+        simulated second) and ``change_on_halving`` (NaN for the smallest step).
+    """
+    import pandas as pd
+    from continuum.shared.sweep import run_cases
+    from multibody.running import run_speed_case
+    steps = sorted((check_positive("time_step_s", h, "s") for h in time_steps_s), reverse=True)
+    cases = [{"speed_mph": float(v), "time_step_s": float(h)} for v in speeds_mph for h in steps]
+    results = run_cases(run_speed_case, cases, sweeper, desc="running-track step convergence")
+    df = pd.DataFrame([{"speed_mph": r["speed_mph"], "time_step_s": r["time_step_s"],
+                        **span_columns("amplitude", r["midspan_transverse_amplitude_m"]),
+                        "mean_span_tension_n": r["mean_span_tension_n"], "wall_time_s": r["wall_time_s"],
+                        "rtf": r["wall_time_s"] / r["simulated_s"]} for r in results])
+    cols = [f"amplitude_span{i}_m" for i in SPANS]
+    change = np.full(len(df), np.nan)
+    for v, g in df.groupby("speed_mph"):
+        g = g.sort_values("time_step_s", ascending=False)
+        a = g[cols].to_numpy()
+        for k in range(len(g) - 1):
+            if math.isclose(g["time_step_s"].iloc[k + 1] * 2.0, g["time_step_s"].iloc[k], rel_tol=1e-9):
+                change[g.index[k]] = float(np.max(np.abs(a[k] - a[k + 1])) / np.max(np.abs(a[k + 1])))
+    df["change_on_halving"] = change
+    return df
+
+
+def phase_spread(speeds_mph, phases=3, sweeper=None, **case) -> "pandas.DataFrame":
+    """Is the flat-ground steady amplitude chaotic?  Each speed run with the sprocket ramp started
+    k / phases of a pitch-passing period later (k = 0 .. phases-1, ``sprocket_delay_s``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per speed: ``speed_mph``, ``amplitude_span{i}_m`` (median over phases) and
+        ``spread_span{i}`` = (max - min) / max over the phases of the pitch-passing amplitude,
+        ``spread_max`` (over spans, relative to the largest span amplitude at that speed).
+    """
+    import pandas as pd
+    from continuum.shared.sweep import run_cases
+    from multibody.running import run_speed_case
+    from continuum.shared.params import MPH, load_track
+    check_int("phases", phases, 1)
+    pitch = load_track().pitch_length_m
+    cases = []
+    for v in speeds_mph:
+        f_pp = check_positive("speed_mph", v, "mph") * MPH / pitch
+        cases += [dict(case, speed_mph=float(v), sprocket_delay_s=k / (phases * f_pp)) for k in range(phases)]
+    res = run_cases(run_speed_case, cases, sweeper, desc="flat-ground phase spread")
+    rows = []
+    for i, v in enumerate(speeds_mph):
+        a = np.array([r["midspan_transverse_amplitude_m"] for r in res[i * phases:(i + 1) * phases]])
+        row = {"speed_mph": float(v), **span_columns("amplitude", np.median(a, axis=0))}
+        for s in SPANS:
+            col = a[:, s - 1]
+            row[f"spread_span{s}"] = float((col.max() - col.min()) / col.max()) if col.max() > 0 else 0.0
+        row["spread_max"] = float(np.max(a.max(axis=0) - a.min(axis=0)) / a.max())
+        row["wall_time_s"] = float(sum(r["wall_time_s"] for r in res[i * phases:(i + 1) * phases]))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+# ============================================================================= bump-course ensemble
+def energy_fraction_below(time_s, signal, split_hz=ENERGY_SPLIT_HZ, segment_s=10.0) -> float:
+    """Fraction of the signal's variance (Welch PSD, Hann, 50 % overlap) below ``split_hz``."""
+    from scipy.signal import welch
+    t = np.asarray(time_s, float)
+    y = np.asarray(signal, float)
+    if t.size < 16:
+        return float("nan")
+    fs = 1.0 / float(np.median(np.diff(t)))
+    nper = int(min(t.size, max(16, round(segment_s * fs))))
+    f, p = welch(y - y.mean(), fs=fs, nperseg=nper)
+    total = np.trapezoid(p, f)
+    return float(np.trapezoid(p[f <= split_hz], f[f <= split_hz]) / total) if total > 0 else float("nan")
+
+
+def member_perturbation(member: int, members: int, pitch_passing_hz: float) -> dict:
+    """:func:`multibody.running.simulate` keywords of ensemble member ``member`` (see :data:`PERTURBATION`)."""
+    return {"roadarm_delay_s": member / (members * pitch_passing_hz),
+            "roadarm_scale": 1.0 + INPUT_PERTURBATION * member}
+
+
+def bump_member(case: dict) -> dict:
+    """One ensemble member on prescribed roadarm histories (module-level, picklable).
+
+    Parameters
+    ----------
+    case : dict
+        ``member``, ``members``, ``speed_m_s``, ``duration_s`` (reported window after settling),
+        roadarm samples ``time_s``, ``alpha_front_rad``, ``alpha_front_rate_rad_s``,
+        ``alpha_rear_rad``, ``alpha_rear_rate_rad_s``; optional ``overrides`` (RunningParameters
+        fields, e.g. ``settle_time_s``, ``ramp_time_s``, ``tensioner_lock_time_s``,
+        ``time_step_s`` for short tests), ``series_rate_hz`` (return resampled time series).
+
+    Returns
+    -------
+    dict
+        ``member``, per-span lists of :data:`ENSEMBLE_KEYS`, ``dynamic_tension_peak_n``,
+        ``max_upward_m``, ``pitch_passing_hz``, ``wall_time_s``, perturbation keys; with
+        ``series_rate_hz`` also ``time_s``, ``midspan_transverse_m`` (5 lists); or
+        ``{"member", "error"}`` when the member diverged or lost a pin.
+    """
+    from multibody import running as rn
+
+    k = int(case["member"])
+    try:
+        over = dict(case.get("overrides") or {})
+        p = rn.load_running_parameters()
+        if over:
+            p = p.replace(**over)
+        track = rn.build_running_track(params=p)
+        speed = float(case["speed_m_s"])
+        f_pp = rn.pitch_passing_hz(track, speed)
+        pert = member_perturbation(k, int(case["members"]), f_pp)
+        settle = float(p.settle_time_s)
+        start = settle + pert["roadarm_delay_s"]
+        duration = float(case["duration_s"])
+        t_h = np.asarray(case["time_s"], float)
+        front = rn.prescribed_roadarm(t_h, case["alpha_front_rad"], case["alpha_front_rate_rad_s"], settle,
+                                      p.time_step_s)
+        rear = rn.prescribed_roadarm(t_h, case["alpha_rear_rad"], case["alpha_rear_rate_rad_s"], settle,
+                                     p.time_step_s)
+        rate = max(float(p.sample_rate_hz), float(case.get("series_rate_hz") or 0.0))
+        res = rn.simulate(track, speed, start + duration, roadarm_front=front, roadarm_rear=rear,
+                          sample_rate_hz=rate, **pert)
+    except TrackvibError as exc:
+        return {"member": k, "error": str(exc)}
+    t_rel = res.time_s - start
+    keep = t_rel >= -1e-9
+    t_rel = t_rel[keep]
+    v = res.midspan_transverse_m[keep]
+    ten = res.station_tension_n[keep]
+    if t_rel.size < 2 or not (np.all(np.isfinite(v)) and np.all(np.isfinite(ten))):
+        return {"member": k, "error": "a span station lost the chain (non-finite mid-span samples)"}
+    out = {"member": k, **pert, "pitch_passing_hz": float(f_pp), "wall_time_s": float(res.wall_time_s),
+           "settle_time_s": settle, "time_step_s": float(res.time_step_s),
+           "peak_m": np.abs(v).max(axis=0).tolist(),
+           "rms_m": np.sqrt(np.mean(v ** 2, axis=0)).tolist(),
+           "tension_p01_n": np.percentile(ten, 1.0, axis=0).tolist(),
+           "tension_p99_n": np.percentile(ten, 99.0, axis=0).tolist(),
+           "energy_below_5hz_fraction": [energy_fraction_below(t_rel, v[:, i]) for i in range(5)],
+           "dynamic_tension_peak_n": np.abs(ten - ten.mean(axis=0)).max(axis=0).tolist(),
+           "max_upward_m": v.max(axis=0).tolist()}
+    rate_out = case.get("series_rate_hz")
+    if rate_out:
+        t_out = np.arange(0.0, duration + 0.5 / rate_out, 1.0 / rate_out)
+        t_out = t_out[t_out <= min(duration, t_rel[-1]) + 1e-12]
+        out["time_s"] = t_out.tolist()
+        out["midspan_transverse_m"] = [np.interp(t_out, t_rel, v[:, i]).tolist() for i in range(5)]
+    return out
+
+
+def band(values) -> dict:
+    """``{"median", "p05", "p95", "members"}`` of a list of member values."""
+    a = np.asarray(values, float)
+    return {"median": float(np.median(a)), "p05": float(np.percentile(a, 5.0)),
+            "p95": float(np.percentile(a, 95.0)), "members": [float(x) for x in a]}
+
+
+def ensemble_statistics(results, members: int) -> dict:
+    """The JSON ``ensemble`` object of member results (see module docstring); raises if fewer than
+    :data:`MIN_USABLE` members are usable."""
+    ok = [r for r in results if "error" not in r]
+    failed = [{"member": int(r["member"]), "cause": r["error"]} for r in results if "error" in r]
+    if len(ok) < MIN_USABLE:
+        causes = "; ".join(f"member {f['member']}: {f['cause']}" for f in failed) or "none failed"
+        raise TrackvibError(f"ensemble: only {len(ok)} of {members} members usable (need >= {MIN_USABLE}): {causes}")
+    out = {"members": int(members), "perturbation": PERTURBATION, "usable_members": len(ok), "failed": failed}
+    for i, s in enumerate(SPANS):
+        out[str(s)] = {key: band([r[key][i] for r in ok]) for key in ENSEMBLE_KEYS}
+    return out
+
+
+def bump_cases(hist, duration_s, members, overrides=None, series_rate_hz=None) -> list:
+    """Member case descriptions for :func:`bump_member` from roadarm histories ``hist``
+    (:class:`multibody.vehicle.RoadarmHistories`-like: ``time_s``, ``speed_m_s``, alpha and rates)."""
+    n = check_int("--ensemble", members, 1)
+    base = {"members": n, "speed_m_s": float(hist.speed_m_s), "duration_s": float(duration_s),
+            "time_s": np.asarray(hist.time_s, float).tolist(),
+            "alpha_front_rad": np.asarray(hist.alpha_front_rad, float).tolist(),
+            "alpha_front_rate_rad_s": np.asarray(hist.alpha_front_rate_rad_s, float).tolist(),
+            "alpha_rear_rad": np.asarray(hist.alpha_rear_rad, float).tolist(),
+            "alpha_rear_rate_rad_s": np.asarray(hist.alpha_rear_rate_rad_s, float).tolist(),
+            "overrides": dict(overrides or {})}
+    return [dict(base, member=k, series_rate_hz=series_rate_hz if k == 0 else None) for k in range(n)]
+
+
+def bump_ensemble(hist, duration_s, members, sweeper=None, overrides=None, series_rate_hz=None):
+    """Run the bump-course ensemble; returns (``ensemble`` dict, member results list)."""
+    from continuum.shared.sweep import run_cases
+    cases = bump_cases(hist, duration_s, members, overrides, series_rate_hz)
+    results = run_cases(bump_member, cases, sweeper, desc="running-track bump ensemble")
+    return ensemble_statistics(results, len(cases)), results
+
+
+def verdict(value, stats: dict) -> dict:
+    """Continuum ``value`` judged against a multibody band ``stats``: ``inside band`` or
+    ``outside band`` with the distance to the nearer band edge (0 inside) and relative to the
+    median."""
+    lo, hi, med = stats["p05"], stats["p95"], stats["median"]
+    inside = lo <= value <= hi
+    dist = 0.0 if inside else (lo - value if value < lo else value - hi)
+    return {"continuum": float(value), "multibody_median": float(med), "multibody_p05": float(lo),
+            "multibody_p95": float(hi), "members": len(stats["members"]),
+            "verdict": "inside band" if inside else "outside band", "distance": float(dist),
+            "error_vs_median": float(value / med - 1.0) if med else float("nan")}
+
+
+# ============================================================================= command line
+def main(argv=None):
+    import argparse
+    ap = argparse.ArgumentParser(prog="python -m comparisons.studies.running",
+                                 description="running-track studies (time-step convergence, flat-ground phase spread)")
+    ap.add_argument("--convergence", action="store_true", help="time-step convergence of the steady amplitudes")
+    ap.add_argument("--phases", type=int, default=None, help="flat-ground phase spread with this many phases")
+    ap.add_argument("--speeds", type=float, nargs="+", default=[1.6, 5.0], help="speeds, mph")
+    ap.add_argument("--steps", type=float, nargs="+", default=[1e-3, 5e-4, 2.5e-4], help="time steps, s")
+    ap.add_argument("--workers", type=int, default=None, help="Dask workers (0 = serial)")
+    args = ap.parse_args(argv)
+    if not args.convergence and args.phases is None:
+        ap.error("nothing to do: pass --convergence or --phases N")
+    from continuum.shared.sweep import Sweeper, apply_thread_policy
+    apply_thread_policy()
+    import pandas as pd
+    with Sweeper.default(workers=args.workers, progress=True) as sw:
+        df = (convergence_study(args.speeds, args.steps, sw) if args.convergence
+              else phase_spread(args.speeds, args.phases, sw))
+    with pd.option_context("display.width", 250, "display.max_columns", 30):
+        print(df.to_string(index=False, float_format=lambda x: f"{x:.5g}"))
+
+
+if __name__ == "__main__":
+    main()
