@@ -15,9 +15,16 @@
   (eigenanalysis, liftings) included, like the multibody's.
 * ``ratio_multibody_over_continuum`` = multibody_bump_90s_s / continuum_bump_course_90s_s (the same
   output: mid-span transverse displacement and tension of the five spans over the course).
-* ``span3_peak_error`` (information, not a target): e = continuum / multibody - 1 of the span-3
-  peak |v| over the simulated course window (``span3_peak_window_s``), the multibody measured as
-  its fluctuation about the pre-bump running mean (as in the report).
+* ``multibody_bump_ensemble_2w_s`` / ``_1w_s``: the bump-course ensemble
+  (:func:`comparisons.studies.running.bump_ensemble`, ``ENSEMBLE_MEMBERS`` = 16 members of the
+  90 s course; 4 members of the first ``QUICK_COURSE_S`` in ``--quick``) on 2 and on 1 local Dask
+  worker, build included; ``ensemble_speedup`` = 1 worker / 2 workers (>= 1.8 expected for
+  independent members on 2 free cores); ``ensemble_identical`` = 1 if both runs gave bit-identical
+  member outputs.
+* ``span3_peak_error`` (information, not a target): e = continuum / multibody ensemble median - 1
+  of the span-3 peak |v| over the simulated course window (``span3_peak_window_s``), with the
+  multibody band ``span3_peak_band_m`` = [p05, median, p95] and ``span3_peak_verdict``
+  (inside / outside band, distance); the bump course is chaotic, a single run is one member.
 
 The vehicle histories are computed once, outside every timing (their cost is ``vehicle_bump_90s_s``).
 """
@@ -26,6 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 QUICK_COURSE_S = 6.0
+ENSEMBLE_MEMBERS = {True: 4, False: 16}
 _STATE: dict = {}
 
 
@@ -71,6 +79,20 @@ def _multibody_bump():
     return run
 
 
+def _ensemble(workers):
+    from comparisons.studies.running import bump_ensemble
+    from continuum.shared.sweep import Sweeper
+    hist = _course()
+    duration = float(hist.time_s[-1])
+    members = ENSEMBLE_MEMBERS[_STATE["quick"]]
+
+    def run():
+        with Sweeper.default(workers=workers) as sw:
+            sw.client()            # cluster start outside the members' cost is not separable: included
+            _STATE[f"ensemble_{workers}w"] = bump_ensemble(hist, duration, members, sw)
+    return run
+
+
 def _continuum_bump():
     from comparisons.studies.forced import continuum_bump
     from continuum import forcing
@@ -92,6 +114,10 @@ def cases(quick):
         {"key": "multibody_bump_90s_s", "setup": _multibody_bump, "target_s": None, "repeats": 1, "warmup": False},
         {"key": "continuum_bump_course_90s_s", "setup": _continuum_bump, "target_s": None,
          "repeats": 3 if quick else 5},
+        {"key": "multibody_bump_ensemble_2w_s", "setup": lambda: _ensemble(2), "target_s": None, "repeats": 1,
+         "warmup": False},
+        {"key": "multibody_bump_ensemble_1w_s", "setup": lambda: _ensemble(1), "target_s": None, "repeats": 1,
+         "warmup": False},
     ]
 
 
@@ -112,11 +138,21 @@ def extras(results):
     cont = results.get("continuum_bump_course_90s_s")
     if cont:
         out["ratio_multibody_over_continuum"] = mb_time / cont
+    e2, e1 = _STATE.get("ensemble_2w"), _STATE.get("ensemble_1w")
+    if e2 is not None and e1 is not None:
+        out["ensemble_speedup"] = results["multibody_bump_ensemble_1w_s"] / results["multibody_bump_ensemble_2w_s"]
+        strip = [[{k: v for k, v in r.items() if k != "wall_time_s"} for r in e[1]] for e in (e1, e2)]
+        out["ensemble_identical"] = int(strip[0] == strip[1])
     c = _STATE.get("continuum_bump")
-    if c is not None:
+    if c is not None and e2 is not None:
+        from comparisons.studies.running import verdict
         window = hist.time_s <= float(mb["time_s"][-1]) + 1e-9
         c3 = float(np.abs(c.midspan_transverse_m[2][window]).max())
-        m3 = float(np.abs(np.asarray(mb["midspan_transverse_m"][2])).max())
-        out["span3_peak_error"] = c3 / m3 - 1.0
+        st = e2[0]["3"]["peak_m"]
+        v = verdict(c3, st)
+        out["span3_peak_error"] = v["error_vs_median"]
+        out["span3_peak_band_m"] = [st["p05"], st["median"], st["p95"]]
+        out["span3_peak_members"] = v["members"]
+        out["span3_peak_verdict"] = f"{v['verdict']} (distance {v['distance']:.4g} m)"
         out["span3_peak_window_s"] = float(mb["time_s"][-1])
     return out

@@ -48,6 +48,8 @@ def run(args) -> dict:
     members = getattr(args, "ensemble", None)
     if members is not None:
         members = check_int("--ensemble", members, 1)
+        if members < study.MIN_USABLE:
+            raise TrackvibError(f"--ensemble {members}: ensemble statistics need >= {study.MIN_USABLE} members")
     sweeper = sweeper_from_args(args)
     try:
         course = params.load_bump_course()

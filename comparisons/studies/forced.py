@@ -228,7 +228,9 @@ def running_case(case: dict) -> dict:
         equals the span's lowest multibody transverse mode, or ``speed_mph``) or ``"bump"``
         (``speed_mph``, roadarm samples ``time_s``, ``alpha_front_rad``, ``alpha_rear_rad`` and their
         rates ``alpha_front_rate_rad_s``, ``alpha_rear_rate_rad_s`` (cubic Hermite,
-        :func:`multibody.running.prescribed_roadarm`), started after ``lead_in_s`` of steady running).
+        :func:`multibody.running.prescribed_roadarm`), started after ``lead_in_s`` of steady running)
+        or ``"bump-member"`` (one bump-course ensemble member,
+        :func:`comparisons.studies.running.bump_member`: what the report runs).
 
     Returns
     -------
@@ -240,6 +242,9 @@ def running_case(case: dict) -> dict:
     """
     from multibody import running as rn
 
+    if case["kind"] == "bump-member":
+        from comparisons.studies.running import bump_member
+        return dict(bump_member(case), kind="bump-member")
     try:
         p = rn.load_running_parameters()
         track = rn.build_running_track()
@@ -294,10 +299,33 @@ def cached_running_polygonal() -> list:
 
 
 def cached_running_bump() -> dict | None:
-    """The bump running result already computed in this process, if any."""
+    """The bump running result already computed in this process, if any (the first usable
+    ensemble member in the :func:`running_case` ``"bump"`` layout, with the whole ``ensemble``
+    statistics under the key ``ensemble`` when the report ran one)."""
+    members = [r for r in _RUNNING_CACHE.values() if r.get("kind") == "bump-member"]
+    if members:
+        from comparisons.studies.running import ensemble_statistics
+        out = member_as_bump(members)
+        if out is not None:
+            try:
+                out["ensemble"] = ensemble_statistics(members, len(members))
+            except TrackvibError:
+                pass
+        return out
     for r in _RUNNING_CACHE.values():
         if r.get("kind") == "bump":
             return r
+
+
+def member_as_bump(members) -> dict | None:
+    """The first usable ensemble member with time series, as a :func:`running_case` ``"bump"`` result."""
+    m = next((r for r in members if "error" not in r and "time_s" in r), None)
+    if m is None:
+        return None
+    return {"kind": "bump", "member": m["member"], "time_s": np.asarray(m["time_s"]),
+            "midspan_transverse_m": np.asarray(m["midspan_transverse_m"]), "tension_n": np.asarray(m["tension_n"]),
+            "station_tension_min_n": np.asarray(m["tension_min_n"]),
+            "station_tension_max_n": np.asarray(m["tension_max_n"]), "wall_time_s": m["wall_time_s"]}
     return None
 
 
@@ -517,9 +545,12 @@ def _bump(ctx, circuit, zeta):
     return hist, cont
 
 
-def _bump_rows(hist, cont, mb_bump):
+def _bump_rows(hist, cont, mb_bump, ensemble=None):
     """Per-span bump-course rows; clearance = data ``hull_clearance_m`` minus the largest upward
-    mid-span displacement (V > 0 towards the hull in both models)."""
+    mid-span displacement (V > 0 towards the hull in both models).  ``multibody_window_*`` are
+    those of one member (the first usable); with ``ensemble`` the continuum's window peak and RMS
+    are judged against the ensemble band (``*_median``, ``*_p05``, ``*_p95``, ``*_verdict``
+    ``inside band`` / ``outside band``, ``*_distance`` to the nearer band edge, ``*_error_vs_median``)."""
     rows = []
     clearance = float(params.load_bump_course().hull_clearance_m)
     window = None
@@ -549,6 +580,17 @@ def _bump_rows(hist, cont, mb_bump):
             if "station_tension_min_n" in mb_bump:
                 row.update(multibody_tension_min_n=float(mb_bump["station_tension_min_n"][i]),
                            multibody_tension_max_n=float(mb_bump["station_tension_max_n"][i]))
+            if ensemble is not None:
+                from comparisons.studies.running import verdict
+                row["ensemble_members"] = int(ensemble["usable_members"])
+                for name, key, value in (("peak", "peak_m", row["continuum_window_peak_m"]),
+                                         ("rms", "rms_m", row["continuum_window_rms_m"])):
+                    vd = verdict(value, ensemble[str(s)][key])
+                    row.update({f"multibody_{name}_median_m": vd["multibody_median"],
+                                f"multibody_{name}_p05_m": vd["multibody_p05"],
+                                f"multibody_{name}_p95_m": vd["multibody_p95"],
+                                f"{name}_verdict": vd["verdict"], f"{name}_distance_m": vd["distance"],
+                                f"{name}_error_vs_median": vd["error_vs_median"]})
         rows.append(row)
     return rows
 
@@ -563,8 +605,14 @@ def _span3_peak(rows_b) -> dict:
     if r is None:
         return {"continuum": None, "multibody": None}
     mb = r.get("multibody_window_peak_m")
-    return {"continuum": float(r["continuum_peak_m"]), "multibody": None if mb is None else float(mb),
-            "continuum_same_window": r.get("continuum_window_peak_m")}
+    out = {"continuum": float(r["continuum_peak_m"]), "multibody": None if mb is None else float(mb),
+           "continuum_same_window": r.get("continuum_window_peak_m")}
+    if "multibody_peak_median_m" in r:
+        out.update(multibody=float(r["multibody_peak_median_m"]), multibody_single_member=float(mb),
+                   multibody_band_m=[float(r["multibody_peak_p05_m"]), float(r["multibody_peak_median_m"]),
+                                     float(r["multibody_peak_p95_m"])],
+                   members=int(r["ensemble_members"]), verdict=r["peak_verdict"], distance_m=float(r["peak_distance_m"]))
+    return out
 
 
 def energy_fraction_below(time_s, signal, split_hz) -> float:
@@ -622,32 +670,41 @@ def run(ctx):
     except TrackvibError as exc:
         bump_missing = str(exc)
         notes.append(f"Bump course: {exc}.")
-    if run_missing is None and ctx.quick:
+    from comparisons.studies import running as running_study
+    n_members = running_study.report_members(ctx.quick)
+    ensemble = None
+    if run_missing is None and ctx.quick and running_study.REPORT_ENSEMBLE is None:
         run_missing = ("multibody running track skipped in --quick (minutes of simulation per speed); "
-                       "run the full report")
+                       "run the full report (or --quick --ensemble N)")
     if run_missing is None:
         cases = [{"kind": "polygonal", "span": s} for s in SPANS]
         cases += [{"kind": "polygonal", "speed_mph": v} for v in FIG9_MULTIBODY_SWEEP_MPH]
         if hist is not None:
             short = hist if BUMP_MULTIBODY_WINDOW_S is None else truncated_histories(hist, BUMP_MULTIBODY_WINDOW_S)
-            cases.append({"kind": "bump", "speed_mph": hist.speed_m_s / params.MPH,
-                          "time_s": short.time_s[::4].tolist(), "alpha_front_rad": short.alpha_front_rad[::4].tolist(),
-                          "alpha_rear_rad": short.alpha_rear_rad[::4].tolist(),
-                          "alpha_front_rate_rad_s": short.alpha_front_rate_rad_s[::4].tolist(),
-                          "alpha_rear_rate_rad_s": short.alpha_rear_rate_rad_s[::4].tolist(),
-                          "lead_in_s": float(params_running_settle())})
+            sub = SimpleHistories(short, 4)
+            cases += [dict(c, kind="bump-member") for c in running_study.bump_cases(
+                sub, float(sub.time_s[-1]), n_members, series_rate_hz=BUMP_MEMBER_SERIES_HZ, about="running")]
         out = running_results(cases, ctx.sweeper)
-        errs = [r["error"] for r in out if "error" in r]
+        errs = [r["error"] for r in out if "error" in r and r.get("kind") != "bump-member"]
         if errs:
             notes.append("Running track: " + "; ".join(sorted(set(errs))) + ".")
         running = [r for r in out if r.get("kind") == "polygonal"]
-        mb_bump = next((r for r in out if r.get("kind") == "bump"), None)
+        members = [r for r in out if r.get("kind") == "bump-member"]
+        if members:
+            try:
+                ensemble = running_study.ensemble_statistics(members, len(members))
+            except TrackvibError as exc:
+                notes.append(f"Bump-course ensemble: {exc}.")
+            else:
+                for f_ in ensemble["failed"]:
+                    notes.append(f"Bump-course ensemble member {f_['member']} failed: {f_['cause']}.")
+            mb_bump = member_as_bump(members) if ensemble is not None else None
     else:
         notes.append(f"Fig 9 / Fig 11 multibody: {run_missing}.")
     # ---------------------------------------------------------------- Fig 9
     v_mph, pr = _fig9(ctx, circuit, zeta)
     rows9 = _fig9_rows(circuit, zeta, v_mph, pr, running)
-    rows_b = _bump_rows(hist, cont_b, mb_bump) if cont_b is not None else []
+    rows_b = _bump_rows(hist, cont_b, mb_bump, ensemble) if cont_b is not None else []
 
     df8 = pd.DataFrame(rows8)
     df9 = pd.DataFrame(rows9)
@@ -696,10 +753,36 @@ def run(ctx):
             "bump_missing": bump_missing,
             "bump_duration_s": None if hist is None else float(hist.time_s[-1]),
             "bump_multibody_window_s": None if mb_bump is None else float(mb_bump["time_s"][-1]),
+            "bump_ensemble": ensemble,
+            "running_threads": _thread_policy(ctx),
             "notes": notes,
         },
     }
     return StudyResult(KEY, TITLE, findings=findings, tables=tables, figures=figures, results=results)
+
+
+#: output sampling of the report's bump-course ensemble members (the running model's own rate)
+BUMP_MEMBER_SERIES_HZ = 400.0
+
+
+class SimpleHistories:
+    """Roadarm histories subsampled by ``every`` (the running track's prescribed input: Hermite
+    with the exact rates, so 250 Hz of a 1 kHz history suffices)."""
+
+    def __init__(self, hist, every=1):
+        self.speed_m_s = float(hist.speed_m_s)
+        for name in ("time_s", "alpha_front_rad", "alpha_rear_rad", "alpha_front_rate_rad_s", "alpha_rear_rate_rad_s"):
+            setattr(self, name, np.asarray(getattr(hist, name))[::every])
+
+
+def _thread_policy(ctx) -> dict:
+    from continuum.shared.sweep import thread_policy
+    return thread_policy(getattr(ctx, "sweeper", None))
+
+
+def _running_time_step() -> float:
+    from multibody import running as rn
+    return float(rn.load_running_parameters().time_step_s)
 
 
 def params_running_settle() -> float:
@@ -795,11 +878,22 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
         pb += (f"; smallest clearance to the hull {100 * db['continuum_min_clearance_m'].min():.1f} cm "
                f"(span {int(db['continuum_min_clearance_m'].idxmin())}, of a static "
                f"{100 * params.load_bump_course().hull_clearance_m:.0f} cm)")
-        if mb_bump is not None and "multibody_window_peak_m" in db:
-            pb += (f"; over {db.loc[3, 'window_s']:.0f} s of the course the multibody running track gives span 3 peak "
-                   f"{100 * db.loc[3, 'multibody_window_peak_m']:.1f} cm vs continuum "
-                   f"{100 * db.loc[3, 'continuum_window_peak_m']:.1f} cm (e {100 * db.loc[3, 'peak_error']:+.0f} %, "
-                   f"RMS e {100 * db.loc[3, 'rms_error']:+.0f} %), smallest clearance "
+        if mb_bump is not None and "multibody_peak_median_m" in db:
+            dt_run = _running_time_step()
+            pb += (f"; over {db.loc[3, 'window_s']:.0f} s of the course (after {params_running_settle():g} s of steady "
+                   f"running, discarded; dt {dt_run:g} s) the multibody running track is chaotic, so it is an "
+                   f"ensemble of {int(db.loc[3, 'ensemble_members'])} members (comparisons.studies.running.PERTURBATION): "
+                   + "; ".join(f"span {s_} peak continuum {100 * db.loc[s_, 'continuum_window_peak_m']:.1f} cm vs multibody "
+                               f"median {100 * db.loc[s_, 'multibody_peak_median_m']:.1f} cm "
+                               f"[5-95 % {100 * db.loc[s_, 'multibody_peak_p05_m']:.1f}, "
+                               f"{100 * db.loc[s_, 'multibody_peak_p95_m']:.1f}]: {db.loc[s_, 'peak_verdict']}"
+                               + ("" if db.loc[s_, 'peak_verdict'] == "inside band"
+                                  else f" by {100 * db.loc[s_, 'peak_distance_m']:.1f} cm")
+                               + f", RMS {100 * db.loc[s_, 'continuum_window_rms_m']:.2f} vs "
+                               f"{100 * db.loc[s_, 'multibody_rms_median_m']:.2f} cm "
+                               f"[{100 * db.loc[s_, 'multibody_rms_p05_m']:.2f}, {100 * db.loc[s_, 'multibody_rms_p95_m']:.2f}]: "
+                               f"{db.loc[s_, 'rms_verdict']}" for s_ in SPANS)
+                   + f"; smallest clearance (member {int(mb_bump.get('member', 0))}) "
                    f"{100 * db['multibody_min_clearance_m'].min():.1f} cm (span "
                    f"{int(db['multibody_min_clearance_m'].idxmin())}"
                    f"{'; negative: that span would strike the hull, which neither model contains' if db['multibody_min_clearance_m'].min() < 0 else ''})")

@@ -182,14 +182,19 @@ def bump_member(case: dict) -> dict:
         roadarm samples ``time_s``, ``alpha_front_rad``, ``alpha_front_rate_rad_s``,
         ``alpha_rear_rad``, ``alpha_rear_rate_rad_s``; optional ``overrides`` (RunningParameters
         fields, e.g. ``settle_time_s``, ``ramp_time_s``, ``tensioner_lock_time_s``,
-        ``time_step_s`` for short tests), ``series_rate_hz`` (return resampled time series).
+        ``time_step_s`` for short tests), ``series_rate_hz`` (return resampled time series),
+        ``about``: ``"static"`` (default: v about the static shape, tension fluctuation about
+        its window mean, as ``trackvib bump``) or ``"running"`` (v and tension about their means
+        over the last second of steady running before the window, as the report compares them
+        with the continuum).
 
     Returns
     -------
     dict
         ``member``, per-span lists of :data:`ENSEMBLE_KEYS`, ``dynamic_tension_peak_n``,
-        ``max_upward_m``, ``pitch_passing_hz``, ``wall_time_s``, perturbation keys; with
-        ``series_rate_hz`` also ``time_s``, ``midspan_transverse_m`` (5 lists); or
+        ``max_upward_m``, ``tension_min_n``, ``tension_max_n``, ``pitch_passing_hz``,
+        ``wall_time_s``, perturbation keys; with ``series_rate_hz`` also ``time_s``,
+        ``midspan_transverse_m`` and ``tension_n`` (5 lists each); or
         ``{"member", "error"}`` when the member diverged or lost a pin.
     """
     from multibody import running as rn
@@ -217,13 +222,25 @@ def bump_member(case: dict) -> dict:
                           sample_rate_hz=rate, **pert)
     except TrackvibError as exc:
         return {"member": k, "error": str(exc)}
-    t_rel = res.time_s - start
-    keep = t_rel >= -1e-9
-    t_rel = t_rel[keep]
+    t_all = res.time_s - start
+    keep = t_all >= -1e-9
+    t_rel = t_all[keep]
     v = res.midspan_transverse_m[keep]
     ten = res.station_tension_n[keep]
     if t_rel.size < 2 or not (np.all(np.isfinite(v)) and np.all(np.isfinite(ten))):
         return {"member": k, "error": "a span station lost the chain (non-finite mid-span samples)"}
+    about = case.get("about", "static")
+    if about == "running":
+        # fluctuation about the steady running state: the mean of the last second before the window
+        pre = (t_all >= -1.0) & (t_all < -1e-9)
+        if not np.any(pre):
+            return {"member": k, "error": "no steady-running samples before the bump window (settle_time_s < 1 s)"}
+        v = v - res.midspan_transverse_m[pre].mean(axis=0)
+        ten_ref = res.station_tension_n[pre].mean(axis=0)
+    elif about == "static":
+        ten_ref = ten.mean(axis=0)
+    else:
+        raise TrackvibError(f"bump member: 'about' must be 'static' or 'running', got {about!r}")
     out = {"member": k, **pert, "pitch_passing_hz": float(f_pp), "wall_time_s": float(res.wall_time_s),
            "settle_time_s": settle, "time_step_s": float(res.time_step_s),
            "peak_m": np.abs(v).max(axis=0).tolist(),
@@ -231,7 +248,9 @@ def bump_member(case: dict) -> dict:
            "tension_p01_n": np.percentile(ten, 1.0, axis=0).tolist(),
            "tension_p99_n": np.percentile(ten, 99.0, axis=0).tolist(),
            "energy_below_5hz_fraction": [energy_fraction_below(t_rel, v[:, i]) for i in range(5)],
-           "dynamic_tension_peak_n": np.abs(ten - ten.mean(axis=0)).max(axis=0).tolist(),
+           "about": about,
+           "dynamic_tension_peak_n": np.abs(ten - ten_ref).max(axis=0).tolist(),
+           "tension_min_n": ten.min(axis=0).tolist(), "tension_max_n": ten.max(axis=0).tolist(),
            "max_upward_m": v.max(axis=0).tolist()}
     rate_out = case.get("series_rate_hz")
     if rate_out:
@@ -239,6 +258,7 @@ def bump_member(case: dict) -> dict:
         t_out = t_out[t_out <= min(duration, t_rel[-1]) + 1e-12]
         out["time_s"] = t_out.tolist()
         out["midspan_transverse_m"] = [np.interp(t_out, t_rel, v[:, i]).tolist() for i in range(5)]
+        out["tension_n"] = [np.interp(t_out, t_rel, ten[:, i] - ten_ref[i]).tolist() for i in range(5)]
     return out
 
 
@@ -263,7 +283,7 @@ def ensemble_statistics(results, members: int) -> dict:
     return out
 
 
-def bump_cases(hist, duration_s, members, overrides=None, series_rate_hz=None) -> list:
+def bump_cases(hist, duration_s, members, overrides=None, series_rate_hz=None, about="static") -> list:
     """Member case descriptions for :func:`bump_member` from roadarm histories ``hist``
     (:class:`multibody.vehicle.RoadarmHistories`-like: ``time_s``, ``speed_m_s``, alpha and rates)."""
     n = check_int("--ensemble", members, 1)
@@ -273,7 +293,7 @@ def bump_cases(hist, duration_s, members, overrides=None, series_rate_hz=None) -
             "alpha_front_rate_rad_s": np.asarray(hist.alpha_front_rate_rad_s, float).tolist(),
             "alpha_rear_rad": np.asarray(hist.alpha_rear_rad, float).tolist(),
             "alpha_rear_rate_rad_s": np.asarray(hist.alpha_rear_rate_rad_s, float).tolist(),
-            "overrides": dict(overrides or {})}
+            "overrides": dict(overrides or {}), "about": about}
     return [dict(base, member=k, series_rate_hz=series_rate_hz if k == 0 else None) for k in range(n)]
 
 
@@ -283,6 +303,17 @@ def bump_ensemble(hist, duration_s, members, sweeper=None, overrides=None, serie
     cases = bump_cases(hist, duration_s, members, overrides, series_rate_hz)
     results = run_cases(bump_member, cases, sweeper, desc="running-track bump ensemble")
     return ensemble_statistics(results, len(cases)), results
+
+
+#: ensemble members of the report's bump-course case (full / --quick); ``trackvib report --ensemble N``
+#: sets :data:`REPORT_ENSEMBLE`.  (--quick skips the running track unless --ensemble is given.)
+REPORT_MEMBERS = {False: 8, True: 4}
+REPORT_ENSEMBLE: int | None = None
+
+
+def report_members(quick: bool) -> int:
+    """Ensemble size of the report (``REPORT_ENSEMBLE`` if set, else 8 full / 4 quick)."""
+    return int(REPORT_ENSEMBLE) if REPORT_ENSEMBLE is not None else REPORT_MEMBERS[bool(quick)]
 
 
 def verdict(value, stats: dict) -> dict:

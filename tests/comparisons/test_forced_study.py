@@ -125,6 +125,11 @@ def test_paper_claim_values_are_published(quick_result):
     assert e["split_hz"] == 5.0 and 0.0 <= e["continuum"] <= 1.0
 
 
+def forced_members():
+    from comparisons.studies.running import report_members
+    return report_members(False)
+
+
 def test_running_track_paths_of_the_full_study(monkeypatch):
     """The full-report branches that use the running track (Fig 9 points and sweep, the 90 s bump
     window, tension range, clearance wording), exercised with stand-in running results (the real
@@ -140,13 +145,20 @@ def test_running_track_paths_of_the_full_study(monkeypatch):
                 out.append({"kind": "polygonal", "span": c.get("span"), "speed_mph": v, "pitch_passing_hz": 5.0,
                             "span_fundamental_hz": 5.0, "amplitude_m": [0.01] * 5, "tension_amplitude_n": [1e3] * 5,
                             "wall_time_s": 1.0})
-            else:
+            else:      # bump-course ensemble members, all equal to the continuum + 30 cm
+                assert c["kind"] == "bump-member" and c["about"] == "running"
                 hist = state["hist"]
                 cont = forced.continuum_bump(circuit, hist, forced.CONTINUUM_MODES, 0.05)
                 v = cont.midspan_transverse_m + 0.3      # +30 cm: a span above the hull clearance
-                out.append({"kind": "bump", "speed_mph": c["speed_mph"], "time_s": hist.time_s,
-                            "midspan_transverse_m": v, "tension_n": cont.dynamic_tension_n, "wall_time_s": 1.0,
-                            "station_tension_min_n": np.zeros(5), "station_tension_max_n": np.full(5, 2e5)})
+                m = {"kind": "bump-member", "member": c["member"], "wall_time_s": 1.0,
+                     "peak_m": np.abs(v).max(axis=1).tolist(), "rms_m": np.sqrt(np.mean(v ** 2, axis=1)).tolist(),
+                     "tension_p01_n": [0.0] * 5, "tension_p99_n": [2e5] * 5,
+                     "energy_below_5hz_fraction": [0.5] * 5,
+                     "tension_min_n": [0.0] * 5, "tension_max_n": [2e5] * 5}
+                if c["series_rate_hz"]:
+                    m.update(time_s=hist.time_s.tolist(), midspan_transverse_m=v.tolist(),
+                             tension_n=cont.dynamic_tension_n.tolist())
+                out.append(m)
         return out
 
     real_bump = forced._bump
@@ -178,3 +190,7 @@ def test_running_track_paths_of_the_full_study(monkeypatch):
     assert "negative: that span would strike the hull" in r.findings
     assert "station tensions range over 0.0-200 kN" in r.findings
     assert r.results["bump_span3_peak_m"]["multibody"] == pytest.approx(rows.loc[3, "multibody_window_peak_m"])
+    # judged against the ensemble band (identical stand-in members: a zero-width band)
+    assert r.results["bump_span3_peak_m"]["members"] == forced_members()
+    assert set(rows["peak_verdict"]) <= {"inside band", "outside band"}
+    assert "outside band by" in r.findings and "median" in r.findings

@@ -165,7 +165,17 @@ def test_convergence_study_change_on_halving():
                      "midspan_transverse_amplitude_m": amps[c["time_step_s"]], "mean_span_tension_n": 6e4,
                      "wall_time_s": 3.0, "simulated_s": 1.5} for c in cases]
 
-    df = R.convergence_study((2.0,), (5e-4, 1e-3, 2.5e-4), Stand())
+    from comparisons.studies.running import convergence_study
+    df = convergence_study((2.0,), (5e-4, 1e-3, 2.5e-4), Stand())
     assert df["time_step_s"].tolist() == [1e-3, 5e-4, 2.5e-4]
     np.testing.assert_allclose(df["change_on_halving"].iloc[:2], [0.002 / 0.098, 0.001 / 0.099])
     assert math.isnan(df["change_on_halving"].iloc[2]) and np.all(df["rtf"] == 2.0)
+
+
+def test_model_module_imports_no_comparisons():
+    """multibody/ is below comparisons/: the studies live in comparisons.studies.running."""
+    import pathlib
+    root = pathlib.Path(R.__file__).parent
+    for f in root.glob("*.py"):
+        for line in f.read_text().splitlines():
+            assert not line.strip().startswith(("import comparisons", "from comparisons")), (f.name, line)
