@@ -496,32 +496,82 @@ def continuum_polygonal_amplitudes(model, sites, speed_mph) -> np.ndarray:
     return np.abs(model.harmonic_amplitudes(f_pp, forcing.polygonal_phasors(sites))[0])
 
 
-def _polygonal_model(circuit, zeta):
+def _polygonal_model(circuit, zeta, mb_damping=None):
+    """Continuum polygonal model; with ``mb_damping`` (:func:`running_damping`) each continuum mode
+    gets the damping ratio of the multibody running-track mode nearest in frequency (damping like
+    for like: the running track's physical dashpots cannot give 5 % on every mode)."""
+    import dataclasses
     from continuum import forcing
-    return forcing.model_for(circuit, CONTINUUM_MODES, zeta), forcing.polygonal_sites_from_geometry()
+    model = forcing.model_for(circuit, CONTINUUM_MODES, zeta)
+    if mb_damping is not None:
+        model = dataclasses.replace(model, damping_ratio=matched_damping(model.frequencies_rad_s, mb_damping))
+    return model, forcing.polygonal_sites_from_geometry()
 
 
-def _fig9_sweep_rows(circuit, zeta, running):
-    """Running-track speed-sweep points (no span resonance) beside the continuum at the same speed."""
+def matched_damping(frequencies_rad_s, mb_damping) -> np.ndarray:
+    """Per continuum mode: zeta of the multibody running-track mode nearest in frequency."""
+    f_mb = np.asarray(mb_damping["frequency_hz"], float)
+    z_mb = np.asarray(mb_damping["damping_ratio"], float)
+    f = np.asarray(frequencies_rad_s, float) / (2 * np.pi)
+    return np.array([z_mb[np.argmin(np.abs(f_mb - fk))] for fk in f])
+
+
+_DAMPING_CACHE: dict = {}
+
+
+def running_damping() -> dict:
+    """Damped eigenvalues of the linearised running track (``multibody.running.damping_check``
+    of a freshly built track, one BLAS thread): ``frequency_hz``, ``damping_ratio`` (cached)."""
+    if "d" not in _DAMPING_CACHE:
+        from continuum.shared.sweep import single_threaded
+        from multibody import running as rn
+        with single_threaded():
+            _DAMPING_CACHE["d"] = rn.damping_check(rn.build_running_track())
+    return _DAMPING_CACHE["d"]
+
+
+#: Fig 9 multibody band: the flat-ground steady amplitude is not chaotic (phase-spread study of
+#: comparisons.studies.running.phase_spread, benchmarks/README.md); its band is the run's value
+#: +- this relative width (largest measured spread over 3 sprocket phases, or the 1.5 % step
+#: convergence if larger), relative to the largest span amplitude at that speed.
+FIG9_RELATIVE_BAND = 0.02
+
+
+def fig9_band(amplitudes) -> list:
+    """Band stats of one steady run's span amplitudes (5,) (see :data:`FIG9_RELATIVE_BAND`)."""
+    a = np.asarray(amplitudes, float)
+    half = FIG9_RELATIVE_BAND * float(np.max(np.abs(a)))
+    return [{"median": float(x), "p05": float(x - half), "p95": float(x + half), "members": [float(x)]} for x in a]
+
+
+def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None):
+    """Running-track speed-sweep points (no span resonance) beside the continuum at the same speed,
+    judged against the multibody band (:func:`fig9_band`)."""
+    from comparisons.studies.running import verdict
     pts = [r for r in running if r.get("span") is None and "error" not in r]
     if not pts:
         return []
-    model, sites = _polygonal_model(circuit, zeta)
+    model, sites = _polygonal_model(circuit, zeta, mb_damping)
     rows = []
     for r in sorted(pts, key=lambda r: r["speed_mph"]):
         ac = continuum_polygonal_amplitudes(model, sites, r["speed_mph"])
+        bands = fig9_band(r["amplitude_m"])
         for i, s in enumerate(SPANS):
             am = float(r["amplitude_m"][i])
+            vd = verdict(float(ac[i]), bands[i])
             rows.append({"speed_mph": float(r["speed_mph"]), "pitch_passing_hz": float(r["pitch_passing_hz"]),
                          "span": s, "multibody_amplitude_m": am, "continuum_amplitude_m": float(ac[i]),
-                         "error": relative_error(float(ac[i]), am)})
+                         "error": relative_error(float(ac[i]), am), "multibody_p05_m": vd["multibody_p05"],
+                         "multibody_p95_m": vd["multibody_p95"], "verdict": vd["verdict"],
+                         "distance_m": vd["distance"]})
     return rows
 
 
-def _fig9_rows(circuit, zeta, v_mph, pr, running):
+def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None):
+    from comparisons.studies.running import verdict
     rows = []
     by_span = {r["span"]: r for r in running if r.get("span") is not None and "error" not in r}
-    model, sites = _polygonal_model(circuit, zeta)
+    model, sites = _polygonal_model(circuit, zeta, mb_damping)
     for i, s in enumerate(SPANS):
         vc, ac = refined_peak(v_mph, np.abs(pr.midspan_transverse_m[:, i]))
         row = {"case": "fig9", "span": s, "quantity": "midspan_transverse_m", "continuum_at": vc, "at_unit": "mph",
@@ -532,9 +582,12 @@ def _fig9_rows(circuit, zeta, v_mph, pr, running):
         if r is not None:
             am = float(r["amplitude_m"][i])
             ac_same = float(continuum_polygonal_amplitudes(model, sites, r["speed_mph"])[i])
+            vd = verdict(ac_same, fig9_band(r["amplitude_m"])[i])
             row.update(multibody_at=r["speed_mph"], multibody_peak=am, at_error=relative_error(vc, r["speed_mph"]),
                        peak_error=relative_error(ac, am), continuum_at_multibody_speed=ac_same,
-                       same_speed_error=relative_error(ac_same, am))
+                       same_speed_error=relative_error(ac_same, am), multibody_p05=vd["multibody_p05"],
+                       multibody_p95=vd["multibody_p95"], same_speed_verdict=vd["verdict"],
+                       same_speed_distance=vd["distance"])
         rows.append(row)
     return rows
 
@@ -703,7 +756,13 @@ def run(ctx):
         notes.append(f"Fig 9 / Fig 11 multibody: {run_missing}.")
     # ---------------------------------------------------------------- Fig 9
     v_mph, pr = _fig9(ctx, circuit, zeta)
-    rows9 = _fig9_rows(circuit, zeta, v_mph, pr, running)
+    mb_damping = None
+    if running:
+        try:
+            mb_damping = running_damping()
+        except TrackvibError as exc:
+            notes.append(f"Running-track damping check: {exc}.")
+    rows9 = _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping)
     rows_b = _bump_rows(hist, cont_b, mb_bump, ensemble) if cont_b is not None else []
 
     df8 = pd.DataFrame(rows8)
@@ -715,14 +774,20 @@ def run(ctx):
                               "peak_error": r.get("peak_error", float("nan")),
                               "rms_error": r.get("rms_error", float("nan"))} for r in rows_b]
     findings = _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, hist, notes, ctx)
-    sweep = _fig9_sweep_rows(circuit, zeta, running)
+    sweep = _fig9_sweep_rows(circuit, zeta, running, mb_damping)
     if sweep:
         ds = pd.DataFrame(sweep)
         worst = ds.loc[ds["error"].abs().idxmax()]
+        inside = int((ds["verdict"] == "inside band").sum())
         findings += (f" Multibody speed sweep ({len(ds) // len(SPANS)} speeds, "
-                     f"{ds['speed_mph'].min():g}-{ds['speed_mph'].max():g} mph, table fig9_multibody_sweep): "
+                     f"{ds['speed_mph'].min():g}-{ds['speed_mph'].max():g} mph, table fig9_multibody_sweep; one run "
+                     f"per speed, dt {_running_time_step():g} s, {params_running_settle():g} s of settling discarded, "
+                     f"steady window >= {_running_window():g} s; not chaotic on flat ground, band +-"
+                     f"{100 * FIG9_RELATIVE_BAND:g} % of the largest span amplitude; continuum with the multibody's "
+                     f"zeta(omega) mode by mode): continuum inside the band at {inside} of {len(ds)} (speed, span) points; "
                      f"median |e| of the continuum at the same speed {100 * ds['error'].abs().median():.0f} %, "
-                     f"largest {100 * worst['error']:+.0f} % (span {int(worst['span'])} at {worst['speed_mph']:.2f} mph).")
+                     f"largest {100 * worst['error']:+.0f} % (span {int(worst['span'])} at {worst['speed_mph']:.2f} mph, "
+                     f"{worst['verdict']} by {100 * worst['distance_m']:.2f} cm).")
     figures = {"fig8": _figure_fig8(f, cont8, ml8, mb8), "fig9": _figure_fig9(v_mph, pr, running)}
     if cont_b is not None:
         figures["bump"] = _figure_bump(hist, cont_b, mb_bump)
@@ -754,6 +819,12 @@ def run(ctx):
             "bump_duration_s": None if hist is None else float(hist.time_s[-1]),
             "bump_multibody_window_s": None if mb_bump is None else float(mb_bump["time_s"][-1]),
             "bump_ensemble": ensemble,
+            "running_damping": None if mb_damping is None else {
+                "choice": "continuum given the multibody's zeta(omega): each continuum mode gets the damping ratio "
+                          "of the running-track mode nearest in frequency (Fig 9); physical dashpots cannot give "
+                          "5 % on every running-track mode",
+                "multibody_frequency_hz": mb_damping["frequency_hz"],
+                "multibody_damping_ratio": mb_damping["damping_ratio"]},
             "running_threads": _thread_policy(ctx),
             "notes": notes,
         },
@@ -778,6 +849,11 @@ class SimpleHistories:
 def _thread_policy(ctx) -> dict:
     from continuum.shared.sweep import thread_policy
     return thread_policy(getattr(ctx, "sweeper", None))
+
+
+def _running_window() -> float:
+    from multibody import running as rn
+    return float(rn.load_running_parameters().window_min_s)
 
 
 def _running_time_step() -> float:
@@ -859,7 +935,12 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
     if ok:
         p9 += ("; multibody running track at each span's resonance speed: "
                + ", ".join(f"span {s} {100 * d9.loc[s, 'multibody_peak']:.1f} cm at {d9.loc[s, 'multibody_at']:.2f} mph "
-                           f"(e {100 * d9.loc[s, 'peak_error']:+.0f} %, same-speed e {100 * d9.loc[s, 'same_speed_error']:+.0f} %)"
+                           f"(e {100 * d9.loc[s, 'peak_error']:+.0f} %, same-speed e {100 * d9.loc[s, 'same_speed_error']:+.0f} %: "
+                           f"continuum {100 * d9.loc[s, 'continuum_at_multibody_speed']:.2f} cm vs band "
+                           f"[{100 * d9.loc[s, 'multibody_p05']:.2f}, {100 * d9.loc[s, 'multibody_p95']:.2f}] cm, "
+                           f"{d9.loc[s, 'same_speed_verdict']}"
+                           + ("" if d9.loc[s, 'same_speed_verdict'] == "inside band"
+                              else f" by {100 * d9.loc[s, 'same_speed_distance']:.2f} cm") + ")"
                            for s in SPANS if np.isfinite(d9.loc[s, 'multibody_peak'])))
         if np.isfinite(d9.loc[3, "multibody_peak"]) and d9.loc[3, "multibody_peak"] > 5 * d9.loc[3, "continuum_at_multibody_speed"]:
             p9 += (f". Span 3 (between the two support rollers) responds in the multibody "
