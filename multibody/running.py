@@ -49,12 +49,14 @@ value.  Tension: bushing force of the pitch crossing the station.  Steady amplit
 first-harmonic (Omega) amplitude by least squares over a whole number of pitch periods, plus the
 half peak-to-peak.
 
-Convergence study (``python -m multibody.running --convergence``)
-------------------------------------------------------------------
-Steady amplitudes at 1.6 and 5 mph with dt = 1e-3, 5e-4, 2.5e-4 (and 1.25e-4 at 5 mph) s: see
-``CONVERGENCE`` below, measured.  With the 6 s steady window, halving 5e-4 s changes every
-span's amplitude by <= 1.5 % of the largest (criterion 2 %); a 2 s window left a 2-4 % scatter
-without a trend in the step (transient beat in the fit window), hence ``window_min_s`` = 6 s.
+Convergence study (``python -m comparisons.studies.running --convergence``)
+----------------------------------------------------------------------------
+Steady amplitudes at 1.6 and 5 mph with dt = 1e-3, 5e-4, 2.5e-4 (and 1.25e-4 at 5 mph) s: the
+measured table is in benchmarks/README.md.  With the 6 s steady window, halving 5e-4 s changes
+every span's amplitude by <= 1.5 % of the largest (criterion 2 %); a 2 s window left a 2-4 %
+scatter without a trend in the step (transient beat in the fit window), hence ``window_min_s`` = 6 s.
+The studies (speed sweep, convergence, phase spread, bump ensembles) live in
+:mod:`comparisons.studies.running`; this module is the model only.
 
 Public API
 ----------
@@ -64,7 +66,6 @@ Public API
 ramp_time_s=None, tensioner_lock_time_s=None) -> RunningResult``;
 ``steady_amplitudes(result, start_s) -> dict``; ``run_speed_case(case: dict) -> dict``;
 ``prescribed_roadarm(time_s, alpha_rad, rate_rad_s, start_s, time_step_s) -> callable``;
-``polygonal_sweep(speeds_mph, sweeper=None, **case) -> pandas.DataFrame``;
 ``pitch_passing_hz(track, speed_m_s)``.
 Units: SI (m, s, N, rad); speeds in m/s unless named ``_mph``.
 """
@@ -90,32 +91,6 @@ WHEELS = ("front_roadwheel", "idler", "roller1", "roller2", "sprocket", "rear_ro
 IDLER, SPROCKET, FRONT_RW, REAR_RW = 1, 4, 0, 5
 ROLLERS = (2, 3)
 LOWER_RUN_LINE = 5
-
-#: Measured time-step convergence (``python -m multibody.running --convergence [--speeds ..]
-#: [--steps ..]``, 2026-12-17, this machine, steady window of data/running.toml ``window_min_s``
-#: = 6 s): steady pitch-passing amplitude per span (m) and the largest change on halving the step
-#: relative to the largest span amplitude (at the smaller step).  5e-4 s meets the 2 % criterion
-#: at both speeds (1.0 % at 1.6 mph, 1.5 % at 5 mph; halving again: 1.0 %, 1.1 %).  With the
-#: earlier 2 s window the 5 mph amplitudes scattered 2-4 % without a trend in the step (a beat of
-#: the start-up transient with the pitch-passing harmonic in a short fit window); the 6 s window
-#: removes it.  ``rtf``: wall time per simulated second with two runs sharing the 2 cores.
-CONVERGENCE = {
-    "window_min_s": 6.0,
-    "speed_mph": (1.6, 1.6, 1.6, 5.0, 5.0, 5.0, 5.0),
-    "time_step_s": (1e-3, 5e-4, 2.5e-4, 1e-3, 5e-4, 2.5e-4, 1.25e-4),
-    "amplitude_m": (
-        (0.000525, 0.004526, 0.012323, 0.004715, 0.006759),
-        (0.000432, 0.004525, 0.012451, 0.004708, 0.006734),
-        (0.000397, 0.004528, 0.012333, 0.004690, 0.006729),
-        (0.004858, 0.003368, 0.014728, 0.003622, 0.036910),
-        (0.003623, 0.003413, 0.015105, 0.003418, 0.040673),
-        (0.003555, 0.003529, 0.014602, 0.003391, 0.041300),
-        (0.003464, 0.003433, 0.014649, 0.003385, 0.040840)),
-    "change_on_halving": (0.0103, 0.0096, None, 0.0925, 0.0152, 0.0113, None),
-    "rtf": (1.55, 2.38, 5.2, 2.18, 2.98, 5.5, 10.8),
-    "window_2s_change_on_halving_5mph": {"5e-4": 0.0206, "2.5e-4": 0.0354},
-}
-
 
 # ----------------------------------------------------------------------------- parameters
 @dataclass(frozen=True)
