@@ -979,63 +979,128 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     t_sp = check_nonnegative("sprocket_delay_s", sprocket_delay_s, "s")
     t_ra = check_nonnegative("roadarm_delay_s", roadarm_delay_s, "s")
     scale = check_positive("roadarm_scale", roadarm_scale, "")
-    mbs = track.mbs
     n_steps = int(round(t_end / dt))
-    sample_every = max(1, int(round(1.0 / (fs * dt))))
-    ell = track.running_pitch_m
-    r_s = track.wheel_radii_m[SPROCKET]
-    phi_s = 2.0 * math.asin(ell / (2.0 * r_s))
-    omega = -v * phi_s / ell      # clockwise: upper run forward, lower run rearward
-    p0 = float(np.sum(track.static_tension_n * track.span_lengths_m) / np.sum(track.span_lengths_m))
-    gain = 1.0 / (p.running_tensioner_time_constant_s * track.tension_stiffness_n_per_m)
-    tdir = np.array(p.tensioner_direction)
-    cx, cy = track.axle_constraints[IDLER]
-    x_idler = [0.0]
-    ra_f = _perturbed_input(roadarm_front, t_ra, scale)
-    ra_r = _perturbed_input(roadarm_rear, t_ra, scale)
-    moving_arms = roadarm_front is not None or roadarm_rear is not None
-    idx_w = track.indices()["wheel"]
-    state = track.state
-    anchors_local = track.anchors_local
-    seat_c = track.seat_connectors
-    seat_m = track.seat_markers
-    ground_c = track.ground_connectors
-    ground_offset = np.zeros(len(ground_c))      # y offset currently set on each ground connector
-    radii = track.wheel_radii_m
-    rec = {k: [] for k in ("t", "v", "ten", "tmean", "ke", "dev", "seat", "af", "ar")}
-    counter = {"step": 0, "eng": 0, "err": None}
-    dev = 0.0
-    bar = None
+    stepper = _RunningStep(track, v, dt, t_ramp, t_lock, t_sp, fs,
+                           _perturbed_input(roadarm_front, t_ra, scale), _perturbed_input(roadarm_rear, t_ra, scale),
+                           moving_arms=roadarm_front is not None or roadarm_rear is not None)
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=n_steps, desc=f"running track {v / MPH:.2f} mph", unit="step", leave=False,
-                   mininterval=0.5)
-    mass = track.chain.pitch_mass_kg
-    inertia = track.chain.pitch_inertia_kg_m2
-    ch_idx = track.indices()["chain"]
+        stepper.bar = tqdm(total=n_steps, desc=f"running track {v / MPH:.2f} mph", unit="step", leave=False,
+                           mininterval=0.5)
+    mbs = track.mbs
+    mbs.SetPreStepUserFunction(stepper)
+    s = _simulation_settings(exu, p, n_steps, dt, newton_tolerance)
+    t0 = time.perf_counter()
+    try:
+        with quiet_exudyn():
+            ok = mbs.SolveDynamic(s, showHints=False, showCausingItems=False)
+    except Exception as exc:
+        if stepper.error:
+            raise TrackvibError(f"running track: {stepper.error}") from None
+        raise TrackvibError(f"running track: exudyn time integration failed ({str(exc).splitlines()[0]}); "
+                            f"try a smaller time step (now {dt:g} s)") from None
+    finally:
+        if stepper.bar is not None:
+            stepper.bar.close()
+        mbs.SetPreStepUserFunction(0)
+    wall = time.perf_counter() - t0
+    if stepper.error:
+        raise TrackvibError(f"running track: {stepper.error}")
+    if not ok:
+        raise TrackvibError(f"running track: exudyn time integration did not converge; try a smaller time step "
+                            f"(now {dt:g} s)")
+    return stepper.result(wall)
 
-    def pre_step(mbs_, t):
-        nonlocal dev
-        k = counter["step"]
-        counter["step"] = k + 1
-        t_next = t + dt
+
+def _simulation_settings(exu, p, n_steps, dt, newton_tolerance):
+    """exudyn settings of the running simulation: fixed-step generalized-alpha, modified Newton."""
+    s = exu.SimulationSettings()
+    quiet_settings(s)
+    s.timeIntegration.numberOfSteps = n_steps
+    s.timeIntegration.endTime = n_steps * dt
+    s.timeIntegration.generalizedAlpha.spectralRadius = p.spectral_radius
+    s.timeIntegration.newton.useModifiedNewton = True
+    s.timeIntegration.newton.relativeTolerance = newton_tolerance
+    s.timeIntegration.newton.absoluteTolerance = 1e-2
+    s.timeIntegration.adaptiveStep = False
+    s.timeIntegration.verboseMode = 0
+    s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    return s
+
+
+class _RunningStep:
+    """The pre-step function of :func:`simulate` (called by exudyn once per step, at the step's
+    start time t), in named steps: :meth:`_drive` (prescribed sprocket angle, transport speed of
+    the co-moving dampers, roadarm wheel centres, all at the end of the step), :meth:`_seats`
+    (seat and ground engagement from the start-of-step state), :meth:`_rollers` (roller link
+    contacts), dampers to the pins' regions, :meth:`_tensioner` (integral on the mean free-span
+    tension until the lock time) and :meth:`_sample` (records, pin-path check).  Returning False
+    stops the integration (``error`` says why)."""
+
+    def __init__(self, track, v, dt, t_ramp, t_lock, t_sp, fs, ra_f, ra_r, moving_arms):
+        p = track.params
+        self.track, self.v, self.dt, self.t_ramp, self.t_lock, self.t_sp = track, v, dt, t_ramp, t_lock, t_sp
+        self.ra_f, self.ra_r, self.moving_arms = ra_f, ra_r, moving_arms
+        self.sample_every = max(1, int(round(1.0 / (fs * dt))))
+        self.ell = track.running_pitch_m
+        r_s = track.wheel_radii_m[SPROCKET]
+        phi_s = 2.0 * math.asin(self.ell / (2.0 * r_s))
+        self.omega = -v * phi_s / self.ell      # clockwise: upper run forward, lower run rearward
+        self.p0 = float(np.sum(track.static_tension_n * track.span_lengths_m) / np.sum(track.span_lengths_m))
+        self.gain = 1.0 / (p.running_tensioner_time_constant_s * track.tension_stiffness_n_per_m)
+        self.tdir = np.array(p.tensioner_direction)
+        self.x_idler = 0.0
+        self.idx_w = track.indices()["wheel"]
+        self.ch_idx = track.indices()["chain"]
+        self.ground_offset = np.zeros(len(track.ground_connectors))   # y offset set on each ground connector
+        self.rec = {k: [] for k in ("t", "v", "ten", "tmean", "ke", "dev", "seat", "af", "ar")}
+        self.step, self.engagements, self.error = 0, 0, None
+        self.dev = 0.0
+        self.bar = None
+        self.n_steps = None
+
+    # -- the step
+    def __call__(self, mbs_, t):
+        k = self.step
+        self.step = k + 1
         q = np.asarray(mbs_.systemData.GetODE2Coordinates())
         qd = np.asarray(mbs_.systemData.GetODE2Coordinates_t())
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
-            counter["err"] = (f"non-finite state at t = {t:.4f} s: the integration diverged; "
-                              f"try a smaller time step (now {dt:g} s) or a softer seat (seat_stiffness_factor)")
+            self.error = (f"non-finite state at t = {t:.4f} s: the integration diverged; "
+                          f"try a smaller time step (now {self.dt:g} s) or a softer seat (seat_stiffness_factor)")
             return False
-        # prescribed motions at the end of the step
-        t_drive = max(0.0, t_next - t_sp)
-        mbs_.SetObjectParameter(track.sprocket_constraint, "offset", float(_ramp_angle(t_drive, omega, t_ramp)))
-        if t <= t_ramp + t_sp + dt and k % 4 == 0:
-            _set_transport_speed(track, v * _ramp_rate(t_drive, t_ramp))
-        if moving_arms:
-            for which, fn in ((0, ra_f), (1, ra_r)):
+        self._drive(mbs_, t, k)
+        pins, centres, switched = self._seats(mbs_, q, qd)
+        self._rollers(mbs_, q, centres)
+        if switched or k % 8 == 0:
+            _update_dampers(self.track, pins)
+        sample = k % self.sample_every == 0
+        t_mean = self._tensioner(mbs_, t, k, q, pins, sample)
+        if sample and not self._sample(t, q, qd, pins, t_mean):
+            return False
+        if self.bar is not None and k % 200 == 0:
+            self.bar.update(min(200, self.bar.total - self.bar.n))
+        return True
+
+    def _drive(self, mbs_, t, k):
+        """Prescribed motions at the end of the step."""
+        track, t_next = self.track, t + self.dt
+        t_drive = max(0.0, t_next - self.t_sp)
+        mbs_.SetObjectParameter(track.sprocket_constraint, "offset", float(_ramp_angle(t_drive, self.omega, self.t_ramp)))
+        if t <= self.t_ramp + self.t_sp + self.dt and k % 4 == 0:
+            _set_transport_speed(track, self.v * _ramp_rate(t_drive, self.t_ramp))
+        if self.moving_arms:
+            for which, fn in ((0, self.ra_f), (1, self.ra_r)):
                 d = _roadwheel_centre(track, which, float(fn(t_next)))
                 w = FRONT_RW if which == 0 else REAR_RW
                 mbs_.SetObjectParameter(track.axle_constraints[w][0], "offset", float(d[0]))
                 mbs_.SetObjectParameter(track.axle_constraints[w][1], "offset", float(d[1]))
+
+    def _seats(self, mbs_, q, qd):
+        """Seat and ground engagement switched from the start-of-step state; returns (pins,
+        wheel centres, whether anything switched)."""
+        track, idx_w, state = self.track, self.idx_w, self.track.state
+        anchors_local = track.anchors_local
         pins, pvel = _pin_points(track, q, qd)
         centres = track.wheel_centres_m + q[idx_w[:, :2]]
         cvel = qd[idx_w[:, :2]]
@@ -1051,14 +1116,16 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
         x_lo = centres[REAR_RW, 0]
         x_hi = centres[FRONT_RW, 0]
         gh = None
-        if moving_arms:
+        if self.moving_arms:
             # the ground under the lower run moves with the roadwheels relative to the hull: linear
             # between the rear and front roadwheel-centre heights (no middle roadwheels modelled)
             dy_r, dy_f = q[idx_w[REAR_RW, 1]], q[idx_w[FRONT_RW, 1]]
             gh = dy_r + np.clip((pins[:, 0] - x_lo) / (x_hi - x_lo), 0.0, 1.0) * (dy_f - dy_r)
+        p = track.params
         engage, release, g_on, g_off = update_seats(
-            state, pins, pvel, centres, cvel, radii, ang, anchors_world, track.sectors, (x_lo, x_hi),
+            state, pins, pvel, centres, cvel, track.wheel_radii_m, ang, anchors_world, track.sectors, (x_lo, x_hi),
             track.seat_release_m, track.ground_release_m, p.rearm_distance_m, ground_height=gh)
+        seat_c, seat_m, ground_c = track.seat_connectors, track.seat_markers, track.ground_connectors
         for j in release:
             mbs_.SetObjectParameter(int(seat_c[state.wheel[j], j]), "activeConnector", False)
             state.wheel[j] = -1
@@ -1068,7 +1135,7 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
             mbs_.SetMarkerParameter(int(seat_m[w, j]), "localPosition", [float(local[0]), float(local[1]), 0.0])
             mbs_.SetObjectParameter(int(seat_c[w, j]), "activeConnector", True)
             state.wheel[j] = w
-            counter["eng"] += 1
+            self.engagements += 1
         for j in g_off:
             mbs_.SetObjectParameter(int(ground_c[j]), "activeConnector", False)
             state.ground[j] = False
@@ -1076,10 +1143,16 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
             mbs_.SetObjectParameter(int(ground_c[j]), "activeConnector", True)
             state.ground[j] = True
         if gh is not None:
-            on = np.nonzero(state.ground & (np.abs(gh - ground_offset) > 1e-7))[0]
+            on = np.nonzero(state.ground & (np.abs(gh - self.ground_offset) > 1e-7))[0]
             for j in on:
                 mbs_.SetObjectParameter(int(ground_c[j]), "offset", [0.0, float(gh[j]), 0.0])
-            ground_offset[on] = gh[on]
+            self.ground_offset[on] = gh[on]
+        return pins, centres, bool(release or engage or g_on or g_off)
+
+    def _rollers(self, mbs_, q, centres):
+        """Link (pitch-body) contacts on the support rollers."""
+        track = self.track
+        radii = track.wheel_radii_m
         left, right = _pitch_ends(track, q)
         l_eng, l_rel, local_x = link_contacts(track.link_active, left, right, centres[list(ROLLERS)],
                                               radii[list(ROLLERS)], track.seat_release_m)
@@ -1091,80 +1164,58 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
             track.link_active[i, kk] = 1
         for i, kk in zip(*np.nonzero(track.link_active)):
             mbs_.SetMarkerParameter(int(track.link_markers[i, kk]), "localPosition", [float(local_x[i, kk]), 0.0, 0.0])
-        if release or engage or g_on or g_off or k % 8 == 0:
-            _update_dampers(track, pins)
-        # running tensioner (integral on the mean free-span tension), then locked
-        sample = k % sample_every == 0
-        tens_step = t < t_lock and k % 4 == 0
+
+    def _tensioner(self, mbs_, t, k, q, pins, sample):
+        """Running tensioner (integral on the mean free-span tension, every 4th step), then locked;
+        returns the mean free-span tension when it was computed (tensioner or sampling step)."""
+        track, dt = self.track, self.dt
+        tens_step = t < self.t_lock and k % 4 == 0
+        t_mean = None
         if tens_step or sample:
             t_mean, _ = _span_mean_tension(track, q, pins)
         if tens_step:
-            x_idler[0] += gain * 4 * dt * (p0 - t_mean)
-            off = track.idler_axle_offset_m + x_idler[0] * tdir
+            self.x_idler += self.gain * 4 * dt * (self.p0 - t_mean)
+            off = track.idler_axle_offset_m + self.x_idler * self.tdir
+            cx, cy = track.axle_constraints[IDLER]
             mbs_.SetObjectParameter(cx, "offset", float(off[0]))
             mbs_.SetObjectParameter(cy, "offset", float(off[1]))
-        if sample:
-            cr = station_crossings(track, pins)
-            rec["t"].append(t)
-            rec["v"].append(cr - track.static_station_offset_m)
-            rec["ten"].append(station_tensions(track, q, pins))
-            rec["tmean"].append(t_mean)
-            vv = qd[ch_idx]
-            rec["ke"].append(0.5 * mass * float(np.sum(vv[:, :2] ** 2)) + 0.5 * inertia * float(np.sum(vv[:, 2] ** 2)))
-            if len(rec["dev"]) % 8 == 0:
-                dev = float(np.max(track.path.distance_to_path(pins)))
-            rec["dev"].append(dev)
-            rec["seat"].append(np.bincount(state.wheel[state.wheel >= 0], minlength=6))
-            rec["af"].append(float(ra_f(t)))
-            rec["ar"].append(float(ra_r(t)))
-            if dev > p.pin_path_band_m:
-                j = int(np.argmax(track.path.distance_to_path(pins)))
-                counter["err"] = (f"pin {j} left the loop at t = {t:.3f} s ({dev:.3f} m from the belt path, band "
-                                  f"{p.pin_path_band_m} m): a pin passed a wheel or jumped a seat; try a smaller "
-                                  f"time step (now {dt:g} s) or a longer speed ramp (ramp_time_s)")
-                return False
-        if bar is not None and k % 200 == 0:
-            bar.update(min(200, n_steps - bar.n))
+        return t_mean
+
+    def _sample(self, t, q, qd, pins, t_mean):
+        """Record one output sample; False (with ``error``) when a pin left the loop."""
+        track, rec, state = self.track, self.rec, self.track.state
+        p = track.params
+        cr = station_crossings(track, pins)
+        rec["t"].append(t)
+        rec["v"].append(cr - track.static_station_offset_m)
+        rec["ten"].append(station_tensions(track, q, pins))
+        rec["tmean"].append(t_mean)
+        vv = qd[self.ch_idx]
+        mass, inertia = track.chain.pitch_mass_kg, track.chain.pitch_inertia_kg_m2
+        rec["ke"].append(0.5 * mass * float(np.sum(vv[:, :2] ** 2)) + 0.5 * inertia * float(np.sum(vv[:, 2] ** 2)))
+        if len(rec["dev"]) % 8 == 0:
+            self.dev = float(np.max(track.path.distance_to_path(pins)))
+        dev = self.dev
+        rec["dev"].append(dev)
+        rec["seat"].append(np.bincount(state.wheel[state.wheel >= 0], minlength=6))
+        rec["af"].append(float(self.ra_f(t)))
+        rec["ar"].append(float(self.ra_r(t)))
+        if dev > p.pin_path_band_m:
+            j = int(np.argmax(track.path.distance_to_path(pins)))
+            self.error = (f"pin {j} left the loop at t = {t:.3f} s ({dev:.3f} m from the belt path, band "
+                          f"{p.pin_path_band_m} m): a pin passed a wheel or jumped a seat; try a smaller "
+                          f"time step (now {self.dt:g} s) or a longer speed ramp (ramp_time_s)")
+            return False
         return True
 
-    mbs.SetPreStepUserFunction(pre_step)
-    s = exu.SimulationSettings()
-    quiet_settings(s)
-    s.timeIntegration.numberOfSteps = n_steps
-    s.timeIntegration.endTime = n_steps * dt
-    s.timeIntegration.generalizedAlpha.spectralRadius = p.spectral_radius
-    s.timeIntegration.newton.useModifiedNewton = True
-    s.timeIntegration.newton.relativeTolerance = newton_tolerance
-    s.timeIntegration.newton.absoluteTolerance = 1e-2
-    s.timeIntegration.adaptiveStep = False
-    s.timeIntegration.verboseMode = 0
-    s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-    t0 = time.perf_counter()
-    try:
-        with quiet_exudyn():
-            ok = mbs.SolveDynamic(s, showHints=False, showCausingItems=False)
-    except Exception as exc:
-        if counter["err"]:
-            raise TrackvibError(f"running track: {counter['err']}") from None
-        raise TrackvibError(f"running track: exudyn time integration failed ({str(exc).splitlines()[0]}); "
-                            f"try a smaller time step (now {dt:g} s)") from None
-    finally:
-        if bar is not None:
-            bar.close()
-        mbs.SetPreStepUserFunction(0)
-    wall = time.perf_counter() - t0
-    if counter["err"]:
-        raise TrackvibError(f"running track: {counter['err']}")
-    if not ok:
-        raise TrackvibError(f"running track: exudyn time integration did not converge; try a smaller time step "
-                            f"(now {dt:g} s)")
-    arr = {k: np.array(v) for k, v in rec.items()}
-    return RunningResult(time_s=arr["t"], midspan_transverse_m=arr["v"], station_tension_n=arr["ten"],
-                         mean_span_tension_n=arr["tmean"], kinetic_energy_j=arr["ke"],
-                         max_path_deviation_m=arr["dev"], seated_count=arr["seat"],
-                         roadarm_front_rad=arr["af"], roadarm_rear_rad=arr["ar"], speed_m_s=v,
-                         pitch_passing_hz=v / ell, time_step_s=dt, idler_offset_m=x_idler[0],
-                         steps=counter["step"], wall_time_s=wall, engagements=counter["eng"])
+    def result(self, wall_s) -> RunningResult:
+        arr = {k: np.array(v) for k, v in self.rec.items()}
+        return RunningResult(time_s=arr["t"], midspan_transverse_m=arr["v"], station_tension_n=arr["ten"],
+                             mean_span_tension_n=arr["tmean"], kinetic_energy_j=arr["ke"],
+                             max_path_deviation_m=arr["dev"], seated_count=arr["seat"],
+                             roadarm_front_rad=arr["af"], roadarm_rear_rad=arr["ar"], speed_m_s=self.v,
+                             pitch_passing_hz=self.v / self.ell, time_step_s=self.dt, idler_offset_m=self.x_idler,
+                             steps=self.step, wall_time_s=wall_s, engagements=self.engagements)
 
 
 # ----------------------------------------------------------------------------- analysis
