@@ -789,6 +789,12 @@ def damping_check(tr) -> dict:
         calibrated ``span_fundamental_hz``.
     """
     import scipy.linalg
+    from continuum.shared.sweep import single_threaded
+    with single_threaded():
+        return _damped_modes(tr, scipy.linalg)
+
+
+def _damped_modes(tr, linalg) -> dict:
     sysl = linearized_system(tr.mbs, _prescribed_coordinates(tr))
     f = sysl.free
     M = sysl.mass[np.ix_(f, f)]
@@ -796,7 +802,7 @@ def damping_check(tr) -> dict:
     D = sysl.damping[np.ix_(f, f)]
     n = len(f)
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
-    lam = scipy.linalg.eigvals(a)
+    lam = linalg.eigvals(a)
     lam = lam[lam.imag > 2 * math.pi * 0.2]
     order = np.argsort(np.abs(lam))
     lam = lam[order][:20]

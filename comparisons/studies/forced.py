@@ -530,10 +530,11 @@ def running_damping() -> dict:
     return _DAMPING_CACHE["d"]
 
 
-#: Fig 9 multibody band: the flat-ground steady amplitude is not chaotic (phase-spread study of
-#: comparisons.studies.running.phase_spread, benchmarks/README.md); its band is the run's value
-#: +- this relative width (largest measured spread over 3 sprocket phases, or the 1.5 % step
-#: convergence if larger), relative to the largest span amplitude at that speed.
+#: Fig 9 multibody band: the flat-ground steady amplitude is not chaotic (measured with
+#: comparisons.studies.running.phase_spread, 3 sprocket phases at 1.43, 4.21, 7.0 mph, 3 s window:
+#: spread 0.42 %, 0.32 %, 1.1 % of the largest span amplitude; benchmarks/README.md); its band is
+#: the run's value +- this width relative to the largest span amplitude at that speed: 2 % covers
+#: the largest measured phase spread (1.1 %) and the step convergence (1.5 %).
 FIG9_RELATIVE_BAND = 0.02
 
 

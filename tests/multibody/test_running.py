@@ -179,3 +179,24 @@ def test_model_module_imports_no_comparisons():
     for f in root.glob("*.py"):
         for line in f.read_text().splitlines():
             assert not line.strip().startswith(("import comparisons", "from comparisons")), (f.name, line)
+
+
+def test_damping_like_for_like_continuum_gets_the_running_zeta(static_track):
+    """Damping like for like (issue 14): the running track's physical dashpots give 5 % only on
+    each span's fundamental (measured zeta per damped eigenvalue below 30 Hz: 5.0-5.3 % there,
+    1-3 % on the other modes), so the continuum gets the multibody's zeta(omega) in the
+    running-track comparisons: each continuum mode the zeta of the nearest multibody mode."""
+    from comparisons.studies import forced
+    from continuum import forcing
+    dc = R.damping_check(static_track)
+    f = np.array(dc["frequency_hz"])
+    z = np.array(dc["damping_ratio"])
+    below = f < 30.0
+    assert below.sum() >= 15 and np.all(z[below] > 0.005) and np.all(z[below] < 0.2)
+    assert np.sum(np.abs(z[below] - 0.05) < 0.005) >= 5          # the five span fundamentals
+    assert np.sum(z[below] < 0.03) >= 8                            # the rest: not 5 %
+    model = forcing.model_for(load_circuit(), 8, 0.05)
+    zc = forced.matched_damping(model.frequencies_rad_s, dc)
+    fc = model.frequencies_rad_s / (2 * np.pi)
+    for fk, zk in zip(fc, zc):
+        assert zk == z[np.argmin(np.abs(f - fk))]
