@@ -50,7 +50,7 @@ def run(args) -> dict:
         members = check_int("--ensemble", members, 1)
         if members < study.MIN_USABLE:
             raise TrackvibError(f"--ensemble {members}: ensemble statistics need >= {study.MIN_USABLE} members")
-    sweeper = sweeper_from_args(args)
+    sweeper = sweeper_from_args(args, default_workers=0 if members is None else None)  # one run: in process
     try:
         course = params.load_bump_course()
         hist = roadarm_histories(course, duration_s=duration, sample_rate_hz=1000.0, progress=not args.json)
@@ -133,7 +133,8 @@ def plot(result, args):
     axes[0].set_ylabel("roadarm angle (deg)")
     axes[0].legend()
     for s in SPANS:
-        axes[1].plot(t, np.array(result["midspan_transverse_m"][s]) * 100, lw=0.7, label=f"span {s}")
+        if s in result["midspan_transverse_m"]:
+            axes[1].plot(t, np.array(result["midspan_transverse_m"][s]) * 100, lw=0.7, label=f"span {s}")
     axes[1].axhline(result["hull_clearance_m"] * 100, color="k", ls="--", lw=0.8, label="hull clearance")
     axes[1].set_ylabel("mid-span transverse (cm)")
     axes[1].set_xlabel("time (s)")

@@ -33,13 +33,16 @@ def _speeds(args) -> np.ndarray:
     return np.linspace(vmin, vmax, points)
 
 
-def sweeper_from_args(args):
+def sweeper_from_args(args, default_workers=None):
     """The :class:`~continuum.shared.sweep.Sweeper` of ``--workers N`` (0 = serial in this process)
-    and ``--scheduler ADDRESS`` (bad values: one-line error, exit 2)."""
+    and ``--scheduler ADDRESS`` (bad values: one-line error, exit 2); ``default_workers`` when
+    neither is given (None: one local worker per core)."""
     from continuum.shared.sweep import Sweeper
     workers = getattr(args, "workers", None)
     if workers is not None:
         workers = check_int("--workers", workers, 0)
+    elif getattr(args, "scheduler", None) is None:
+        workers = default_workers
     return Sweeper.default(scheduler=getattr(args, "scheduler", None), workers=workers, progress=not args.json)
 
 
