@@ -293,7 +293,7 @@ def bump_cases(hist, duration_s, members, overrides=None, series_rate_hz=None, a
             "alpha_front_rate_rad_s": np.asarray(hist.alpha_front_rate_rad_s, float).tolist(),
             "alpha_rear_rad": np.asarray(hist.alpha_rear_rad, float).tolist(),
             "alpha_rear_rate_rad_s": np.asarray(hist.alpha_rear_rate_rad_s, float).tolist(),
-            "overrides": dict(overrides or {}), "about": about}
+            "overrides": tuple(sorted(dict(overrides or {}).items())), "about": about}   # hashable (report cache)
     return [dict(base, member=k, series_rate_hz=series_rate_hz if k == 0 else None) for k in range(n)]
 
 

@@ -158,3 +158,12 @@ def test_verdict():
 def test_bad_ensemble_and_workers(cli, argv, match):
     code, out, err = cli(*argv.split())
     assert code == 2 and match in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_member_cases_are_hashable_for_the_report_cache():
+    """The report memoises running cases by their description (forced._key): member cases must
+    give hashable keys (no dicts inside)."""
+    from comparisons.studies import forced
+    cases = study.bump_cases(synthetic_histories(), DURATION_S, 3, overrides=SHORT, series_rate_hz=400.0)
+    keys = {forced._key(dict(c, kind="bump-member")) for c in cases}
+    assert len(keys) == 3
