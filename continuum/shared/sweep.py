@@ -184,7 +184,7 @@ class Sweeper:
             else:
                 n = self.workers or os.cpu_count() or 1
                 self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                             dashboard_address=None, silence_logs=40)
+                                             dashboard_address=":0", silence_logs=40)  # random port: no clash warning
                 self._client = Client(self._cluster)
             self._client.run(apply_thread_policy)
         return self._client
