@@ -167,3 +167,21 @@ def test_member_cases_are_hashable_for_the_report_cache():
     cases = study.bump_cases(synthetic_histories(), DURATION_S, 3, overrides=SHORT, series_rate_hz=400.0)
     keys = {forced._key(dict(c, kind="bump-member")) for c in cases}
     assert len(keys) == 3
+
+
+def test_polygonal_multibody_command_serial_path(cli_json, monkeypatch):
+    """``polygonal --model multibody --workers 0``: serial in process (stand-in runs, no exudyn),
+    the damping reaches the model's cases, the thread policy is in the output."""
+    from multibody import running as R
+    seen = []
+
+    def fake(case):
+        seen.append(case)
+        return {"speed_mph": case["speed_mph"], "pitch_passing_hz": 1.0, "midspan_transverse_amplitude_m": [0.01] * 5,
+                "midspan_half_peak_to_peak_m": [0.012] * 5, "mean_span_tension_n": 6e4, "wall_time_s": 0.0}
+
+    monkeypatch.setattr(R, "run_speed_case", fake)
+    res = cli_json("polygonal", "--model", "multibody", "--points", "2", "--vmin-mph", "1", "--vmax-mph", "2",
+                   "--damping", "0.04", "--workers", "0")
+    assert res["speed_mph"] == [1.0, 2.0] and res["threads"]["workers"] == 0 and res["threads"]["blas_threads"] == 1
+    assert [c["damping_ratio"] for c in seen] == [0.04, 0.04]
