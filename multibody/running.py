@@ -50,12 +50,14 @@ value.  Tension: bushing force of the pitch crossing the station.  Steady amplit
 first-harmonic (Omega) amplitude by least squares over a whole number of pitch periods, plus the
 half peak-to-peak.
 
-Convergence study (``python -m multibody.running --convergence``)
-------------------------------------------------------------------
-Steady amplitudes at 1.6 and 5 mph with dt = 1e-3, 5e-4, 2.5e-4 (and 1.25e-4 at 5 mph) s: see
-``CONVERGENCE`` below, measured.  With the 6 s steady window, halving 5e-4 s changes every
-span's amplitude by <= 1.5 % of the largest (criterion 2 %); a 2 s window left a 2-4 % scatter
-without a trend in the step (transient beat in the fit window), hence ``window_min_s`` = 6 s.
+Convergence study (``python -m comparisons.studies.running --convergence``)
+----------------------------------------------------------------------------
+Steady amplitudes at 1.6 and 5 mph with dt = 1e-3, 5e-4, 2.5e-4 (and 1.25e-4 at 5 mph) s: the
+measured table is in benchmarks/README.md.  With the 6 s steady window, halving 5e-4 s changes
+every span's amplitude by <= 1.5 % of the largest (criterion 2 %); a 2 s window left a 2-4 %
+scatter without a trend in the step (transient beat in the fit window), hence ``window_min_s`` = 6 s.
+The studies (speed sweep, convergence, phase spread, bump ensembles) live in
+:mod:`comparisons.studies.running`; this module is the model only.
 
 Public API
 ----------
@@ -66,7 +68,6 @@ Public API
 ramp_time_s=None, tensioner_lock_time_s=None) -> RunningResult``;
 ``steady_amplitudes(result, start_s) -> dict``; ``run_speed_case(case: dict) -> dict``;
 ``prescribed_roadarm(time_s, alpha_rad, rate_rad_s, start_s, time_step_s) -> callable``;
-``polygonal_sweep(speeds_mph, sweeper=None, **case) -> pandas.DataFrame``;
 ``pitch_passing_hz(track, speed_m_s)``.
 Units: SI (m, s, N, rad); speeds in m/s unless named ``_mph``.
 """
@@ -101,32 +102,6 @@ FRONT_RW, REAR_RW = LAYOUT.wheel_index(LAYOUT.roadwheels[0]), LAYOUT.wheel_index
 ROLLERS = LAYOUT.roller_indices
 #: the belt line from the rear to the front roadwheel (after the free spans)
 LOWER_RUN_LINE = LAYOUT.n_spans
-
-#: Measured time-step convergence (``python -m multibody.running --convergence [--speeds ..]
-#: [--steps ..]``, 2026-12-17, this machine, steady window of data/running.toml ``window_min_s``
-#: = 6 s): steady pitch-passing amplitude per span (m) and the largest change on halving the step
-#: relative to the largest span amplitude (at the smaller step).  5e-4 s meets the 2 % criterion
-#: at both speeds (1.0 % at 1.6 mph, 1.5 % at 5 mph; halving again: 1.0 %, 1.1 %).  With the
-#: earlier 2 s window the 5 mph amplitudes scattered 2-4 % without a trend in the step (a beat of
-#: the start-up transient with the pitch-passing harmonic in a short fit window); the 6 s window
-#: removes it.  ``rtf``: wall time per simulated second with two runs sharing the 2 cores.
-CONVERGENCE = {
-    "window_min_s": 6.0,
-    "speed_mph": (1.6, 1.6, 1.6, 5.0, 5.0, 5.0, 5.0),
-    "time_step_s": (1e-3, 5e-4, 2.5e-4, 1e-3, 5e-4, 2.5e-4, 1.25e-4),
-    "amplitude_m": (
-        (0.000525, 0.004526, 0.012323, 0.004715, 0.006759),
-        (0.000432, 0.004525, 0.012451, 0.004708, 0.006734),
-        (0.000397, 0.004528, 0.012333, 0.004690, 0.006729),
-        (0.004858, 0.003368, 0.014728, 0.003622, 0.036910),
-        (0.003623, 0.003413, 0.015105, 0.003418, 0.040673),
-        (0.003555, 0.003529, 0.014602, 0.003391, 0.041300),
-        (0.003464, 0.003433, 0.014649, 0.003385, 0.040840)),
-    "change_on_halving": (0.0103, 0.0096, None, 0.0925, 0.0152, 0.0113, None),
-    "rtf": (1.55, 2.38, 5.2, 2.18, 2.98, 5.5, 10.8),
-    "window_2s_change_on_halving_5mph": {"5e-4": 0.0206, "2.5e-4": 0.0354},
-}
-
 
 # ----------------------------------------------------------------------------- parameters
 @dataclass(frozen=True)
@@ -658,6 +633,7 @@ def _prescribed_coordinates(tr):
 
 def _calibrate_damping(tr):
     """Per-span transverse dashpot c_i = 2 zeta omega_i m_pitch from the linearised modes."""
+    from continuum.shared.sweep import single_threaded
     mbs = tr.mbs
     q0 = np.asarray(mbs.systemData.GetODE2Coordinates())
     pins = tr.pin_positions(q0)
@@ -669,8 +645,11 @@ def _calibrate_damping(tr):
         mbs.SetObjectParameter(int(tr.ground_connectors[j]), "stiffness", [ks, ks, 0.0])
         mbs.SetObjectParameter(int(tr.ground_connectors[j]), "offset", [float(pins[j, 0]), 0.0, 0.0])
     try:
-        sysl = linearized_system(mbs, _prescribed_coordinates(tr))
-        modes = linear_modes(sysl, fmax_hz=40.0)
+        # the calibrated dampers feed a chaotic simulation: one BLAS thread, whatever the caller's
+        # thread settings (continuum.shared.sweep thread policy), so the bits never depend on them
+        with single_threaded():
+            sysl = linearized_system(mbs, _prescribed_coordinates(tr))
+            modes = linear_modes(sysl, fmax_hz=40.0)
     finally:
         for j in held:
             mbs.SetObjectParameter(int(tr.ground_connectors[j]), "stiffness", [0.0, ks, 0.0])
@@ -797,6 +776,12 @@ def damping_check(tr) -> dict:
         calibrated ``span_fundamental_hz``.
     """
     import scipy.linalg
+    from continuum.shared.sweep import single_threaded
+    with single_threaded():
+        return _damped_modes(tr, scipy.linalg)
+
+
+def _damped_modes(tr, linalg) -> dict:
     sysl = linearized_system(tr.mbs, _prescribed_coordinates(tr))
     f = sysl.free
     M = sysl.mass[np.ix_(f, f)]
@@ -804,7 +789,7 @@ def damping_check(tr) -> dict:
     D = sysl.damping[np.ix_(f, f)]
     n = len(f)
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
-    lam = scipy.linalg.eigvals(a)
+    lam = linalg.eigvals(a)
     lam = lam[lam.imag > 2 * math.pi * 0.2]
     order = np.argsort(np.abs(lam))
     lam = lam[order][:20]
@@ -887,6 +872,15 @@ def prescribed_roadarm(time_s, alpha_rad, rate_rad_s, start_s: float, time_step_
     return alpha
 
 
+def _perturbed_input(fn, delay_s, scale):
+    """t -> scale * fn(t - delay_s) (0 for a missing input)."""
+    if fn is None:
+        return lambda t: 0.0
+    if delay_s == 0.0 and scale == 1.0:
+        return fn
+    return lambda t: scale * float(fn(t - delay_s))
+
+
 @dataclass
 class RunningResult:
     """Time histories of a running simulation (sampled at ``sample_rate_hz``).
@@ -932,7 +926,9 @@ class RunningResult:
 def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadarm_front=None,
              roadarm_rear=None, progress: bool = False, ramp_time_s: float | None = None,
              tensioner_lock_time_s: float | None = None, time_step_s: float | None = None,
-             sample_rate_hz: float | None = None, newton_tolerance: float = 1e-6) -> RunningResult:
+             sample_rate_hz: float | None = None, newton_tolerance: float = 1e-6,
+             sprocket_delay_s: float = 0.0, roadarm_delay_s: float = 0.0,
+             roadarm_scale: float = 1.0) -> RunningResult:
     """Run the track from its static state: sprocket ramp to ``speed_m_s``, then steady running.
 
     Parameters
@@ -950,6 +946,12 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     ramp_time_s, tensioner_lock_time_s, time_step_s, sample_rate_hz : float, optional
         Defaults from data/running.toml; ``tensioner_lock_time_s`` = 0 disables the running
         tensioner.
+    sprocket_delay_s, roadarm_delay_s, roadarm_scale : float
+        Ensemble-member perturbations (physically meaningless, see
+        :mod:`comparisons.studies.running`): the sprocket ramp starts ``sprocket_delay_s`` later
+        (pitch phase relative to the clock, the tensioner lock and the steady window); the roadarm
+        histories are applied ``roadarm_delay_s`` later (course phase relative to the sprocket's pitch
+        phase) and scaled by ``roadarm_scale`` (e.g. 1 + 1e-9: an input perturbation).  Defaults: none.
 
     Raises
     ------
@@ -967,62 +969,131 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     t_lock = p.tensioner_lock_time_s if tensioner_lock_time_s is None else check_nonnegative(
         "tensioner_lock_time_s", tensioner_lock_time_s, "s")
     fs = p.sample_rate_hz if sample_rate_hz is None else check_positive("sample_rate_hz", sample_rate_hz, "Hz")
-    mbs = track.mbs
+    t_sp = check_nonnegative("sprocket_delay_s", sprocket_delay_s, "s")
+    t_ra = check_nonnegative("roadarm_delay_s", roadarm_delay_s, "s")
+    scale = check_positive("roadarm_scale", roadarm_scale, "")
     n_steps = int(round(t_end / dt))
-    sample_every = max(1, int(round(1.0 / (fs * dt))))
-    ell = track.running_pitch_m
-    r_s = track.wheel_radii_m[SPROCKET]
-    phi_s = 2.0 * math.asin(ell / (2.0 * r_s))
-    omega = -v * phi_s / ell      # clockwise: upper run forward, lower run rearward
-    p0 = float(np.sum(track.static_tension_n * track.span_lengths_m) / np.sum(track.span_lengths_m))
-    gain = 1.0 / (p.running_tensioner_time_constant_s * track.tension_stiffness_n_per_m)
-    tdir = np.array(p.tensioner_direction)
-    cx, cy = track.axle_constraints[IDLER]
-    x_idler = [0.0]
-    ra_f = roadarm_front or (lambda t: 0.0)
-    ra_r = roadarm_rear or (lambda t: 0.0)
-    moving_arms = roadarm_front is not None or roadarm_rear is not None
-    idx_w = track.indices()["wheel"]
-    state = track.state
-    anchors_local = track.anchors_local
-    seat_c = track.seat_connectors
-    seat_m = track.seat_markers
-    ground_c = track.ground_connectors
-    ground_offset = np.zeros(len(ground_c))      # y offset currently set on each ground connector
-    radii = track.wheel_radii_m
-    rec = {k: [] for k in ("t", "v", "ten", "tmean", "ke", "dev", "seat", "af", "ar")}
-    counter = {"step": 0, "eng": 0, "err": None}
-    dev = 0.0
-    bar = None
+    stepper = _RunningStep(track, v, dt, t_ramp, t_lock, t_sp, fs,
+                           _perturbed_input(roadarm_front, t_ra, scale), _perturbed_input(roadarm_rear, t_ra, scale),
+                           moving_arms=roadarm_front is not None or roadarm_rear is not None)
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=n_steps, desc=f"running track {v / MPH:.2f} mph", unit="step", leave=False,
-                   mininterval=0.5)
-    mass = track.chain.pitch_mass_kg
-    inertia = track.chain.pitch_inertia_kg_m2
-    ch_idx = track.indices()["chain"]
+        stepper.bar = tqdm(total=n_steps, desc=f"running track {v / MPH:.2f} mph", unit="step", leave=False,
+                           mininterval=0.5)
+    mbs = track.mbs
+    mbs.SetPreStepUserFunction(stepper)
+    s = _simulation_settings(exu, p, n_steps, dt, newton_tolerance)
+    t0 = time.perf_counter()
+    try:
+        with quiet_exudyn():
+            ok = mbs.SolveDynamic(s, showHints=False, showCausingItems=False)
+    except Exception as exc:
+        if stepper.error:
+            raise TrackvibError(f"running track: {stepper.error}") from None
+        raise TrackvibError(f"running track: exudyn time integration failed ({str(exc).splitlines()[0]}); "
+                            f"try a smaller time step (now {dt:g} s)") from None
+    finally:
+        if stepper.bar is not None:
+            stepper.bar.close()
+        mbs.SetPreStepUserFunction(0)
+    wall = time.perf_counter() - t0
+    if stepper.error:
+        raise TrackvibError(f"running track: {stepper.error}")
+    if not ok:
+        raise TrackvibError(f"running track: exudyn time integration did not converge; try a smaller time step "
+                            f"(now {dt:g} s)")
+    return stepper.result(wall)
 
-    def pre_step(mbs_, t):
-        nonlocal dev
-        k = counter["step"]
-        counter["step"] = k + 1
-        t_next = t + dt
+
+def _simulation_settings(exu, p, n_steps, dt, newton_tolerance):
+    """exudyn settings of the running simulation: fixed-step generalized-alpha, modified Newton."""
+    s = exu.SimulationSettings()
+    quiet_settings(s)
+    s.timeIntegration.numberOfSteps = n_steps
+    s.timeIntegration.endTime = n_steps * dt
+    s.timeIntegration.generalizedAlpha.spectralRadius = p.spectral_radius
+    s.timeIntegration.newton.useModifiedNewton = True
+    s.timeIntegration.newton.relativeTolerance = newton_tolerance
+    s.timeIntegration.newton.absoluteTolerance = 1e-2
+    s.timeIntegration.adaptiveStep = False
+    s.timeIntegration.verboseMode = 0
+    s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    return s
+
+
+class _RunningStep:
+    """The pre-step function of :func:`simulate` (called by exudyn once per step, at the step's
+    start time t), in named steps: :meth:`_drive` (prescribed sprocket angle, transport speed of
+    the co-moving dampers, roadarm wheel centres, all at the end of the step), :meth:`_seats`
+    (seat and ground engagement from the start-of-step state), :meth:`_rollers` (roller link
+    contacts), dampers to the pins' regions, :meth:`_tensioner` (integral on the mean free-span
+    tension until the lock time) and :meth:`_sample` (records, pin-path check).  Returning False
+    stops the integration (``error`` says why)."""
+
+    def __init__(self, track, v, dt, t_ramp, t_lock, t_sp, fs, ra_f, ra_r, moving_arms):
+        p = track.params
+        self.track, self.v, self.dt, self.t_ramp, self.t_lock, self.t_sp = track, v, dt, t_ramp, t_lock, t_sp
+        self.ra_f, self.ra_r, self.moving_arms = ra_f, ra_r, moving_arms
+        self.sample_every = max(1, int(round(1.0 / (fs * dt))))
+        self.ell = track.running_pitch_m
+        r_s = track.wheel_radii_m[SPROCKET]
+        phi_s = 2.0 * math.asin(self.ell / (2.0 * r_s))
+        self.omega = -v * phi_s / self.ell      # clockwise: upper run forward, lower run rearward
+        self.p0 = float(np.sum(track.static_tension_n * track.span_lengths_m) / np.sum(track.span_lengths_m))
+        self.gain = 1.0 / (p.running_tensioner_time_constant_s * track.tension_stiffness_n_per_m)
+        self.tdir = np.array(p.tensioner_direction)
+        self.x_idler = 0.0
+        self.idx_w = track.indices()["wheel"]
+        self.ch_idx = track.indices()["chain"]
+        self.ground_offset = np.zeros(len(track.ground_connectors))   # y offset set on each ground connector
+        self.rec = {k: [] for k in ("t", "v", "ten", "tmean", "ke", "dev", "seat", "af", "ar")}
+        self.step, self.engagements, self.error = 0, 0, None
+        self.dev = 0.0
+        self.bar = None
+        self.n_steps = None
+
+    # -- the step
+    def __call__(self, mbs_, t):
+        k = self.step
+        self.step = k + 1
         q = np.asarray(mbs_.systemData.GetODE2Coordinates())
         qd = np.asarray(mbs_.systemData.GetODE2Coordinates_t())
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
-            counter["err"] = (f"non-finite state at t = {t:.4f} s: the integration diverged; "
-                              f"try a smaller time step (now {dt:g} s) or a softer seat (seat_stiffness_factor)")
+            self.error = (f"non-finite state at t = {t:.4f} s: the integration diverged; "
+                          f"try a smaller time step (now {self.dt:g} s) or a softer seat (seat_stiffness_factor)")
             return False
-        # prescribed motions at the end of the step
-        mbs_.SetObjectParameter(track.sprocket_constraint, "offset", float(_ramp_angle(t_next, omega, t_ramp)))
-        if t <= t_ramp + dt and k % 4 == 0:
-            _set_transport_speed(track, v * _ramp_rate(t_next, t_ramp))
-        if moving_arms:
-            for which, fn in ((0, ra_f), (1, ra_r)):
+        self._drive(mbs_, t, k)
+        pins, centres, switched = self._seats(mbs_, q, qd)
+        self._rollers(mbs_, q, centres)
+        if switched or k % 8 == 0:
+            _update_dampers(self.track, pins)
+        sample = k % self.sample_every == 0
+        t_mean = self._tensioner(mbs_, t, k, q, pins, sample)
+        if sample and not self._sample(t, q, qd, pins, t_mean):
+            return False
+        if self.bar is not None and k % 200 == 0:
+            self.bar.update(min(200, self.bar.total - self.bar.n))
+        return True
+
+    def _drive(self, mbs_, t, k):
+        """Prescribed motions at the end of the step."""
+        track, t_next = self.track, t + self.dt
+        t_drive = max(0.0, t_next - self.t_sp)
+        mbs_.SetObjectParameter(track.sprocket_constraint, "offset", float(_ramp_angle(t_drive, self.omega, self.t_ramp)))
+        if t <= self.t_ramp + self.t_sp + self.dt and k % 4 == 0:
+            _set_transport_speed(track, self.v * _ramp_rate(t_drive, self.t_ramp))
+        if self.moving_arms:
+            for which, fn in ((0, self.ra_f), (1, self.ra_r)):
                 d = _roadwheel_centre(track, which, float(fn(t_next)))
                 w = FRONT_RW if which == 0 else REAR_RW
                 mbs_.SetObjectParameter(track.axle_constraints[w][0], "offset", float(d[0]))
                 mbs_.SetObjectParameter(track.axle_constraints[w][1], "offset", float(d[1]))
+
+    def _seats(self, mbs_, q, qd):
+        """Seat and ground engagement switched from the start-of-step state; returns (pins,
+        wheel centres, whether anything switched)."""
+        track, idx_w, state = self.track, self.idx_w, self.track.state
+        anchors_local = track.anchors_local
         pins, pvel = _pin_points(track, q, qd)
         centres = track.wheel_centres_m + q[idx_w[:, :2]]
         cvel = qd[idx_w[:, :2]]
@@ -1038,14 +1109,16 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
         x_lo = centres[REAR_RW, 0]
         x_hi = centres[FRONT_RW, 0]
         gh = None
-        if moving_arms:
+        if self.moving_arms:
             # the ground under the lower run moves with the roadwheels relative to the hull: linear
             # between the rear and front roadwheel-centre heights (no middle roadwheels modelled)
             dy_r, dy_f = q[idx_w[REAR_RW, 1]], q[idx_w[FRONT_RW, 1]]
             gh = dy_r + np.clip((pins[:, 0] - x_lo) / (x_hi - x_lo), 0.0, 1.0) * (dy_f - dy_r)
+        p = track.params
         engage, release, g_on, g_off = update_seats(
-            state, pins, pvel, centres, cvel, radii, ang, anchors_world, track.sectors, (x_lo, x_hi),
+            state, pins, pvel, centres, cvel, track.wheel_radii_m, ang, anchors_world, track.sectors, (x_lo, x_hi),
             track.seat_release_m, track.ground_release_m, p.rearm_distance_m, ground_height=gh)
+        seat_c, seat_m, ground_c = track.seat_connectors, track.seat_markers, track.ground_connectors
         for j in release:
             mbs_.SetObjectParameter(int(seat_c[state.wheel[j], j]), "activeConnector", False)
             state.wheel[j] = -1
@@ -1055,7 +1128,7 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
             mbs_.SetMarkerParameter(int(seat_m[w, j]), "localPosition", [float(local[0]), float(local[1]), 0.0])
             mbs_.SetObjectParameter(int(seat_c[w, j]), "activeConnector", True)
             state.wheel[j] = w
-            counter["eng"] += 1
+            self.engagements += 1
         for j in g_off:
             mbs_.SetObjectParameter(int(ground_c[j]), "activeConnector", False)
             state.ground[j] = False
@@ -1063,10 +1136,16 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
             mbs_.SetObjectParameter(int(ground_c[j]), "activeConnector", True)
             state.ground[j] = True
         if gh is not None:
-            on = np.nonzero(state.ground & (np.abs(gh - ground_offset) > 1e-7))[0]
+            on = np.nonzero(state.ground & (np.abs(gh - self.ground_offset) > 1e-7))[0]
             for j in on:
                 mbs_.SetObjectParameter(int(ground_c[j]), "offset", [0.0, float(gh[j]), 0.0])
-            ground_offset[on] = gh[on]
+            self.ground_offset[on] = gh[on]
+        return pins, centres, bool(release or engage or g_on or g_off)
+
+    def _rollers(self, mbs_, q, centres):
+        """Link (pitch-body) contacts on the support rollers."""
+        track = self.track
+        radii = track.wheel_radii_m
         left, right = _pitch_ends(track, q)
         l_eng, l_rel, local_x = link_contacts(track.link_active, left, right, centres[list(ROLLERS)],
                                               radii[list(ROLLERS)], track.seat_release_m)
@@ -1078,80 +1157,58 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
             track.link_active[i, kk] = 1
         for i, kk in zip(*np.nonzero(track.link_active)):
             mbs_.SetMarkerParameter(int(track.link_markers[i, kk]), "localPosition", [float(local_x[i, kk]), 0.0, 0.0])
-        if release or engage or g_on or g_off or k % 8 == 0:
-            _update_dampers(track, pins)
-        # running tensioner (integral on the mean free-span tension), then locked
-        sample = k % sample_every == 0
-        tens_step = t < t_lock and k % 4 == 0
+
+    def _tensioner(self, mbs_, t, k, q, pins, sample):
+        """Running tensioner (integral on the mean free-span tension, every 4th step), then locked;
+        returns the mean free-span tension when it was computed (tensioner or sampling step)."""
+        track, dt = self.track, self.dt
+        tens_step = t < self.t_lock and k % 4 == 0
+        t_mean = None
         if tens_step or sample:
             t_mean, _ = _span_mean_tension(track, q, pins)
         if tens_step:
-            x_idler[0] += gain * 4 * dt * (p0 - t_mean)
-            off = track.idler_axle_offset_m + x_idler[0] * tdir
+            self.x_idler += self.gain * 4 * dt * (self.p0 - t_mean)
+            off = track.idler_axle_offset_m + self.x_idler * self.tdir
+            cx, cy = track.axle_constraints[IDLER]
             mbs_.SetObjectParameter(cx, "offset", float(off[0]))
             mbs_.SetObjectParameter(cy, "offset", float(off[1]))
-        if sample:
-            cr = station_crossings(track, pins)
-            rec["t"].append(t)
-            rec["v"].append(cr - track.static_station_offset_m)
-            rec["ten"].append(station_tensions(track, q, pins))
-            rec["tmean"].append(t_mean)
-            vv = qd[ch_idx]
-            rec["ke"].append(0.5 * mass * float(np.sum(vv[:, :2] ** 2)) + 0.5 * inertia * float(np.sum(vv[:, 2] ** 2)))
-            if len(rec["dev"]) % 8 == 0:
-                dev = float(np.max(track.path.distance_to_path(pins)))
-            rec["dev"].append(dev)
-            rec["seat"].append(np.bincount(state.wheel[state.wheel >= 0], minlength=6))
-            rec["af"].append(float(ra_f(t)))
-            rec["ar"].append(float(ra_r(t)))
-            if dev > p.pin_path_band_m:
-                j = int(np.argmax(track.path.distance_to_path(pins)))
-                counter["err"] = (f"pin {j} left the loop at t = {t:.3f} s ({dev:.3f} m from the belt path, band "
-                                  f"{p.pin_path_band_m} m): a pin passed a wheel or jumped a seat; try a smaller "
-                                  f"time step (now {dt:g} s) or a longer speed ramp (ramp_time_s)")
-                return False
-        if bar is not None and k % 200 == 0:
-            bar.update(min(200, n_steps - bar.n))
+        return t_mean
+
+    def _sample(self, t, q, qd, pins, t_mean):
+        """Record one output sample; False (with ``error``) when a pin left the loop."""
+        track, rec, state = self.track, self.rec, self.track.state
+        p = track.params
+        cr = station_crossings(track, pins)
+        rec["t"].append(t)
+        rec["v"].append(cr - track.static_station_offset_m)
+        rec["ten"].append(station_tensions(track, q, pins))
+        rec["tmean"].append(t_mean)
+        vv = qd[self.ch_idx]
+        mass, inertia = track.chain.pitch_mass_kg, track.chain.pitch_inertia_kg_m2
+        rec["ke"].append(0.5 * mass * float(np.sum(vv[:, :2] ** 2)) + 0.5 * inertia * float(np.sum(vv[:, 2] ** 2)))
+        if len(rec["dev"]) % 8 == 0:
+            self.dev = float(np.max(track.path.distance_to_path(pins)))
+        dev = self.dev
+        rec["dev"].append(dev)
+        rec["seat"].append(np.bincount(state.wheel[state.wheel >= 0], minlength=6))
+        rec["af"].append(float(self.ra_f(t)))
+        rec["ar"].append(float(self.ra_r(t)))
+        if dev > p.pin_path_band_m:
+            j = int(np.argmax(track.path.distance_to_path(pins)))
+            self.error = (f"pin {j} left the loop at t = {t:.3f} s ({dev:.3f} m from the belt path, band "
+                          f"{p.pin_path_band_m} m): a pin passed a wheel or jumped a seat; try a smaller "
+                          f"time step (now {self.dt:g} s) or a longer speed ramp (ramp_time_s)")
+            return False
         return True
 
-    mbs.SetPreStepUserFunction(pre_step)
-    s = exu.SimulationSettings()
-    quiet_settings(s)
-    s.timeIntegration.numberOfSteps = n_steps
-    s.timeIntegration.endTime = n_steps * dt
-    s.timeIntegration.generalizedAlpha.spectralRadius = p.spectral_radius
-    s.timeIntegration.newton.useModifiedNewton = True
-    s.timeIntegration.newton.relativeTolerance = newton_tolerance
-    s.timeIntegration.newton.absoluteTolerance = 1e-2
-    s.timeIntegration.adaptiveStep = False
-    s.timeIntegration.verboseMode = 0
-    s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-    t0 = time.perf_counter()
-    try:
-        with quiet_exudyn():
-            ok = mbs.SolveDynamic(s, showHints=False, showCausingItems=False)
-    except Exception as exc:
-        if counter["err"]:
-            raise TrackvibError(f"running track: {counter['err']}") from None
-        raise TrackvibError(f"running track: exudyn time integration failed ({str(exc).splitlines()[0]}); "
-                            f"try a smaller time step (now {dt:g} s)") from None
-    finally:
-        if bar is not None:
-            bar.close()
-        mbs.SetPreStepUserFunction(0)
-    wall = time.perf_counter() - t0
-    if counter["err"]:
-        raise TrackvibError(f"running track: {counter['err']}")
-    if not ok:
-        raise TrackvibError(f"running track: exudyn time integration did not converge; try a smaller time step "
-                            f"(now {dt:g} s)")
-    arr = {k: np.array(v) for k, v in rec.items()}
-    return RunningResult(time_s=arr["t"], midspan_transverse_m=arr["v"], station_tension_n=arr["ten"],
-                         mean_span_tension_n=arr["tmean"], kinetic_energy_j=arr["ke"],
-                         max_path_deviation_m=arr["dev"], seated_count=arr["seat"],
-                         roadarm_front_rad=arr["af"], roadarm_rear_rad=arr["ar"], speed_m_s=v,
-                         pitch_passing_hz=v / ell, time_step_s=dt, idler_offset_m=x_idler[0],
-                         steps=counter["step"], wall_time_s=wall, engagements=counter["eng"])
+    def result(self, wall_s) -> RunningResult:
+        arr = {k: np.array(v) for k, v in self.rec.items()}
+        return RunningResult(time_s=arr["t"], midspan_transverse_m=arr["v"], station_tension_n=arr["ten"],
+                             mean_span_tension_n=arr["tmean"], kinetic_energy_j=arr["ke"],
+                             max_path_deviation_m=arr["dev"], seated_count=arr["seat"],
+                             roadarm_front_rad=arr["af"], roadarm_rear_rad=arr["ar"], speed_m_s=self.v,
+                             pitch_passing_hz=self.v / self.ell, time_step_s=self.dt, idler_offset_m=self.x_idler,
+                             steps=self.step, wall_time_s=wall_s, engagements=self.engagements)
 
 
 # ----------------------------------------------------------------------------- analysis
@@ -1238,8 +1295,9 @@ def run_speed_case(case: dict) -> dict:
     ----------
     case : dict
         ``speed_mph`` (required); optional ``time_step_s``, ``settle_time_s``, ``window_min_s``,
-        ``release_force_n``, ``seat_stiffness_factor``, ``spectral_radius``,
-        ``bending_stiffness_nm_per_rad``, ``progress``.
+        ``release_force_n``, ``seat_stiffness_factor``, ``spectral_radius``, ``damping_ratio``,
+        ``bending_stiffness_nm_per_rad``, ``progress``, ``sprocket_delay_s`` (phase perturbation:
+        the run and its steady window are lengthened / shifted by it).
 
     Returns
     -------
@@ -1249,11 +1307,13 @@ def run_speed_case(case: dict) -> dict:
     """
     speed = check_positive("speed_mph", case["speed_mph"], "mph") * MPH
     over = {k: case[k] for k in ("time_step_s", "settle_time_s", "window_min_s", "release_force_n",
-                                 "seat_stiffness_factor", "spectral_radius") if k in case}
+                                 "seat_stiffness_factor", "spectral_radius", "damping_ratio") if k in case}
     p = load_running_parameters().replace(**over) if over else load_running_parameters()
     tr = build_running_track(params=p, bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad"))
     duration, start = case_duration_s(speed, p, tr.running_pitch_m)
-    res = simulate(tr, speed, duration, progress=bool(case.get("progress", False)))
+    delay = float(case.get("sprocket_delay_s", 0.0))
+    res = simulate(tr, speed, duration + delay, progress=bool(case.get("progress", False)), sprocket_delay_s=delay)
+    start += delay
     st = steady_amplitudes(res, start)
     out = {"speed_mph": float(case["speed_mph"]), "speed_m_s": float(speed),
            "pitch_passing_hz": float(res.pitch_passing_hz), "time_step_s": float(res.time_step_s),
@@ -1263,95 +1323,3 @@ def run_speed_case(case: dict) -> dict:
         out[k] = [float(x) for x in np.atleast_1d(v)]
     out["mean_span_tension_n"] = float(st["mean_span_tension_n"])
     return out
-
-
-def polygonal_sweep(speeds_mph, sweeper=None, **case) -> "pandas.DataFrame":
-    """Steady mid-span amplitude per span over speeds (Fig 9 analog), one exudyn run per speed.
-
-    Parameters
-    ----------
-    speeds_mph : sequence of float
-    sweeper : continuum.shared.sweep.Sweeper, optional
-        Serial by default; Dask for parallel runs.
-    **case
-        Extra keys of :func:`run_speed_case` (e.g. ``time_step_s``).
-
-    Returns
-    -------
-    pandas.DataFrame
-        One row per speed: ``speed_mph``, ``pitch_passing_hz``, ``amplitude_span1_m`` ..
-        ``amplitude_span5_m`` (pitch-passing harmonic), ``half_ptp_span1_m`` .., and
-        ``mean_span_tension_n``.
-    """
-    import pandas as pd
-    from continuum.shared.sweep import run_cases
-    speeds = [check_positive("speed_mph", s, "mph") for s in speeds_mph]
-    cases = [dict(case, speed_mph=float(s)) for s in speeds]
-    results = run_cases(run_speed_case, cases, sweeper, desc="polygonal multibody")
-    rows = [{"speed_mph": r["speed_mph"], "pitch_passing_hz": r["pitch_passing_hz"],
-             **_span_columns("amplitude", r["midspan_transverse_amplitude_m"]),
-             **_span_columns("half_ptp", r["midspan_half_peak_to_peak_m"]),
-             "mean_span_tension_n": r["mean_span_tension_n"], "wall_time_s": r["wall_time_s"]} for r in results]
-    return pd.DataFrame(rows)
-
-
-def _span_columns(name, values) -> dict:
-    """``{name}_span1_m`` .. ``{name}_span5_m`` from five per-span values."""
-    return {f"{name}_span{i}_m": values[i - 1] for i in SPANS}
-
-
-def convergence_study(speeds_mph=(1.6, 5.0), time_steps_s=(1e-3, 5e-4, 2.5e-4), sweeper=None) -> "pandas.DataFrame":
-    """Time-step convergence of the steady amplitudes (the study behind ``time_step_s``).
-
-    Each speed is run at each step; for each step but the smallest, ``change_on_halving`` is the
-    largest change of a span's steady pitch-passing amplitude when the step is halved, relative to
-    the largest span amplitude at that speed (the 2 % criterion of data/running.toml).
-
-    Returns
-    -------
-    pandas.DataFrame
-        One row per (speed, step): ``speed_mph``, ``time_step_s``, ``amplitude_span1_m`` ..
-        ``amplitude_span5_m``, ``mean_span_tension_n``, ``wall_time_s``, ``rtf`` (wall time per
-        simulated second) and ``change_on_halving`` (NaN for the smallest step).
-    """
-    import pandas as pd
-    from continuum.shared.sweep import run_cases
-    steps = sorted((check_positive("time_step_s", h, "s") for h in time_steps_s), reverse=True)
-    cases = [{"speed_mph": float(v), "time_step_s": float(h)} for v in speeds_mph for h in steps]
-    results = run_cases(run_speed_case, cases, sweeper, desc="running-track step convergence")
-    df = pd.DataFrame([{"speed_mph": r["speed_mph"], "time_step_s": r["time_step_s"],
-                        **_span_columns("amplitude", r["midspan_transverse_amplitude_m"]),
-                        "mean_span_tension_n": r["mean_span_tension_n"], "wall_time_s": r["wall_time_s"],
-                        "rtf": r["wall_time_s"] / r["simulated_s"]} for r in results])
-    cols = [f"amplitude_span{i}_m" for i in SPANS]
-    change = np.full(len(df), np.nan)
-    for v, g in df.groupby("speed_mph"):
-        g = g.sort_values("time_step_s", ascending=False)
-        a = g[cols].to_numpy()
-        for k in range(len(g) - 1):
-            if math.isclose(g["time_step_s"].iloc[k + 1] * 2.0, g["time_step_s"].iloc[k], rel_tol=1e-9):
-                change[g.index[k]] = float(np.max(np.abs(a[k] - a[k + 1])) / np.max(np.abs(a[k + 1])))
-    df["change_on_halving"] = change
-    return df
-
-
-def _main(argv=None):
-    import argparse
-    ap = argparse.ArgumentParser(prog="python -m multibody.running",
-                                 description="running-track studies (time-step convergence)")
-    ap.add_argument("--convergence", action="store_true", help="time-step convergence of the steady amplitudes")
-    ap.add_argument("--speeds", type=float, nargs="+", default=[1.6, 5.0], help="speeds, mph")
-    ap.add_argument("--steps", type=float, nargs="+", default=[1e-3, 5e-4, 2.5e-4], help="time steps, s")
-    args = ap.parse_args(argv)
-    if not args.convergence:
-        ap.error("nothing to do: pass --convergence")
-    from continuum.shared.sweep import Sweeper
-    import pandas as pd
-    with Sweeper.default(progress=True) as sw:
-        df = convergence_study(args.speeds, args.steps, sw)
-    with pd.option_context("display.width", 200, "display.max_columns", 20):
-        print(df.to_string(index=False, float_format=lambda x: f"{x:.5g}"))
-
-
-if __name__ == "__main__":
-    _main()

@@ -206,7 +206,9 @@ def running_case(case: dict) -> dict:
         equals the span's lowest multibody transverse mode, or ``speed_mph``) or ``"bump"``
         (``speed_mph``, roadarm samples ``time_s``, ``alpha_front_rad``, ``alpha_rear_rad`` and their
         rates ``alpha_front_rate_rad_s``, ``alpha_rear_rate_rad_s`` (cubic Hermite,
-        :func:`multibody.running.prescribed_roadarm`), started after ``lead_in_s`` of steady running).
+        :func:`multibody.running.prescribed_roadarm`), started after ``lead_in_s`` of steady running)
+        or ``"bump-member"`` (one bump-course ensemble member,
+        :func:`comparisons.studies.running.bump_member`: what the report runs).
 
     Returns
     -------
@@ -218,6 +220,9 @@ def running_case(case: dict) -> dict:
     """
     from multibody import running as rn
 
+    if case["kind"] == "bump-member":
+        from comparisons.studies.running import bump_member
+        return dict(bump_member(case), kind="bump-member")
     try:
         p = rn.load_running_parameters()
         track = rn.build_running_track()
@@ -272,10 +277,33 @@ def cached_running_polygonal() -> list:
 
 
 def cached_running_bump() -> dict | None:
-    """The bump running result already computed in this process, if any."""
+    """The bump running result already computed in this process, if any (the first usable
+    ensemble member in the :func:`running_case` ``"bump"`` layout, with the whole ``ensemble``
+    statistics under the key ``ensemble`` when the report ran one)."""
+    members = [r for r in _RUNNING_CACHE.values() if r.get("kind") == "bump-member"]
+    if members:
+        from comparisons.studies.running import ensemble_statistics
+        out = member_as_bump(members)
+        if out is not None:
+            try:
+                out["ensemble"] = ensemble_statistics(members, len(members))
+            except TrackvibError:
+                pass
+        return out
     for r in _RUNNING_CACHE.values():
         if r.get("kind") == "bump":
             return r
+
+
+def member_as_bump(members) -> dict | None:
+    """The first usable ensemble member with time series, as a :func:`running_case` ``"bump"`` result."""
+    m = next((r for r in members if "error" not in r and "time_s" in r), None)
+    if m is None:
+        return None
+    return {"kind": "bump", "member": m["member"], "time_s": np.asarray(m["time_s"]),
+            "midspan_transverse_m": np.asarray(m["midspan_transverse_m"]), "tension_n": np.asarray(m["tension_n"]),
+            "station_tension_min_n": np.asarray(m["tension_min_n"]),
+            "station_tension_max_n": np.asarray(m["tension_max_n"]), "wall_time_s": m["wall_time_s"]}
     return None
 
 
@@ -444,32 +472,83 @@ def continuum_polygonal_amplitudes(model, sites, speed_mph) -> np.ndarray:
     return np.abs(model.harmonic_amplitudes(f_pp, forcing.polygonal_phasors(sites))[0])
 
 
-def _polygonal_model(circuit, zeta):
+def _polygonal_model(circuit, zeta, mb_damping=None):
+    """Continuum polygonal model; with ``mb_damping`` (:func:`running_damping`) each continuum mode
+    gets the damping ratio of the multibody running-track mode nearest in frequency (damping like
+    for like: the running track's physical dashpots cannot give 5 % on every mode)."""
+    import dataclasses
     from continuum import forcing
-    return forcing.model_for(circuit, CONTINUUM_MODES, zeta), forcing.polygonal_sites_from_geometry()
+    model = forcing.model_for(circuit, CONTINUUM_MODES, zeta)
+    if mb_damping is not None:
+        model = dataclasses.replace(model, damping_ratio=matched_damping(model.frequencies_rad_s, mb_damping))
+    return model, forcing.polygonal_sites_from_geometry()
 
 
-def _fig9_sweep_rows(circuit, zeta, running):
-    """Running-track speed-sweep points (no span resonance) beside the continuum at the same speed."""
+def matched_damping(frequencies_rad_s, mb_damping) -> np.ndarray:
+    """Per continuum mode: zeta of the multibody running-track mode nearest in frequency."""
+    f_mb = np.asarray(mb_damping["frequency_hz"], float)
+    z_mb = np.asarray(mb_damping["damping_ratio"], float)
+    f = np.asarray(frequencies_rad_s, float) / (2 * np.pi)
+    return np.array([z_mb[np.argmin(np.abs(f_mb - fk))] for fk in f])
+
+
+_DAMPING_CACHE: dict = {}
+
+
+def running_damping() -> dict:
+    """Damped eigenvalues of the linearised running track (``multibody.running.damping_check``
+    of a freshly built track, one BLAS thread): ``frequency_hz``, ``damping_ratio`` (cached)."""
+    if "d" not in _DAMPING_CACHE:
+        from continuum.shared.sweep import single_threaded
+        from multibody import running as rn
+        with single_threaded():
+            _DAMPING_CACHE["d"] = rn.damping_check(rn.build_running_track())
+    return _DAMPING_CACHE["d"]
+
+
+#: Fig 9 multibody band: the flat-ground steady amplitude is not chaotic (measured with
+#: comparisons.studies.running.phase_spread, 3 sprocket phases at 1.43, 4.21, 7.0 mph, 3 s window:
+#: spread 0.42 %, 0.32 %, 1.1 % of the largest span amplitude; benchmarks/README.md); its band is
+#: the run's value +- this width relative to the largest span amplitude at that speed: 2 % covers
+#: the largest measured phase spread (1.1 %) and the step convergence (1.5 %).
+FIG9_RELATIVE_BAND = 0.02
+
+
+def fig9_band(amplitudes) -> list:
+    """Band stats of one steady run's span amplitudes (5,) (see :data:`FIG9_RELATIVE_BAND`)."""
+    a = np.asarray(amplitudes, float)
+    half = FIG9_RELATIVE_BAND * float(np.max(np.abs(a)))
+    return [{"median": float(x), "p05": float(x - half), "p95": float(x + half), "members": [float(x)]} for x in a]
+
+
+def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None):
+    """Running-track speed-sweep points (no span resonance) beside the continuum at the same speed,
+    judged against the multibody band (:func:`fig9_band`)."""
+    from comparisons.studies.running import verdict
     pts = [r for r in running if r.get("span") is None and "error" not in r]
     if not pts:
         return []
-    model, sites = _polygonal_model(circuit, zeta)
+    model, sites = _polygonal_model(circuit, zeta, mb_damping)
     rows = []
     for r in sorted(pts, key=lambda r: r["speed_mph"]):
         ac = continuum_polygonal_amplitudes(model, sites, r["speed_mph"])
+        bands = fig9_band(r["amplitude_m"])
         for i, s in enumerate(SPANS):
             am = float(r["amplitude_m"][i])
+            vd = verdict(float(ac[i]), bands[i])
             rows.append({"speed_mph": float(r["speed_mph"]), "pitch_passing_hz": float(r["pitch_passing_hz"]),
                          "span": s, "multibody_amplitude_m": am, "continuum_amplitude_m": float(ac[i]),
-                         "error": relative_error(float(ac[i]), am)})
+                         "error": relative_error(float(ac[i]), am), "multibody_p05_m": vd["multibody_p05"],
+                         "multibody_p95_m": vd["multibody_p95"], "verdict": vd["verdict"],
+                         "distance_m": vd["distance"]})
     return rows
 
 
-def _fig9_rows(circuit, zeta, v_mph, pr, running):
+def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None):
+    from comparisons.studies.running import verdict
     rows = []
     by_span = {r["span"]: r for r in running if r.get("span") is not None and "error" not in r}
-    model, sites = _polygonal_model(circuit, zeta)
+    model, sites = _polygonal_model(circuit, zeta, mb_damping)
     for i, s in enumerate(SPANS):
         vc, ac = refined_peak(v_mph, np.abs(pr.midspan_transverse_m[:, i]))
         row = {"case": "fig9", "span": s, "quantity": "midspan_transverse_m", "continuum_at": vc, "at_unit": "mph",
@@ -480,9 +559,12 @@ def _fig9_rows(circuit, zeta, v_mph, pr, running):
         if r is not None:
             am = float(r["amplitude_m"][i])
             ac_same = float(continuum_polygonal_amplitudes(model, sites, r["speed_mph"])[i])
+            vd = verdict(ac_same, fig9_band(r["amplitude_m"])[i])
             row.update(multibody_at=r["speed_mph"], multibody_peak=am, at_error=relative_error(vc, r["speed_mph"]),
                        peak_error=relative_error(ac, am), continuum_at_multibody_speed=ac_same,
-                       same_speed_error=relative_error(ac_same, am))
+                       same_speed_error=relative_error(ac_same, am), multibody_p05=vd["multibody_p05"],
+                       multibody_p95=vd["multibody_p95"], same_speed_verdict=vd["verdict"],
+                       same_speed_distance=vd["distance"])
         rows.append(row)
     return rows
 
@@ -493,9 +575,12 @@ def _bump(ctx, circuit, zeta):
     return hist, cont
 
 
-def _bump_rows(hist, cont, mb_bump):
+def _bump_rows(hist, cont, mb_bump, ensemble=None):
     """Per-span bump-course rows; clearance = data ``hull_clearance_m`` minus the largest upward
-    mid-span displacement (V > 0 towards the hull in both models)."""
+    mid-span displacement (V > 0 towards the hull in both models).  ``multibody_window_*`` are
+    those of one member (the first usable); with ``ensemble`` the continuum's window peak and RMS
+    are judged against the ensemble band (``*_median``, ``*_p05``, ``*_p95``, ``*_verdict``
+    ``inside band`` / ``outside band``, ``*_distance`` to the nearer band edge, ``*_error_vs_median``)."""
     rows = []
     clearance = float(params.load_bump_course().hull_clearance_m)
     window = None
@@ -525,6 +610,17 @@ def _bump_rows(hist, cont, mb_bump):
             if "station_tension_min_n" in mb_bump:
                 row.update(multibody_tension_min_n=float(mb_bump["station_tension_min_n"][i]),
                            multibody_tension_max_n=float(mb_bump["station_tension_max_n"][i]))
+            if ensemble is not None:
+                from comparisons.studies.running import verdict
+                row["ensemble_members"] = int(ensemble["usable_members"])
+                for name, key, value in (("peak", "peak_m", row["continuum_window_peak_m"]),
+                                         ("rms", "rms_m", row["continuum_window_rms_m"])):
+                    vd = verdict(value, ensemble[str(s)][key])
+                    row.update({f"multibody_{name}_median_m": vd["multibody_median"],
+                                f"multibody_{name}_p05_m": vd["multibody_p05"],
+                                f"multibody_{name}_p95_m": vd["multibody_p95"],
+                                f"{name}_verdict": vd["verdict"], f"{name}_distance_m": vd["distance"],
+                                f"{name}_error_vs_median": vd["error_vs_median"]})
         rows.append(row)
     return rows
 
@@ -539,8 +635,14 @@ def _span3_peak(rows_b) -> dict:
     if r is None:
         return {"continuum": None, "multibody": None}
     mb = r.get("multibody_window_peak_m")
-    return {"continuum": float(r["continuum_peak_m"]), "multibody": None if mb is None else float(mb),
-            "continuum_same_window": r.get("continuum_window_peak_m")}
+    out = {"continuum": float(r["continuum_peak_m"]), "multibody": None if mb is None else float(mb),
+           "continuum_same_window": r.get("continuum_window_peak_m")}
+    if "multibody_peak_median_m" in r:
+        out.update(multibody=float(r["multibody_peak_median_m"]), multibody_single_member=float(mb),
+                   multibody_band_m=[float(r["multibody_peak_p05_m"]), float(r["multibody_peak_median_m"]),
+                                     float(r["multibody_peak_p95_m"])],
+                   members=int(r["ensemble_members"]), verdict=r["peak_verdict"], distance_m=float(r["peak_distance_m"]))
+    return out
 
 
 def _span3_energy_below(cont, mb_bump, split_hz) -> dict:
@@ -582,32 +684,47 @@ def run(ctx):
     except TrackvibError as exc:
         bump_missing = str(exc)
         notes.append(f"Bump course: {exc}.")
-    if run_missing is None and ctx.quick:
+    from comparisons.studies import running as running_study
+    n_members = running_study.report_members(ctx.quick)
+    ensemble = None
+    if run_missing is None and ctx.quick and running_study.REPORT_ENSEMBLE is None:
         run_missing = ("multibody running track skipped in --quick (minutes of simulation per speed); "
-                       "run the full report")
+                       "run the full report (or --quick --ensemble N)")
     if run_missing is None:
         cases = [{"kind": "polygonal", "span": s} for s in SPANS]
         cases += [{"kind": "polygonal", "speed_mph": v} for v in FIG9_MULTIBODY_SWEEP_MPH]
         if hist is not None:
             short = hist if BUMP_MULTIBODY_WINDOW_S is None else truncated_histories(hist, BUMP_MULTIBODY_WINDOW_S)
-            cases.append({"kind": "bump", "speed_mph": hist.speed_m_s / params.MPH,
-                          "time_s": short.time_s[::4].tolist(), "alpha_front_rad": short.alpha_front_rad[::4].tolist(),
-                          "alpha_rear_rad": short.alpha_rear_rad[::4].tolist(),
-                          "alpha_front_rate_rad_s": short.alpha_front_rate_rad_s[::4].tolist(),
-                          "alpha_rear_rate_rad_s": short.alpha_rear_rate_rad_s[::4].tolist(),
-                          "lead_in_s": float(params_running_settle())})
+            sub = SimpleHistories(short, 4)
+            cases += [dict(c, kind="bump-member") for c in running_study.bump_cases(
+                sub, float(sub.time_s[-1]), n_members, series_rate_hz=BUMP_MEMBER_SERIES_HZ, about="running")]
         out = running_results(cases, ctx.sweeper)
-        errs = [r["error"] for r in out if "error" in r]
+        errs = [r["error"] for r in out if "error" in r and r.get("kind") != "bump-member"]
         if errs:
             notes.append("Running track: " + "; ".join(sorted(set(errs))) + ".")
         running = [r for r in out if r.get("kind") == "polygonal"]
-        mb_bump = next((r for r in out if r.get("kind") == "bump"), None)
+        members = [r for r in out if r.get("kind") == "bump-member"]
+        if members:
+            try:
+                ensemble = running_study.ensemble_statistics(members, len(members))
+            except TrackvibError as exc:
+                notes.append(f"Bump-course ensemble: {exc}.")
+            else:
+                for f_ in ensemble["failed"]:
+                    notes.append(f"Bump-course ensemble member {f_['member']} failed: {f_['cause']}.")
+            mb_bump = member_as_bump(members) if ensemble is not None else None
     else:
         notes.append(f"Fig 9 / Fig 11 multibody: {run_missing}.")
     # ---------------------------------------------------------------- Fig 9
     v_mph, pr = _fig9(ctx, circuit, zeta)
-    rows9 = _fig9_rows(circuit, zeta, v_mph, pr, running)
-    rows_b = _bump_rows(hist, cont_b, mb_bump) if cont_b is not None else []
+    mb_damping = None
+    if running:
+        try:
+            mb_damping = running_damping()
+        except TrackvibError as exc:
+            notes.append(f"Running-track damping check: {exc}.")
+    rows9 = _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping)
+    rows_b = _bump_rows(hist, cont_b, mb_bump, ensemble) if cont_b is not None else []
 
     df8 = pd.DataFrame(rows8)
     df9 = pd.DataFrame(rows9)
@@ -618,14 +735,20 @@ def run(ctx):
                               "peak_error": r.get("peak_error", float("nan")),
                               "rms_error": r.get("rms_error", float("nan"))} for r in rows_b]
     findings = _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, hist, notes, ctx)
-    sweep = _fig9_sweep_rows(circuit, zeta, running)
+    sweep = _fig9_sweep_rows(circuit, zeta, running, mb_damping)
     if sweep:
         ds = pd.DataFrame(sweep)
         worst = ds.loc[ds["error"].abs().idxmax()]
+        inside = int((ds["verdict"] == "inside band").sum())
         findings += (f" Multibody speed sweep ({len(ds) // len(SPANS)} speeds, "
-                     f"{ds['speed_mph'].min():g}-{ds['speed_mph'].max():g} mph, table fig9_multibody_sweep): "
+                     f"{ds['speed_mph'].min():g}-{ds['speed_mph'].max():g} mph, table fig9_multibody_sweep; one run "
+                     f"per speed, dt {_running_time_step():g} s, {params_running_settle():g} s of settling discarded, "
+                     f"steady window >= {_running_window():g} s; not chaotic on flat ground, band +-"
+                     f"{100 * FIG9_RELATIVE_BAND:g} % of the largest span amplitude; continuum with the multibody's "
+                     f"zeta(omega) mode by mode): continuum inside the band at {inside} of {len(ds)} (speed, span) points; "
                      f"median |e| of the continuum at the same speed {100 * ds['error'].abs().median():.0f} %, "
-                     f"largest {100 * worst['error']:+.0f} % (span {int(worst['span'])} at {worst['speed_mph']:.2f} mph).")
+                     f"largest {100 * worst['error']:+.0f} % (span {int(worst['span'])} at {worst['speed_mph']:.2f} mph, "
+                     f"{worst['verdict']} by {100 * worst['distance_m']:.2f} cm).")
     figures = {"fig8": _figure_fig8(f, cont8, ml8, mb8), "fig9": _figure_fig9(v_mph, pr, running)}
     if cont_b is not None:
         figures["bump"] = _figure_bump(hist, cont_b, mb_bump)
@@ -656,10 +779,47 @@ def run(ctx):
             "bump_missing": bump_missing,
             "bump_duration_s": None if hist is None else float(hist.time_s[-1]),
             "bump_multibody_window_s": None if mb_bump is None else float(mb_bump["time_s"][-1]),
+            "bump_ensemble": ensemble,
+            "running_damping": None if mb_damping is None else {
+                "choice": "continuum given the multibody's zeta(omega): each continuum mode gets the damping ratio "
+                          "of the running-track mode nearest in frequency (Fig 9); physical dashpots cannot give "
+                          "5 % on every running-track mode",
+                "multibody_frequency_hz": mb_damping["frequency_hz"],
+                "multibody_damping_ratio": mb_damping["damping_ratio"]},
+            "running_threads": _thread_policy(ctx),
             "notes": notes,
         },
     }
     return StudyResult(KEY, TITLE, findings=findings, tables=tables, figures=figures, results=results)
+
+
+#: output sampling of the report's bump-course ensemble members (the running model's own rate)
+BUMP_MEMBER_SERIES_HZ = 400.0
+
+
+class SimpleHistories:
+    """Roadarm histories subsampled by ``every`` (the running track's prescribed input: Hermite
+    with the exact rates, so 250 Hz of a 1 kHz history suffices)."""
+
+    def __init__(self, hist, every=1):
+        self.speed_m_s = float(hist.speed_m_s)
+        for name in ("time_s", "alpha_front_rad", "alpha_rear_rad", "alpha_front_rate_rad_s", "alpha_rear_rate_rad_s"):
+            setattr(self, name, np.asarray(getattr(hist, name))[::every])
+
+
+def _thread_policy(ctx) -> dict:
+    from continuum.shared.sweep import thread_policy
+    return thread_policy(getattr(ctx, "sweeper", None))
+
+
+def _running_window() -> float:
+    from multibody import running as rn
+    return float(rn.load_running_parameters().window_min_s)
+
+
+def _running_time_step() -> float:
+    from multibody import running as rn
+    return float(rn.load_running_parameters().time_step_s)
 
 
 def params_running_settle() -> float:
@@ -723,7 +883,12 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
     if ok:
         p9 += ("; multibody running track at each span's resonance speed: "
                + ", ".join(f"span {s} {100 * d9.loc[s, 'multibody_peak']:.1f} cm at {d9.loc[s, 'multibody_at']:.2f} mph "
-                           f"(e {100 * d9.loc[s, 'peak_error']:+.0f} %, same-speed e {100 * d9.loc[s, 'same_speed_error']:+.0f} %)"
+                           f"(e {100 * d9.loc[s, 'peak_error']:+.0f} %, same-speed e {100 * d9.loc[s, 'same_speed_error']:+.0f} %: "
+                           f"continuum {100 * d9.loc[s, 'continuum_at_multibody_speed']:.2f} cm vs band "
+                           f"[{100 * d9.loc[s, 'multibody_p05']:.2f}, {100 * d9.loc[s, 'multibody_p95']:.2f}] cm, "
+                           f"{d9.loc[s, 'same_speed_verdict']}"
+                           + ("" if d9.loc[s, 'same_speed_verdict'] == "inside band"
+                              else f" by {100 * d9.loc[s, 'same_speed_distance']:.2f} cm") + ")"
                            for s in SPANS if np.isfinite(d9.loc[s, 'multibody_peak'])))
         if np.isfinite(d9.loc[3, "multibody_peak"]) and d9.loc[3, "multibody_peak"] > 5 * d9.loc[3, "continuum_at_multibody_speed"]:
             p9 += (f". Span 3 (between the two support rollers) responds in the multibody "
@@ -742,11 +907,22 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
         pb += (f"; smallest clearance to the hull {100 * db['continuum_min_clearance_m'].min():.1f} cm "
                f"(span {int(db['continuum_min_clearance_m'].idxmin())}, of a static "
                f"{100 * params.load_bump_course().hull_clearance_m:.0f} cm)")
-        if mb_bump is not None and "multibody_window_peak_m" in db:
-            pb += (f"; over {db.loc[3, 'window_s']:.0f} s of the course the multibody running track gives span 3 peak "
-                   f"{100 * db.loc[3, 'multibody_window_peak_m']:.1f} cm vs continuum "
-                   f"{100 * db.loc[3, 'continuum_window_peak_m']:.1f} cm (e {100 * db.loc[3, 'peak_error']:+.0f} %, "
-                   f"RMS e {100 * db.loc[3, 'rms_error']:+.0f} %), smallest clearance "
+        if mb_bump is not None and "multibody_peak_median_m" in db:
+            dt_run = _running_time_step()
+            pb += (f"; over {db.loc[3, 'window_s']:.0f} s of the course (after {params_running_settle():g} s of steady "
+                   f"running, discarded; dt {dt_run:g} s) the multibody running track is chaotic, so it is an "
+                   f"ensemble of {int(db.loc[3, 'ensemble_members'])} members (comparisons.studies.running.PERTURBATION): "
+                   + "; ".join(f"span {s_} peak continuum {100 * db.loc[s_, 'continuum_window_peak_m']:.1f} cm vs multibody "
+                               f"median {100 * db.loc[s_, 'multibody_peak_median_m']:.1f} cm "
+                               f"[5-95 % {100 * db.loc[s_, 'multibody_peak_p05_m']:.1f}, "
+                               f"{100 * db.loc[s_, 'multibody_peak_p95_m']:.1f}]: {db.loc[s_, 'peak_verdict']}"
+                               + ("" if db.loc[s_, 'peak_verdict'] == "inside band"
+                                  else f" by {100 * db.loc[s_, 'peak_distance_m']:.1f} cm")
+                               + f", RMS {100 * db.loc[s_, 'continuum_window_rms_m']:.2f} vs "
+                               f"{100 * db.loc[s_, 'multibody_rms_median_m']:.2f} cm "
+                               f"[{100 * db.loc[s_, 'multibody_rms_p05_m']:.2f}, {100 * db.loc[s_, 'multibody_rms_p95_m']:.2f}]: "
+                               f"{db.loc[s_, 'rms_verdict']}" for s_ in SPANS)
+                   + f"; smallest clearance (member {int(mb_bump.get('member', 0))}) "
                    f"{100 * db['multibody_min_clearance_m'].min():.1f} cm (span "
                    f"{int(db['multibody_min_clearance_m'].idxmin())}"
                    f"{'; negative: that span would strike the hull, which neither model contains' if db['multibody_min_clearance_m'].min() < 0 else ''})")

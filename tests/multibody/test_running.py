@@ -165,7 +165,38 @@ def test_convergence_study_change_on_halving():
                      "midspan_transverse_amplitude_m": amps[c["time_step_s"]], "mean_span_tension_n": 6e4,
                      "wall_time_s": 3.0, "simulated_s": 1.5} for c in cases]
 
-    df = R.convergence_study((2.0,), (5e-4, 1e-3, 2.5e-4), Stand())
+    from comparisons.studies.running import convergence_study
+    df = convergence_study((2.0,), (5e-4, 1e-3, 2.5e-4), Stand())
     assert df["time_step_s"].tolist() == [1e-3, 5e-4, 2.5e-4]
     np.testing.assert_allclose(df["change_on_halving"].iloc[:2], [0.002 / 0.098, 0.001 / 0.099])
     assert math.isnan(df["change_on_halving"].iloc[2]) and np.all(df["rtf"] == 2.0)
+
+
+def test_model_module_imports_no_comparisons():
+    """multibody/ is below comparisons/: the studies live in comparisons.studies.running."""
+    import pathlib
+    root = pathlib.Path(R.__file__).parent
+    for f in root.glob("*.py"):
+        for line in f.read_text().splitlines():
+            assert not line.strip().startswith(("import comparisons", "from comparisons")), (f.name, line)
+
+
+def test_damping_like_for_like_continuum_gets_the_running_zeta(static_track):
+    """Damping like for like (issue 14): the running track's physical dashpots give 5 % only on
+    each span's fundamental (measured zeta per damped eigenvalue below 30 Hz: 5.0-5.3 % there,
+    1-3 % on the other modes), so the continuum gets the multibody's zeta(omega) in the
+    running-track comparisons: each continuum mode the zeta of the nearest multibody mode."""
+    from comparisons.studies import forced
+    from continuum import forcing
+    dc = R.damping_check(static_track)
+    f = np.array(dc["frequency_hz"])
+    z = np.array(dc["damping_ratio"])
+    below = f < 30.0
+    assert below.sum() >= 15 and np.all(z[below] > 0.005) and np.all(z[below] < 0.2)
+    assert np.sum(np.abs(z[below] - 0.05) < 0.005) >= 5          # the five span fundamentals
+    assert np.sum(z[below] < 0.03) >= 8                            # the rest: not 5 %
+    model = forcing.model_for(load_circuit(), 8, 0.05)
+    zc = forced.matched_damping(model.frequencies_rad_s, dc)
+    fc = model.frequencies_rad_s / (2 * np.pi)
+    for fk, zk in zip(fc, zc):
+        assert zk == z[np.argmin(np.abs(f - fk))]
