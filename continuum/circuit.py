@@ -78,11 +78,16 @@ class SpanChain:
         r_i of the n - 1 wheels, m (wheel i between span i and span i+1).
     wheel_inertias_kg_m2 : tuple of float
         I_i of the wheels, kg m^2.
+    held_wheels : tuple of int
+        Wheels (1-based) whose rotation is prescribed (e.g. a driven sprocket): ``U_i(L_i) =
+        U_{i+1}(0) = 0`` replaces eqs (13)-(14) there; the limit of an infinite inertia.
+        Default none (the paper: every wheel free).
     """
 
     spans: tuple
     wheel_radii_m: tuple = ()
     wheel_inertias_kg_m2: tuple = ()
+    held_wheels: tuple = ()
 
     def __post_init__(self):
         if len(self.spans) < 1:
@@ -93,16 +98,19 @@ class SpanChain:
         for i, (r, inertia) in enumerate(zip(self.wheel_radii_m, self.wheel_inertias_kg_m2), 1):
             check_positive(f"wheel {i} radius_m", r, "m")
             check_positive(f"wheel {i} inertia_kg_m2", inertia, "kg m^2")
+        for h in self.held_wheels:
+            if not (isinstance(h, int) and 1 <= h <= n_w):
+                raise TrackvibError(f"held wheel must be a wheel number in [1, {n_w}], got {h!r}")
         ea = {s.ea_n for s in self.spans}
         if len(ea) != 1:
             raise TrackvibError("all spans of a chain must share one EA (paper sec 4.1 assumption 2)")
 
     @classmethod
-    def from_circuit(cls, params) -> "SpanChain":
-        """The circuit of a :class:`continuum.shared.params.CircuitParameters`."""
+    def from_circuit(cls, params, held_wheels: tuple = ()) -> "SpanChain":
+        """The circuit of a :class:`continuum.shared.params.CircuitParameters` (``held_wheels``: see the class)."""
         spans = tuple(SpanElement.from_track(params.track, params.static_tension_n, length, theta)
                       for length, theta in zip(params.span_lengths_m, params.span_inclinations_rad))
-        return cls(spans, tuple(params.wheel_radii_m), tuple(params.wheel_inertias_kg_m2))
+        return cls(spans, tuple(params.wheel_radii_m), tuple(params.wheel_inertias_kg_m2), tuple(held_wheels))
 
     @classmethod
     def from_test_span(cls, params, inclination_rad: float = 0.0) -> "SpanChain":
@@ -172,6 +180,10 @@ def chain_matrix(chain: SpanChain, omega_rad_s, stretching: str = "quasi-static"
         ci, cj = slice(4 * i, 4 * i + 4), slice(4 * i + 4, 4 * i + 8)
         r[..., base + 0, ci] = end_i[..., V, :]
         r[..., base + 1, cj] = start_j[..., V, :]
+        if i + 1 in chain.held_wheels:   # rotation prescribed: U_i(L_i) = 0, U_{i+1}(0) = 0
+            r[..., base + 2, ci] = end_i[..., U, :]
+            r[..., base + 3, cj] = start_j[..., U, :]
+            continue
         r[..., base + 2, ci] = end_i[..., U, :]
         r[..., base + 2, cj] = -start_j[..., U, :]
         wheel_term = (w * w * masses[i] / chain.ea_n)[..., None]
@@ -281,6 +293,15 @@ def _quasi_static_wheel_stiffness(chain: SpanChain, w):
     masses = chain.wheel_masses_kg
     diag = k[..., :-1] + k[..., 1:] - (w * w)[..., None] * masses
     off = -k[..., 1:-1]
+    if chain.held_wheels:   # a held wheel has no DOF: a decoupled positive unit (after scaling) entry
+        diag, off = diag.copy(), off.copy()
+        unit = chain.ea_n / min(s.length_m for s in chain.spans)
+        for h in chain.held_wheels:
+            diag[..., h - 1] = unit
+            if h - 2 >= 0:
+                off[..., h - 2] = 0.0
+            if h - 1 < off.shape[-1]:
+                off[..., h - 1] = 0.0
     return diag, off, p_fac
 
 
@@ -329,6 +350,7 @@ class _Subdivision:
         self.node_scale = []       # per node (s_u, s_v)
         self.node_mass = []        # per node: wheel mass I/r^2 (0 for interior nodes)
         self.node_is_wheel = []
+        self.held_nodes = []
         h_min = min(s.length_m for s in chain.spans)
         a = None
         for j, s in enumerate(chain.spans):
@@ -347,6 +369,8 @@ class _Subdivision:
                                        0.0, False)
                 elif j < chain.n_spans - 1:
                     b = self._add_node(None, chain.wheel_masses_kg[j], True)
+                    if j + 1 in chain.held_wheels:
+                        self.held_nodes.append(b)
                 else:
                     b = None
                 self.pieces.append((j, a, b))
@@ -375,7 +399,16 @@ class _Subdivision:
                 diag[b] += k[..., 2:, 2:] * np.outer(sc[b], sc[b])
             if a is not None and b is not None:
                 off[a] = k[..., :2, 2:] * np.outer(sc[a], sc[b])
+        held = set(self.held_nodes)
         for n, (wheel, mass) in enumerate(zip(self.node_is_wheel, self.node_mass)):
+            if n in held:  # rotation prescribed: u fixed as well
+                diag[n][..., 0, :] = 0.0
+                diag[n][..., :, 0] = 0.0
+                diag[n][..., 0, 0] = 1.0
+                if n > 0:
+                    off[n - 1][..., :, 0] = 0.0
+                if n < self.n_nodes - 1:
+                    off[n][..., 0, :] = 0.0
             if wheel:  # v fixed at the wheel: decouple it as a unit entry
                 diag[n][..., 0, 0] -= w * w * mass * sc[n, 0] ** 2
                 diag[n][..., 1, :] = 0.0

@@ -39,10 +39,13 @@ from .shared.errors import TrackvibError, check_int, check_positive, check_range
 from .shared.geometry import load_geometry
 from .shared.layout import LAYOUT
 from .timeresponse import second_derivative, simulate
+from .corrections import corrected_model, parse_corrections, roadarm_matrix
+from .modalcoupling import CoupledForcedModel, simulate_coupled
 
 __all__ = [
     # responses (this module)
     "harmonic_response", "mode_count_convergence", "polygonal_response", "roadarm_time_response",
+    "measured_input_response",
     # result records (continuum.responses)
     "HarmonicResponse", "PolygonalResponse", "RoadarmResponse",
     # inputs and maps (continuum.inputs)
@@ -63,7 +66,8 @@ __all__ = [
 def harmonic_response(params, frequency_hz, input: str = "front-roadwheel", direction: str = "longitudinal",
                       amplitude_m: float | None = None, modes: int = 8, damping: float | None = None,
                       damping_model: str = "viscous", static_correction: bool = True,
-                      residual_inertia: bool = True) -> HarmonicResponse:
+                      residual_inertia: bool = True, corrections=None, track_speed_m_s: float | None = None,
+                      realised=None, bending_stiffness_nm_per_rad: float | None = None) -> HarmonicResponse:
     """Steady-state response to a harmonic roadwheel displacement (paper sec 4.4.1, Fig 8).
 
     Parameters
@@ -83,10 +87,23 @@ def harmonic_response(params, frequency_hz, input: str = "front-roadwheel", dire
     damping_model : {"viscous", "hysteretic"}
     static_correction, residual_inertia : bool
         See :func:`build_forced_model`.
+    corrections : str or set, optional
+        Corrections of :mod:`continuum.corrections` (``"a,b"``); None = the paper's model.
+    track_speed_m_s : float, optional
+        Track speed relative to the hull for ``transport`` (None: at rest), m/s.
+    realised : continuum.corrections.RealisedCircuit, optional
+        For ``geometry`` and ``boundary``.
+    bending_stiffness_nm_per_rad : float, optional
+        k_t for ``bending`` (default the identified value).
     """
     b = harmonic_input_index(input, direction)
     amp = default_amplitude(amplitude_m)
-    model = model_for(params, modes, damping, static_correction, residual_inertia)
+    cs = parse_corrections(corrections)
+    if cs:
+        model = corrected_model(params, cs, modes, damping, track_speed_m_s, realised=realised,
+                                bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad).model
+    else:
+        model = model_for(params, modes, damping, static_correction, residual_inertia)
     h = model.frequency_response(frequency_hz, damping_model)[:, :, b] * amp
     v_mid, tension = split_outputs(h)
     return HarmonicResponse(np.atleast_1d(np.asarray(frequency_hz, float)), v_mid, tension,
@@ -134,12 +151,15 @@ def mode_count_convergence(params, frequency_hz, mode_counts=(1, 2, 3, 4, 5, 6, 
 
 def polygonal_response(params, speed_m_s, modes: int = 8, damping: float | None = None,
                        sites: PolygonalSites | None = None, pitch_band_fraction: float = 0.02,
-                       band_samples: int = 21) -> PolygonalResponse:
+                       band_samples: int = 21, corrections=None, realised=None,
+                       bending_stiffness_nm_per_rad: float | None = None) -> PolygonalResponse:
     """Mid-span amplitude of every span under polygonal action at each vehicle speed.
 
     The polygonal sites are driven at ``Omega = 2 pi V / L_pitch`` with (A11) amplitudes and the
     fractional-pitch phases; the pitch-length band recomputes all three for
     ``band_samples`` pitch lengths in ``(1 +- pitch_band_fraction) L_pitch``.
+    ``corrections`` (:mod:`continuum.corrections`): ``transport`` uses each speed as the track
+    speed; ``roller-sites`` adds the support-roller inputs.
     """
     v = np.atleast_1d(np.asarray(speed_m_s, dtype=float))
     if np.any(~np.isfinite(v)) or np.any(v <= 0):
@@ -147,8 +167,12 @@ def polygonal_response(params, speed_m_s, modes: int = 8, damping: float | None 
     band = check_range("pitch band fraction", pitch_band_fraction, 0.0, 0.5)
     n_band = check_int("band samples", band_samples, 2)
     sites = polygonal_sites_from_geometry() if sites is None else sites
-    model = model_for(params, modes, damping)
     p0 = sites.pitch_length_m
+    cs = parse_corrections(corrections)
+    if cs:
+        return _corrected_polygonal(params, v, modes, damping, sites, band, n_band, cs, realised,
+                                    bending_stiffness_nm_per_rad)
+    model = model_for(params, modes, damping)
 
     def amplitudes(pitch):
         f = v / pitch
@@ -160,10 +184,26 @@ def polygonal_response(params, speed_m_s, modes: int = 8, damping: float | None 
     return PolygonalResponse(v, v / p0, nominal, env.min(axis=0), env.max(axis=0), p0, band, model.mode_count)
 
 
+def _corrected_polygonal(params, v, modes, damping, sites, band, n_band, cs, realised, kt):
+    """:func:`polygonal_response` with corrections (one model per speed under ``transport``)."""
+    cm = corrected_model(params, cs, modes, damping, None, realised=realised, bending_stiffness_nm_per_rad=kt)
+    p0 = sites.pitch_length_m
+    pitches = np.linspace((1 - band) * p0, (1 + band) * p0, n_band)
+    nominal = np.empty((len(v), N_SPANS), dtype=complex)
+    env = np.empty((n_band, len(v), N_SPANS))
+    models = [cm.model_at(vk) for vk in v] if "transport" in cs else [cm.model] * len(v)
+    for k, (vk, model) in enumerate(zip(v, models)):
+        nominal[k] = split_outputs(model.harmonic_amplitudes(vk / p0, cm.polygonal_phasors(sites, p0)))[0][0]
+        for j, p in enumerate(pitches):
+            env[j, k] = np.abs(split_outputs(model.harmonic_amplitudes(vk / p, cm.polygonal_phasors(sites, p)))[0][0])
+    return PolygonalResponse(v, v / p0, nominal, env.min(axis=0), env.max(axis=0), p0, band, cm.model.mode_count)
+
+
 def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed_m_s=None,
                           alpha_front_accel_rad_s2=None, alpha_rear_accel_rad_s2=None, modes: int = 8,
                           damping: float | None = None, geometry=None, model: ModalForcedModel | None = None,
-                          sites: PolygonalSites | None = None) -> RoadarmResponse:
+                          sites: PolygonalSites | None = None, corrections=None, realised=None,
+                          bending_stiffness_nm_per_rad: float | None = None) -> RoadarmResponse:
     """Response of the N-mode model to roadarm histories alpha_1(t), alpha_5(t) (eqs 17-18) with
     the polygonal action of the vehicle speed superposed (eqs 19-23).
 
@@ -189,7 +229,9 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
     geometry : TrackGeometry, optional
         For k_u, k_v and the polygonal sites (default :func:`continuum.shared.geometry.load_geometry`).
     model : ModalForcedModel, optional
-        Prebuilt model (skips the mode computation).
+        Prebuilt model (skips the mode computation; not with ``corrections``).
+    corrections, realised, bending_stiffness_nm_per_rad
+        As :func:`harmonic_response`; ``transport`` takes ``speed_m_s`` as the track speed.
     """
     t = np.asarray(time_s, dtype=float)
     if t.ndim != 1 or t.size < 2:
@@ -201,9 +243,17 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
     if af.shape != t.shape or ar.shape != t.shape or not np.isfinite(af.sum() + ar.sum()):
         raise TrackvibError("roadarm angles must be finite arrays with one value per time sample (in rad)")
     a = np.vstack([af, ar])
+    cs = parse_corrections(corrections)
+    cm = None
+    if cs:
+        if model is not None:
+            raise TrackvibError("roadarm_time_response: pass either a prebuilt model or corrections, not both")
+        cm = corrected_model(params, cs, modes, damping, speed_m_s, geometry, realised, bending_stiffness_nm_per_rad)
+        model = cm.model
     model = model_for(params, modes, damping) if model is None else model
     geometry = load_geometry() if geometry is None else geometry
-    g = roadarm_matrix_from_geometry(geometry)
+    g = roadarm_matrix_from_geometry(geometry) if cm is None else cm.pad_inputs(roadarm_matrix(cs, geometry,
+                                                                                               realised))
     aa = None
     if model.has_acceleration_term:
         if alpha_front_accel_rad_s2 is not None and alpha_rear_accel_rad_s2 is not None:
@@ -222,9 +272,59 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
         sites = polygonal_sites_from_geometry(geometry) if sites is None else sites
         omega = polygonal_frequency_rad_s(v, sites.pitch_length_m)
         f_poly = float(omega / (2 * np.pi))
-        y_poly = model.harmonic_amplitudes(f_poly, polygonal_phasors(sites))[0]     # (n_outputs,)
+        q_poly = polygonal_phasors(sites) if cm is None else cm.polygonal_phasors(sites)
+        y_poly = model.harmonic_amplitudes(f_poly, q_poly)[0]     # (n_outputs,)
         harmonic = (y_poly * np.exp(1j * omega * t[0]), omega)   # simulate counts time from t[0]
-    r = simulate(model, h, a, accelerations_m_s2=aa, input_matrix=g, steady_harmonic=harmonic)
+    run = simulate_coupled if isinstance(model, CoupledForcedModel) else simulate
+    r = run(model, h, a, accelerations_m_s2=aa, input_matrix=g, steady_harmonic=harmonic)
     v_mid, tension = split_outputs(r.outputs, axis=0)
     return RoadarmResponse(t, a[0], a[1], v_mid, tension,
                            None if speed_m_s is None else float(speed_m_s), f_poly, model.mode_count)
+
+
+def measured_input_response(params, time_s, boundary_m, modes: int = 8, damping: float | None = None,
+                            corrections=None, track_speed_m_s: float | None = None, realised=None,
+                            boundary_accel_m_s2=None, bending_stiffness_nm_per_rad: float | None = None
+                            ) -> RoadarmResponse:
+    """Response to given boundary motion at every site (the ``measured-input`` correction).
+
+    Instead of the kinematic input model of eqs (17)-(23), the six boundary inputs of
+    :data:`INPUTS` (and, under ``roller-sites``, the two roller inputs after them) are prescribed
+    directly, e.g. the multibody's measured transverse and longitudinal pin-path motion where
+    each span leaves a wheel.
+
+    Parameters
+    ----------
+    time_s : array (T,)
+        Uniform sample times, s.
+    boundary_m : array (n_inputs, T)
+        Boundary displacements q(t), rows as the model's ``input_names``, m.
+    boundary_accel_m_s2 : array (n_inputs, T), optional
+        q''(t) for the mode-acceleration term (default: differentiated).
+    corrections, track_speed_m_s, realised, bending_stiffness_nm_per_rad
+        Further corrections of the response model (``measured-input`` itself is implied).
+
+    Returns
+    -------
+    RoadarmResponse
+        With the roadarm fields NaN (not used).
+    """
+    t = np.asarray(time_s, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise TrackvibError("time_s must be a 1-D array of at least 2 samples (in s)")
+    h = float(t[1] - t[0])
+    if h <= 0 or np.ptp(np.diff(t)) > 1e-6 * h:
+        raise TrackvibError("time_s must be uniformly increasing (in s)")
+    cs = parse_corrections(corrections) - {"measured-input"}
+    model = corrected_model(params, cs, modes, damping, track_speed_m_s, realised=realised,
+                            bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad).model if cs else \
+        model_for(params, modes, damping)
+    q = np.asarray(boundary_m, dtype=float)
+    if q.shape != (len(model.input_names), t.size) or not np.isfinite(q.sum()):
+        raise TrackvibError(f"measured boundary motion must be finite with shape ({len(model.input_names)}, "
+                            f"{t.size}) (rows: {', '.join(model.input_names)}; in m), got {q.shape}")
+    run = simulate_coupled if isinstance(model, CoupledForcedModel) else simulate
+    r = run(model, h, q, accelerations_m_s2=boundary_accel_m_s2)
+    v_mid, tension = split_outputs(r.outputs, axis=0)
+    nan = np.full(t.shape, np.nan)
+    return RoadarmResponse(t, nan, nan, v_mid, tension, None, None, model.mode_count)

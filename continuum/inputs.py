@@ -290,3 +290,62 @@ def check_speed_range(vmin_mph, vmax_mph, points) -> np.ndarray:
         raise TrackvibError(f"vmin-mph must be < vmax-mph (0 < vmin-mph < vmax-mph), got {lo:g} >= {hi:g}")
     n = check_int("points", points, 2)
     return np.linspace(lo, hi, n)
+
+
+# ----------------------------------------------------------------------------- support-roller sites
+def roller_kink_amplitude(kink_rad, pitch_length_m):
+    """Amplitude of the chain-height change over a support roller, m.
+
+    Links resting on a roller alternate pin-on-top and link-on-top; with the run kinked by
+    ``kappa`` over the roller the pin path rises and falls by ``(L_p / 2) tan(kappa / 2)`` peak to
+    peak once per pitch passed, taken here as a harmonic of amplitude ``(L_p / 4) tan(kappa / 2)``
+    at the pitch-passing frequency (23) (as (A11) is for the wrapped wheels).  0 for a straight run.
+    """
+    k = np.asarray(kink_rad, dtype=float)
+    if np.any(~np.isfinite(k)) or np.any(k < 0) or np.any(k >= np.pi):
+        raise TrackvibError(f"roller kink must lie in [0, pi) (in rad), got {kink_rad!r}")
+    return check_positive("pitch length", pitch_length_m, "m") / 4.0 * np.tan(k / 2.0)
+
+
+@dataclass(frozen=True)
+class RollerSites:
+    """Polygonal action at the support rollers (``LAYOUT.rollers`` order).
+
+    Attributes
+    ----------
+    kink_rad : tuple of float
+        Static kink (wrap angle) of the run over each roller, rad.
+    distance_m : tuple of float
+        Track length along the circuit from the front-roadwheel site to the point where the run
+        meets each roller (end of the arriving span), m.
+    pitch_length_m : float
+    """
+
+    kink_rad: tuple
+    distance_m: tuple
+    pitch_length_m: float
+
+    @property
+    def names(self) -> tuple:
+        """Input names of the roller sites (appended after :data:`INPUTS`)."""
+        return tuple(f"{r}_transverse_m" for r in LAYOUT.rollers)
+
+    def phasors(self, pitch_length_m=None) -> np.ndarray:
+        """Complex amplitudes ``k_r e^{i 2 pi frac(n_r)}`` of the roller inputs, m."""
+        p = self.pitch_length_m if pitch_length_m is None else pitch_length_m
+        n = np.asarray(self.distance_m) / p
+        return roller_kink_amplitude(np.asarray(self.kink_rad), p) * np.exp(2j * np.pi * (n - np.floor(n)))
+
+
+def roller_sites_from_geometry(geometry=None, kink_rad=None) -> RollerSites:
+    """Roller sites of the track geometry: kinks = the rollers' wrap angles (or ``kink_rad``),
+    distances from the segment lengths (spans and wrap arcs in loop order)."""
+    geometry = _geometry(geometry)
+    seg = np.asarray(geometry.segment_lengths_m)
+    distances = []
+    for roller in LAYOUT.rollers:
+        k = geometry.wheel_names.index(roller)          # loop index; segment 2k - 1 is span k's
+        distances.append(float(seg[:2 * k - 1].sum()))
+    kinks = tuple(geometry.wrap_angles_rad[geometry.wheel_names.index(r)] for r in LAYOUT.rollers) \
+        if kink_rad is None else tuple(float(x) for x in kink_rad)
+    return RollerSites(kinks, tuple(distances), geometry.pitch_length_m)

@@ -229,3 +229,32 @@ def inertia_residual_lifting(params, lifting: Lifting) -> Lifting:
     zeros = np.zeros((n, N_SPANS))
     return static_solution(params, zeros, zeros, np.zeros(n), np.zeros(n), load_poly=rho * lifting.v_poly,
                            wheel_force=wheel_mass * lifting.wheel_displacement, kind="inertia-residual")
+
+
+def concatenate_liftings(first: Lifting, second: Lifting) -> Lifting:
+    """One lifting holding the inputs of ``first`` then those of ``second`` (same circuit)."""
+    deg = max(first.v_poly.shape[2], second.v_poly.shape[2])
+
+    def pad(p):
+        return np.pad(p, ((0, 0), (0, 0), (0, deg - p.shape[2])))
+    return Lifting(first.kind, first.span_lengths_m, first.curvature_per_m,
+                   np.concatenate([pad(first.v_poly), pad(second.v_poly)]),
+                   np.concatenate([first.u_start, second.u_start]), np.concatenate([first.u_end, second.u_end]),
+                   np.concatenate([first.strain, second.strain]))
+
+
+def wheel_transverse_lifting(params, wheels) -> Lifting:
+    """Static response to a unit transverse displacement at each of ``wheels`` (loop-wheel names).
+
+    A wheel between span i and span i+1 prescribes ``V_i(L_i) = V_{i+1}(0)`` (as the idler and
+    sprocket inputs do); used for the support-roller sites of the ``roller-sites`` correction.
+    """
+    from .shared.layout import LAYOUT
+    n = len(wheels)
+    v_start = np.zeros((n, N_SPANS))
+    v_end = np.zeros((n, N_SPANS))
+    for b, wheel in enumerate(wheels):
+        arriving, leaving = LAYOUT.spans_over(wheel)
+        v_end[b, arriving - 1] = 1.0
+        v_start[b, leaving - 1] = 1.0
+    return static_solution(params, v_start, v_end, np.zeros(n), np.zeros(n))

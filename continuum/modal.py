@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .inputs import INPUTS, N_INPUTS, N_SPANS, output_names
-from .lifting import Lifting, inertia_residual_lifting, interpolation_lifting, static_lifting
+from .lifting import Lifting, concatenate_liftings, inertia_residual_lifting, interpolation_lifting, static_lifting
 from .modes import circuit_modes
 from .shared.errors import TrackvibError, check_choice, check_int, check_range
 
@@ -105,7 +105,7 @@ class ModalBasis:
         """
         if lifting.kind == "static":
             # P0 int psi' Phi' = int psi EA K eps (parabola) -> combined product is EA eps (u5 - u0)(psi) = 0
-            return np.zeros((self.count, N_INPUTS))
+            return np.zeros((self.count, lifting.strain.shape[0]))
         return self.ea_n * np.einsum("ji,bi,i->jb", self.strain, lifting.strain, self.span_lengths_m)
 
     def mass_matrix(self) -> np.ndarray:
@@ -297,7 +297,8 @@ class ModalForcedModel:
 
 
 def build_forced_model(basis: ModalBasis, params, damping_ratio: float | None = None,
-                       static_correction: bool = True, residual_inertia: bool = True) -> ModalForcedModel:
+                       static_correction: bool = True, residual_inertia: bool = True,
+                       extra_inputs: tuple | None = None) -> ModalForcedModel:
     """Assemble the modal forced-response model from a modal basis and the circuit parameters.
 
     Parameters
@@ -312,11 +313,21 @@ def build_forced_model(basis: ModalBasis, params, damping_ratio: float | None = 
     residual_inertia : bool
         With the static correction, also the second mode-acceleration term ``R q''``
         (quasi-static stretching only).
+    extra_inputs : (Lifting, tuple of str), optional
+        Static lifting of further boundary inputs and their names, appended after :data:`INPUTS`
+        (e.g. the support-roller transverse inputs of :func:`continuum.lifting.roller_lifting`);
+        static correction only.
     """
     zeta = check_damping(params.modal_damping_ratio if damping_ratio is None else damping_ratio)
     if not static_correction and basis.stretching != "quasi-static":
         raise TrackvibError("the uncorrected App. A form (static_correction=False) needs quasi-static stretching")
     lifting = static_lifting(params) if static_correction else interpolation_lifting(params)
+    names = INPUTS
+    if extra_inputs is not None:
+        if not static_correction:
+            raise TrackvibError("extra boundary inputs need the static correction")
+        lifting = concatenate_liftings(lifting, extra_inputs[0])
+        names = INPUTS + tuple(extra_inputs[1])
     g = basis.mass_products(lifting)
     p = basis.stiffness_products(lifting)
     ea = params.track.ea_n
@@ -328,7 +339,7 @@ def build_forced_model(basis: ModalBasis, params, damping_ratio: float | None = 
         c_res = np.vstack([res.midspan_transverse().T, ea * res.strain.T])             # (n_outputs, n_inputs)
         acc = -(c_res - c_modal @ (g / basis.frequencies_rad_s[:, None] ** 2))
     return ModalForcedModel(np.asarray(basis.frequencies_rad_s, float), zeta, g, p, c_static, c_modal,
-                            bool(static_correction), acc)
+                            bool(static_correction), acc, names)
 
 
 def check_damping(value) -> float:

@@ -247,7 +247,7 @@ def chain_modes(chain: SpanChain, fmax_hz: float, stretching: str = "quasi-stati
 
 
 def circuit_modes(params, fmax_hz: float = 20.0, stretching: str = "quasi-static", certify: bool = True,
-                  n_points: int = 51) -> CircuitModes:
+                  n_points: int = 51, held_wheels: tuple = ()) -> CircuitModes:
     """Every natural mode of the track circuit below ``fmax_hz`` (paper sec 4.2, Fig 7).
 
     Parameters
@@ -263,8 +263,12 @@ def circuit_modes(params, fmax_hz: float = 20.0, stretching: str = "quasi-static
         TrackvibError when completeness cannot be certified.
     n_points : int
         Uniform sample points per span for the sampled shapes and the normalisation.
+    held_wheels : tuple of int
+        Wheels with prescribed rotation (e.g. ``(4,)``: the driven sprocket); not certified by the
+        Ritz model (``certify`` is ignored for them).
     """
-    return chain_modes(SpanChain.from_circuit(params), fmax_hz, stretching, "circuit", certify, n_points)
+    chain = SpanChain.from_circuit(params, held_wheels)
+    return chain_modes(chain, fmax_hz, stretching, "circuit", certify and not chain.held_wheels, n_points)
 
 
 def test_span_modes(span_params, fmax_hz: float = 150.0, stretching: str = "quasi-static",

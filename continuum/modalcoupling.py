@@ -1,0 +1,313 @@
+"""Moving and bending span in the modes of the stationary model: gyroscopic, centripetal and bending terms.
+
+Two corrections of the paper's span element (eqs 1-2) that are small and smooth enough to enter
+as coupling matrices in the modal coordinates of the stationary quasi-static model
+(:mod:`continuum.modal`) instead of a new span element:
+
+* *transport* (axially moving span).  The track material moves through the fixed spans with the
+  track speed V relative to the hull.  For the transverse motion of a string moving with axial
+  velocity c (Wickert & Mote 1990) the inertia is ``rho (V_tt + 2 c V_tS + c^2 V_SS)``; with
+  V = 0 at the wheels the Galerkin projection on the mass-normalised modes psi_j adds
+
+      gyroscopic matrix      G_ij = 2 rho c int psi_i psi_j'      (skew-symmetric)
+      centripetal stiffness  K_ij = -rho c^2 int psi_i' psi_j'
+
+  summed over the spans.  A single taut span then tends, as modes are added, to the moving-string
+  closed form ``w_n = n pi c_t / L (1 - c^2 / c_t^2)``.  Forward driving moves the upper run from
+  the sprocket to the idler, i.e. towards -S on every span of the circuit: ``c = -V``.
+  Longitudinal transport terms are left out (the longitudinal wave speed is 290 m/s against
+  V < 5 m/s: relative effect < 3e-4).
+* *bending* (beam-string).  The bushing bending stiffness k_t of a chain of pitch L_p acts as a
+  distributed bending stiffness ``EI = k_t L_p`` (N m^2): ``+ EI V_SSSS`` in eq (2), pinned at the
+  wheels (V = 0 and no moment: the natural condition of the weak form), giving
+  ``K_ij = EI int psi_i'' psi_j''``.  A pinned taut span with string modes is exact here:
+  ``f_n = (n / 2L) sqrt((P0 + EI (n pi / L)^2) / rho)``.
+
+The boundary lifting Phi (:mod:`continuum.lifting`) enters through the same operators:
+stiffness-type input terms ``K(psi_i, Phi)`` and a velocity-type term ``G(psi_i, Phi) q'``.
+
+Derivatives of the modes are taken spectrally from their values at the Gauss nodes of
+:class:`continuum.modal.ModalBasis` (Legendre interpolation, exact for the polynomial liftings and
+spectrally accurate for the modes).
+
+The coupled model (:class:`CoupledForcedModel`) keeps the outputs of :class:`ModalForcedModel`;
+its frequency response solves one N x N complex system per frequency, its time response
+diagonalises the first-order system and steps every complex mode exactly for a first-order hold
+(:func:`scipy.signal.lfilter`), without differentiating the input.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.signal
+
+from .inputs import N_SPANS
+from .modal import ModalBasis, ModalForcedModel
+from .shared.errors import TrackvibError, check_finite, check_nonnegative
+
+
+# ----------------------------------------------------------------------------- derivatives
+def legendre_derivative_matrices(n_points: int, length_m: float):
+    """First and second derivative matrices at the ``n_points`` Gauss-Legendre nodes on [0, L].
+
+    ``f' = D1 @ f`` for f sampled at the nodes (exact for polynomials of degree < n_points).
+    """
+    x, w = np.polynomial.legendre.leggauss(n_points)
+    v = np.polynomial.legendre.legvander(x, n_points - 1)               # (q, k)
+    proj = ((2 * np.arange(n_points) + 1) / 2)[:, None] * (v * w[:, None]).T   # coefficients = proj @ f
+    eye = np.eye(n_points)
+    d1 = np.polynomial.legendre.legval(x, np.polynomial.legendre.legder(eye, 1, axis=0)).T
+    d2 = np.polynomial.legendre.legval(x, np.polynomial.legendre.legder(eye, 2, axis=0)).T
+    scale = 2.0 / length_m
+    return scale * d1 @ proj, scale**2 * d2 @ proj
+
+
+def _span_derivatives(values, lengths_m):
+    """d/dS and d2/dS2 of fields at the Gauss nodes, values shape (n, n_spans, q)."""
+    d1 = np.empty_like(values)
+    d2 = np.empty_like(values)
+    for i, length in enumerate(lengths_m):
+        a, b = legendre_derivative_matrices(values.shape[-1], float(length))
+        d1[:, i] = values[:, i] @ a.T
+        d2[:, i] = values[:, i] @ b.T
+    return d1, d2
+
+
+# ----------------------------------------------------------------------------- coupling matrices
+def transport_matrices(density_kg_per_m, axial_speed_m_s, shapes, slopes, weights):
+    """Gyroscopic and centripetal matrices of an axially moving string in given mode shapes.
+
+    Parameters
+    ----------
+    density_kg_per_m : float
+        rho, kg/m.
+    axial_speed_m_s : float
+        Material velocity c along +S, m/s.
+    shapes, slopes : ndarray (N, n_spans, q)
+        psi_j and psi_j' at the quadrature nodes (m and 1 per unit modal amplitude).
+    weights : ndarray (n_spans, q)
+        Quadrature weights, m.
+
+    Returns
+    -------
+    (gyroscopic (N, N) in kg/s per unit, centripetal stiffness (N, N) in N/m per unit)
+    """
+    rho, c = float(density_kg_per_m), float(axial_speed_m_s)
+    gyro = 2 * rho * c * np.einsum("iSq,jSq,Sq->ij", shapes, slopes, weights)
+    stiff = -rho * c * c * np.einsum("iSq,jSq,Sq->ij", slopes, slopes, weights)
+    return gyro, stiff
+
+
+def bending_matrix(ei_n_m2, curvatures, weights, other=None):
+    """``EI int psi_i'' phi_j''`` summed over spans, shape (N, M) (N m^2 per m^2 per unit)."""
+    other = curvatures if other is None else other
+    return float(ei_n_m2) * np.einsum("iSq,jSq,Sq->ij", curvatures, other, weights)
+
+
+def bending_stiffness_ei(bending_stiffness_nm_per_rad, pitch_length_m) -> float:
+    """Distributed bending stiffness of a chain of rigid pitches with rotational bushings: EI = k_t L_p (N m^2)."""
+    return check_nonnegative("bending stiffness k_t", bending_stiffness_nm_per_rad, "N m/rad") * \
+        check_nonnegative("pitch length", pitch_length_m, "m")
+
+
+@dataclass(frozen=True)
+class ModalCoupling:
+    """Coupling terms added to the modal equations of a :class:`ModalForcedModel`.
+
+    ``b'' + (2 zeta W + gyroscopic) b' + (W^2 + stiffness) b
+    = -G q'' - (P + input_stiffness) q - input_velocity q'``.
+    """
+
+    gyroscopic: np.ndarray
+    stiffness: np.ndarray
+    input_stiffness: np.ndarray
+    input_velocity: np.ndarray
+
+    @property
+    def is_zero(self) -> bool:
+        return not (np.any(self.gyroscopic) or np.any(self.stiffness) or np.any(self.input_stiffness)
+                    or np.any(self.input_velocity))
+
+
+@dataclass(frozen=True)
+class CouplingParts:
+    """The coupling operators per unit speed (transport) and at the given EI (bending), so that
+    :meth:`at` gives the :class:`ModalCoupling` of any track speed without re-projecting."""
+
+    gyroscopic_per_speed: np.ndarray
+    centripetal_per_speed_sq: np.ndarray
+    bending: np.ndarray
+    input_gyroscopic_per_speed: np.ndarray
+    input_centripetal_per_speed_sq: np.ndarray
+    input_bending: np.ndarray
+
+    def at(self, axial_speed_m_s: float = 0.0) -> ModalCoupling:
+        """Coupling terms at material velocity ``c`` along +S (m/s)."""
+        c = check_finite("axial speed", axial_speed_m_s, "m/s")
+        return ModalCoupling(c * self.gyroscopic_per_speed, c * c * self.centripetal_per_speed_sq + self.bending,
+                             c * c * self.input_centripetal_per_speed_sq + self.input_bending,
+                             c * self.input_gyroscopic_per_speed)
+
+
+def coupling_parts(basis: ModalBasis, lifting, ei_n_m2: float = 0.0) -> CouplingParts:
+    """Project the transport (per unit speed) and bending (at ``ei_n_m2``, N m^2) operators on a
+    circuit modal basis and its lifting (see the module docstring)."""
+    ei = check_nonnegative("EI", ei_n_m2, "N m^2")
+    s, w, lengths = basis.quadrature_s_m, basis.quadrature_w_m, basis.span_lengths_m
+    psi = basis.transverse_at_nodes
+    phi = np.stack([lifting.transverse(i + 1, s[i]) for i in range(N_SPANS)], axis=1)   # (n_in, n_spans, q)
+    dpsi, ddpsi = _span_derivatives(psi, lengths)
+    dphi, ddphi = _span_derivatives(phi, lengths)
+    rho = basis.density_kg_per_m
+    gyro, cent = transport_matrices(rho, 1.0, psi, dpsi, w)
+    gyro_in, cent_in = _transport_inputs(rho, 1.0, psi, dpsi, dphi, w)
+    return CouplingParts(gyro, cent, bending_matrix(ei, ddpsi, w), gyro_in, cent_in,
+                         bending_matrix(ei, ddpsi, w, ddphi))
+
+
+def modal_coupling(basis: ModalBasis, lifting, axial_speed_m_s: float = 0.0, ei_n_m2: float = 0.0) -> ModalCoupling:
+    """Transport and bending terms of a circuit modal basis and its lifting (see the module docstring)."""
+    return coupling_parts(basis, lifting, ei_n_m2).at(axial_speed_m_s)
+
+
+def _transport_inputs(rho, c, psi, dpsi, dphi, w):
+    gyro = 2 * rho * c * np.einsum("iSq,bSq,Sq->ib", psi, dphi, w)
+    cent = -rho * c * c * np.einsum("iSq,bSq,Sq->ib", dpsi, dphi, w)
+    return gyro, cent
+
+
+# ----------------------------------------------------------------------------- coupled model
+@dataclass(frozen=True)
+class CoupledForcedModel:
+    """A :class:`ModalForcedModel` with the :class:`ModalCoupling` terms (viscous modal damping).
+
+    Same inputs and outputs; :meth:`frequency_response` and :meth:`harmonic_amplitudes` as the
+    base model (``damping_model`` viscous only), :func:`simulate_coupled` for the time response.
+    """
+
+    base: ModalForcedModel
+    coupling: ModalCoupling
+
+    @property
+    def frequencies_rad_s(self):
+        return self.base.frequencies_rad_s
+
+    @property
+    def mode_count(self) -> int:
+        return self.base.mode_count
+
+    @property
+    def input_names(self):
+        return self.base.input_names
+
+    @property
+    def output_names(self):
+        return self.base.output_names
+
+    @property
+    def has_acceleration_term(self) -> bool:
+        return self.base.has_acceleration_term
+
+    def damping_matrix(self) -> np.ndarray:
+        w = self.base.frequencies_rad_s
+        return np.diag(2 * self.base.damping_ratio * w) + self.coupling.gyroscopic
+
+    def stiffness_matrix(self) -> np.ndarray:
+        return np.diag(self.base.frequencies_rad_s ** 2) + self.coupling.stiffness
+
+    def complex_eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of the first-order system (rad/s), sorted by |Im|; undamped: ``+-i w``."""
+        lam = np.linalg.eigvals(self.state_matrix())
+        return lam[np.argsort(np.abs(lam.imag))]
+
+    def natural_frequencies_hz(self) -> np.ndarray:
+        """Distinct positive damped natural frequencies |Im lambda| / 2 pi, ascending (Hz)."""
+        lam = self.complex_eigenvalues()
+        return np.sort(lam.imag[lam.imag > 0]) / (2 * np.pi)
+
+    def state_matrix(self) -> np.ndarray:
+        n = self.mode_count
+        a = np.zeros((2 * n, 2 * n))
+        a[:n, n:] = np.eye(n)
+        a[n:, :n] = -self.stiffness_matrix()
+        a[n:, n:] = -self.damping_matrix()
+        return a
+
+    def frequency_response(self, frequency_hz, damping_model: str = "viscous",
+                           acceleration_term: bool = True) -> np.ndarray:
+        """Complex FRF ``H[f, output, input]`` (output units per m of input)."""
+        if damping_model != "viscous":
+            raise TrackvibError("the coupled (transport / bending) model has viscous modal damping only")
+        m, cp = self.base, self.coupling
+        w = 2 * np.pi * np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+        k, c = self.stiffness_matrix(), self.damping_matrix()
+        dyn = k[None] - (w**2)[:, None, None] * np.eye(self.mode_count)[None] + 1j * w[:, None, None] * c[None]
+        rhs = (w**2)[:, None, None] * m.inertia_participation[None] - (m.stiffness_participation
+                                                                        + cp.input_stiffness)[None] \
+            - 1j * w[:, None, None] * cp.input_velocity[None]
+        b = np.linalg.solve(dyn, rhs)
+        h = m.static_output[None] + np.einsum("on,fnb->fob", m.modal_output, b)
+        if acceleration_term and m.has_acceleration_term:
+            h = h - (w**2)[:, None, None] * m.acceleration_output[None]
+        return h
+
+    def harmonic_amplitudes(self, frequency_hz, input_phasor, damping_model="viscous") -> np.ndarray:
+        h = self.frequency_response(frequency_hz, damping_model)
+        q = np.asarray(input_phasor, dtype=complex)
+        return h @ q if q.ndim == 1 else np.einsum("fob,fb->fo", h, q)
+
+
+def couple(model: ModalForcedModel, coupling: ModalCoupling):
+    """The coupled model, or ``model`` itself when every coupling term is zero (bit-identical default)."""
+    return model if coupling.is_zero else CoupledForcedModel(model, coupling)
+
+
+def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, input_matrix=None,
+                     accelerations_m_s2=None, steady_harmonic=None):
+    """Time response of a :class:`CoupledForcedModel` (first-order hold, exact per complex mode).
+
+    With ``b = -G q + y1`` and ``y2 = y1' - c1 q`` (``c1 = C G - G_v``, ``c0 = K G - P``) the modal
+    equations become ``x' = A x + B q`` for ``x = (y1, y2)`` with ``A = [[0, I], [-K, -C]]`` and
+    ``B = [c1; c0 - C c1]``: no derivative of q is needed.  A is diagonalised once, every complex
+    mode is a first-order recursive filter.  Starts at rest in the static state of the first
+    sample.  Arguments as :func:`continuum.timeresponse.simulate`; returns
+    :class:`continuum.timeresponse.TimeResponse`.
+    """
+    from .timeresponse import TimeResponse, second_derivative
+    m, cp = model.base, model.coupling
+    s = np.asarray(inputs_m, dtype=float)
+    mix = np.eye(len(m.input_names)) if input_matrix is None else np.asarray(input_matrix, dtype=float)
+    if s.ndim != 2 or s.shape[0] != mix.shape[1] or s.shape[1] < 2 or mix.shape[0] != len(m.input_names):
+        raise TrackvibError(f"inputs must have shape ({mix.shape[1]}, T >= 2), got {s.shape}")
+    h = float(time_step_s)
+    n = model.mode_count
+    g = m.inertia_participation @ mix
+    k, c = model.stiffness_matrix(), model.damping_matrix()
+    c1 = c @ g - cp.input_velocity @ mix
+    c0 = k @ g - (m.stiffness_participation + cp.input_stiffness) @ mix
+    b_mat = np.vstack([c1, c0 - c @ c1])
+    lam, x = np.linalg.eig(model.state_matrix())
+    xinv = np.linalg.inv(x)
+    u = (xinv @ b_mat) @ s                                           # (2N, T) complex
+    y1_0 = np.linalg.solve(k, c0 @ s[:, 0])
+    z0 = xinv @ np.concatenate([y1_0, -c1 @ s[:, 0]])
+    e = np.exp(lam * h)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g0 = np.where(np.abs(lam * h) > 1e-8, (e - 1) / lam, h)
+        g1 = np.where(np.abs(lam * h) > 1e-6, (e - 1 - lam * h) / lam**2, h * h / 2)
+    z = np.empty(u.shape, dtype=complex)
+    for j in range(2 * n):
+        bj = np.array([g1[j] / h, g0[j] - g1[j] / h])
+        aj = np.array([1.0, -e[j]])
+        z[j], _ = scipy.signal.lfilter(bj, aj, u[j], zi=[z0[j] - bj[0] * u[j, 0]])
+    beta = (x[:n] @ z).real                                          # y1 = b + G q
+    y = (m.static_output @ mix - m.modal_output @ g) @ s + m.modal_output @ beta
+    if m.has_acceleration_term:
+        acc = second_derivative(s, h) if accelerations_m_s2 is None else np.asarray(accelerations_m_s2, float)
+        y = y + (m.acceleration_output @ mix) @ acc
+    t = np.arange(s.shape[1]) * h
+    if steady_harmonic is not None:
+        amp, omega = np.asarray(steady_harmonic[0], dtype=complex), float(steady_harmonic[1])
+        y = y + (amp[:, None] * np.exp(1j * omega * t)[None]).real
+    return TimeResponse(t, y, beta, s, g, m.output_names)
