@@ -135,7 +135,9 @@ class RealisedCircuit:
 
     @property
     def mean_tension_n(self) -> float:
-        """Length-weighted mean static tension, N."""
+        """Length-weighted mean static tension, N (exactly the common value when all are equal)."""
+        if len(set(self.static_tensions_n)) == 1:
+            return self.static_tensions_n[0]
         lengths = np.asarray(self.span_lengths_m)
         return float(np.dot(lengths, self.static_tensions_n) / lengths.sum())
 
