@@ -39,7 +39,7 @@ from .shared.errors import TrackvibError, check_int, check_positive, check_range
 from .shared.geometry import load_geometry
 from .shared.layout import LAYOUT
 from .timeresponse import second_derivative, simulate
-from .corrections import corrected_model, parse_corrections, roadarm_matrix
+from .corrections import CorrectedModel, corrected_model, parse_corrections, roadarm_matrix
 from .modalcoupling import CoupledForcedModel, simulate_coupled
 
 __all__ = [
@@ -228,8 +228,9 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
     modes, damping : int, float
     geometry : TrackGeometry, optional
         For k_u, k_v and the polygonal sites (default :func:`continuum.shared.geometry.load_geometry`).
-    model : ModalForcedModel, optional
-        Prebuilt model (skips the mode computation; not with ``corrections``).
+    model : ModalForcedModel or continuum.corrections.CorrectedModel, optional
+        Prebuilt model (skips the mode computation); a ModalForcedModel only without ``corrections``,
+        a CorrectedModel carries its own.
     corrections, realised, bending_stiffness_nm_per_rad
         As :func:`harmonic_response`; ``transport`` takes ``speed_m_s`` as the track speed.
     """
@@ -245,9 +246,13 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
     a = np.vstack([af, ar])
     cs = parse_corrections(corrections)
     cm = None
-    if cs:
+    if isinstance(model, CorrectedModel):   # prebuilt corrected model: its corrections rule
+        cm, cs = model, model.corrections
+        model = cm.model_at(speed_m_s)
+    elif cs:
         if model is not None:
-            raise TrackvibError("roadarm_time_response: pass either a prebuilt model or corrections, not both")
+            raise TrackvibError("roadarm_time_response: pass either a prebuilt ModalForcedModel or corrections, "
+                                "not both (a prebuilt CorrectedModel carries its corrections)")
         cm = corrected_model(params, cs, modes, damping, speed_m_s, geometry, realised, bending_stiffness_nm_per_rad)
         model = cm.model
     model = model_for(params, modes, damping) if model is None else model

@@ -289,25 +289,48 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     b_mat = np.vstack([c1, c0 - c @ c1])
     lam, x = np.linalg.eig(model.state_matrix())
     xinv = np.linalg.inv(x)
-    u = (xinv @ b_mat) @ s                                           # (2N, T) complex
+    # real system: eigenvalues are real or come in conjugate pairs; keep one of each pair
+    # (Im > 0, weight 2) and the real ones (weight 1): x(t) = sum_kept weight * Re(X_j z_j(t))
+    keep = lam.imag >= 0
+    lam, weight = lam[keep], np.where(lam[keep].imag > 0, 2.0, 1.0)
+    left = xinv[keep] @ b_mat                                        # (n_kept, k)
+    n_k, n_t, n_s = len(lam), s.shape[1], s.shape[0]
+    u = np.empty((n_k, n_t), dtype=complex)
+    u.real = left.real @ s
+    u.imag = left.imag @ s
     y1_0 = np.linalg.solve(k, c0 @ s[:, 0])
-    z0 = xinv @ np.concatenate([y1_0, -c1 @ s[:, 0]])
+    z0 = xinv[keep] @ np.concatenate([y1_0, -c1 @ s[:, 0]])
     e = np.exp(lam * h)
     with np.errstate(divide="ignore", invalid="ignore"):
         g0 = np.where(np.abs(lam * h) > 1e-8, (e - 1) / lam, h)
         g1 = np.where(np.abs(lam * h) > 1e-6, (e - 1 - lam * h) / lam**2, h * h / 2)
-    z = np.empty(u.shape, dtype=complex)
-    for j in range(2 * n):
-        bj = np.array([g1[j] / h, g0[j] - g1[j] / h])
-        aj = np.array([1.0, -e[j]])
-        z[j], _ = scipy.signal.lfilter(bj, aj, u[j], zi=[z0[j] - bj[0] * u[j, 0]])
-    beta = (x[:n] @ z).real                                          # y1 = b + G q
-    y = (m.static_output @ mix - m.modal_output @ g) @ s + m.modal_output @ beta
+    acc = None
     if m.has_acceleration_term:
         acc = second_derivative(s, h) if accelerations_m_s2 is None else np.asarray(accelerations_m_s2, float)
-        y = y + (m.acceleration_output @ mix) @ acc
-    t = np.arange(s.shape[1]) * h
+    n_a = 0 if acc is None else acc.shape[0]
+    n_h = 0 if steady_harmonic is None else 2
+    # one stacked operand X = [q-signals; Re z; Im z; accelerations; cos; sin]: every output and
+    # the modal coordinates from a single matrix product (as continuum.timeresponse.simulate)
+    xs = np.empty((n_s + 2 * n_k + n_a + n_h, n_t))
+    xs[:n_s] = s
+    for j in range(n_k):
+        bj = np.array([g1[j] / h, g0[j] - g1[j] / h])
+        aj = np.array([1.0, -e[j]])
+        zj, _ = scipy.signal.lfilter(bj, aj, u[j], zi=[z0[j] - bj[0] * u[j, 0]])
+        xs[n_s + j] = zj.real
+        xs[n_s + n_k + j] = zj.imag
+    top = x[:n, keep] * weight                                       # beta = Re(top z), y1 = b + G q
+    rows_beta = np.hstack([np.zeros((n, n_s)), top.real, -top.imag, np.zeros((n, n_a + n_h))])
+    rows_y = [m.static_output @ mix - m.modal_output @ g, m.modal_output @ top.real, -(m.modal_output @ top.imag)]
+    if acc is not None:
+        xs[n_s + 2 * n_k:n_s + 2 * n_k + n_a] = acc
+        rows_y.append(m.acceleration_output @ mix)
+    t = np.arange(n_t) * h
     if steady_harmonic is not None:
         amp, omega = np.asarray(steady_harmonic[0], dtype=complex), float(steady_harmonic[1])
-        y = y + (amp[:, None] * np.exp(1j * omega * t)[None]).real
+        xs[-2] = np.cos(omega * t)
+        xs[-1] = np.sin(omega * t)
+        rows_y.append(np.column_stack([amp.real, -amp.imag]))
+    out = np.vstack([np.hstack(rows_y), rows_beta]) @ xs
+    y, beta = out[:len(m.output_names)], out[len(m.output_names):]
     return TimeResponse(t, y, beta, s, g, m.output_names)

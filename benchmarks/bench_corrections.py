@@ -1,0 +1,74 @@
+"""Benchmarks of the continuum with issue 16's corrections.
+
+* ``continuum_bump_90s_corrected_s`` (target 0.02 s, issue 16): the 90 s bump of
+  ``continuum_bump_90s_s`` (:mod:`bench_continuum_forced`: 90 001 samples at 1 kHz, 8 modes,
+  polygonal action at 11 mph) with every cheap correction -- ``wrap-inertia``,
+  ``dynamic-stretching``, ``roller-sites``, ``transport``, ``bending`` -- on a prebuilt
+  :class:`continuum.corrections.CorrectedModel` (coupled first-order stepping, 8 inputs).
+* ``continuum_bump_90s_uncorrected_s``: the same run uncorrected (the ratio's denominator).
+* ``continuum_corrected_model_build_s`` (no target): building that corrected model (dynamic
+  modes cached, projections, liftings).
+"""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+CHEAP = "wrap-inertia,dynamic-stretching,roller-sites,transport,bending"
+
+
+def _synthetic():
+    path = Path(__file__).with_name("bench_continuum_forced.py")
+    spec = importlib.util.spec_from_file_location("trackvib_bench_forced_helper", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.synthetic_roadarm()
+
+
+def _bump(corrections):
+    def setup():
+        from continuum import forcing
+        from continuum.corrections import corrected_model
+        from continuum.shared import params
+        from continuum.shared.geometry import load_geometry
+        circuit = params.load_circuit()
+        speed = params.load_bump_course().speed_m_s
+        model = corrected_model(circuit, corrections, 8, track_speed_m_s=speed) if corrections \
+            else forcing.model_for(circuit, 8)
+        geometry = load_geometry()
+        t, af, ar, aaf, aar = _synthetic()
+
+        def run():
+            return forcing.roadarm_time_response(circuit, t, af, ar, speed, aaf, aar, model=model,
+                                                 geometry=geometry)
+        return run
+    return setup
+
+
+def _build():
+    def setup():
+        from continuum.corrections import corrected_model
+        from continuum.shared import params
+        circuit = params.load_circuit()
+        speed = params.load_bump_course().speed_m_s
+        corrected_model(circuit, CHEAP, 8, track_speed_m_s=speed)
+
+        def run():
+            return corrected_model(circuit, CHEAP, 8, track_speed_m_s=speed)
+        return run
+    return setup
+
+
+def cases(quick):
+    return [
+        {"key": "continuum_bump_90s_corrected_s", "setup": _bump(CHEAP), "target_s": 0.02,
+         "repeats": 5 if quick else 11},
+        {"key": "continuum_bump_90s_uncorrected_s", "setup": _bump(None), "target_s": None,
+         "repeats": 5 if quick else 11},
+        {"key": "continuum_corrected_model_build_s", "setup": _build(), "target_s": None, "repeats": 3},
+    ]
+
+
+def extras(results):
+    a, b = results.get("continuum_bump_90s_corrected_s"), results.get("continuum_bump_90s_uncorrected_s")
+    return {"continuum_bump_corrected_ratio": a / b} if a and b else {}
