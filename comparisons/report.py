@@ -18,6 +18,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from continuum.shared.metrics import json_clean
+
 from .output import atomic_directory
 from .studies import ORDER
 
@@ -72,17 +74,10 @@ def run_studies(ctx: ReportContext, only=None) -> list:
     out = []
     keys = [k for k in ORDER if only is None or k in only]
     for key in tqdm(keys, desc="report", disable=not ctx.progress, file=sys.stderr):
-        try:
-            mod = importlib.import_module(f"comparisons.studies.{key}")
-        except ModuleNotFoundError as exc:
-            if exc.name and exc.name.startswith("comparisons.studies"):
-                res = StudyResult.unavailable(key, key, "study not implemented yet")
-            else:
-                raise
-        else:
-            t0 = time.perf_counter()
-            res = mod.run(ctx)
-            res.elapsed_s = time.perf_counter() - t0
+        mod = importlib.import_module(f"comparisons.studies.{key}")
+        t0 = time.perf_counter()
+        res = mod.run(ctx)
+        res.elapsed_s = time.perf_counter() - t0
         ctx.results[key] = res
         out.append(res)
     return out
@@ -187,19 +182,14 @@ def render_html(studies, meta) -> str:
             f"<style>{style}</style></head><body>{''.join(body)}</body></html>\n")
 
 
-def _jsonable(obj):
-    return json.loads(json.dumps(obj, default=lambda o: o.item() if hasattr(o, "item") else str(o)))
-
-
 def write_report(studies, out_dir, meta) -> Path:
     """Write the whole report folder atomically; returns the final path."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .output import pyplot
+    plt = pyplot()
 
     results = {}
     for s in studies:
-        results.update(_jsonable(s.results))
+        results.update(json_clean(s.results))
     results["studies_missing"] = {s.key: s.missing for s in studies if s.missing}
     results["metadata"] = meta
     with atomic_directory(out_dir) as tmp:

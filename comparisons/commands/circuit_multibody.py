@@ -11,24 +11,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.shared.errors import TrackvibError, check_band, check_int, check_nonnegative, check_positive, check_range
+from continuum.shared.errors import TrackvibError, check_band, check_int, check_positive, check_range
+from continuum.shared.layout import LAYOUT
 
 CIRCUIT_FMAX_HZ = 20.0  # contract default (shared/notes/cli.md)
 
 
-def _options(args):
+def _case(args) -> tuple:
+    """(CircuitParameters, CircuitOptions) of the flags (:func:`comparisons.cases.circuit_from_flags`)."""
+    from comparisons.cases import circuit_from_flags
     from multibody.circuit import CircuitOptions
 
-    if getattr(args, "span_length", None) is not None:
-        raise TrackvibError("--span-length applies to the test span only (the circuit's spans come from data/geometry.toml)")
-    kw = {}
-    if getattr(args, "pitches", None) is not None:
-        kw["pitches"] = check_int("--pitches", args.pitches, 20, 5000)
-    if getattr(args, "bending_stiffness", None) is not None:
-        kw["bending_stiffness_nm_per_rad"] = check_nonnegative("--bending-stiffness", args.bending_stiffness, "N m/rad")
-    if getattr(args, "tension", None) is not None:
-        kw["static_tension_n"] = check_positive("--tension", args.tension, "N")
-    return CircuitOptions(**kw)
+    circuit, options = circuit_from_flags(args)
+    return circuit, CircuitOptions(**options)
 
 
 def _static(model) -> dict:
@@ -39,6 +34,7 @@ def _static(model) -> dict:
         "static_tension_max_n": [float(t) for t in st.max_tension_n],
         "static_midspan_sag_m": [float(s) for s in st.midspan_sag_m],
         "tensioner_offset_m": float(st.tensioner_offset_m),
+        "target_tension_n": float(model.static_tension_n),
         "pitches": int(model.pitch_count),
         "bending_stiffness_nm_per_rad": float(model.chains[0].bushing.bending_stiffness_nm_per_rad),
     }
@@ -49,7 +45,7 @@ def modes(args) -> dict:
     from multibody import circuit as cc
 
     fmax = CIRCUIT_FMAX_HZ if getattr(args, "fmax", None) is None else check_positive("--fmax", args.fmax, "Hz")
-    model = cc.build_circuit(_options(args))
+    model = cc.build_circuit(*_case(args))
     cc.solve_static(model)
     m = cc.modes(model, fmax)
     out = {"model": "multibody", "case": "circuit", "fmax_hz": float(fmax),
@@ -95,7 +91,7 @@ def frf(args) -> dict:
     fmin, fmax = check_band(getattr(args, "fmin", 0.0), fmax, "--fmin", "--fmax")
     points = check_int("--points", getattr(args, "points", 1401), 2, 100000)
     zeta = check_range("--damping", getattr(args, "damping", 0.05), 0.0, 1.0)
-    model = cc.build_circuit(_options(args))
+    model = cc.build_circuit(*_case(args))
     cc.solve_static(model)
     freq = np.linspace(fmin, fmax, points)
     r = cr.harmonic_response(model, freq, amplitude_m=amplitude, damping_ratio=zeta, input=inp, direction=direction)
@@ -116,7 +112,7 @@ def frf_table(result: dict) -> str:
     lines = [f"multibody circuit FRF: {result['input']} {result['direction']}, amplitude {result['amplitude_m']:g} m, "
              f"damping {result['damping']:g} (modal, all modes), {result['pitches']} pitches",
              "span  peak_midspan_m  at_hz  peak_dyn_tension_n  at_hz"]
-    for s in "12345":
+    for s in LAYOUT.span_keys:
         a = np.asarray(result["midspan_transverse_amplitude_m"][s])
         t = np.asarray(result["dynamic_tension_amplitude_n"][s])
         lines.append(f"{s:>4s}  {a.max():>14.5g}  {f[a.argmax()]:>5.2f}  {t.max():>18.6g}  {f[t.argmax()]:>5.2f}")
@@ -161,7 +157,7 @@ def plot_frf(result: dict, args=None):
     fig = Figure(figsize=(8, 6.5))
     ax1, ax2 = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2, sharex=None)
     f = result["frequency_hz"]
-    for s in "12345":
+    for s in LAYOUT.span_keys:
         ax1.semilogy(f, result["midspan_transverse_amplitude_m"][s], label=f"span {s}")
         ax2.semilogy(f, result["dynamic_tension_amplitude_n"][s], label=f"span {s}")
     ax1.set_ylabel("mid-span transverse amplitude (m)")
@@ -174,6 +170,3 @@ def plot_frf(result: dict, args=None):
         ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
-
-
-frf_plot = plot_frf  # alias

@@ -1,12 +1,10 @@
 """``trackvib modes --model multibody``: linearised modes of the exudyn chain models.
 
-``--case test-span``: the 7-pitch test span (:mod:`multibody.test_span`), statics solved and
+``--case test-span``: the 7-pitch test span (:mod:`multibody.rig`), statics solved and
 checked, modes about the sagged state below ``--fmax`` (default 150 Hz), classified.
 ``--case circuit``: dispatched to :mod:`comparisons.commands.circuit_multibody` (``modes(args)``).
 """
 from __future__ import annotations
-
-import importlib
 
 from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive
 from continuum.shared.params import load_test_span_meta
@@ -15,17 +13,13 @@ TEST_SPAN_FMAX_HZ = 150.0  # contract default (shared/notes/cli.md)
 
 
 def circuit_command():
-    """The circuit engineer's command module, or a TrackvibError if it has not landed."""
-    try:
-        return importlib.import_module("comparisons.commands.circuit_multibody")
-    except ModuleNotFoundError as exc:
-        if exc.name == "comparisons.commands.circuit_multibody":
-            raise TrackvibError("multibody circuit not available yet") from None
-        raise
+    """The command module of the multibody circuit (:mod:`comparisons.commands.circuit_multibody`)."""
+    from comparisons.commands import circuit_multibody
+    return circuit_multibody
 
 
 def test_span_inputs(args) -> dict:
-    """Validated test-span keyword arguments for :func:`multibody.test_span.build_test_span`."""
+    """Validated test-span keyword arguments for :func:`multibody.rig.build_test_span`."""
     out = {}
     if getattr(args, "pitches", None) is not None:
         out["pitches"] = check_int("--pitches", args.pitches, 2)
@@ -45,7 +39,7 @@ test_span_inputs.__test__ = False
 def run(args) -> dict:
     if args.case == "circuit":
         return circuit_command().modes(args)
-    from multibody import test_span as ts
+    from multibody import rig as ts
 
     fmax = TEST_SPAN_FMAX_HZ if args.fmax is None else check_positive("--fmax", args.fmax, "Hz")
     model = ts.build_test_span(**test_span_inputs(args))
@@ -98,9 +92,8 @@ def plot(result, args):
         if not hasattr(mod, "plot_modes"):
             raise TrackvibError("--plot is not available for modes --model multibody --case circuit")
         return mod.plot_modes(result, args)
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from comparisons.output import pyplot
+    plt = pyplot()
     n = len(result["frequencies_hz"])
     fig, axes = plt.subplots(max(n, 1), 1, figsize=(6, 1.2 + 1.1 * max(n, 1)), sharex=True, squeeze=False)
     x = result["pin_x_m"]
