@@ -16,7 +16,8 @@ Nothing here is fitted to the multibody: every correction comes from geometry or
                        :mod:`continuum.modalcoupling`); k_t defaults to
                        :data:`IDENTIFIED_BENDING_STIFFNESS_NM_PER_RAD`
 ``roller-sites``       polygonal action at the support rollers, ``(L_p/2) tan(kappa/2)`` peak to
-                       peak (:func:`continuum.inputs.roller_kink_amplitude`), as two further
+                       peak (:func:`continuum.inputs.roller_kink_amplitude`), kappa the static kink
+                       of the sagged run (:func:`continuum.inputs.static_roller_kinks`), as two further
                        transverse boundary inputs (:func:`continuum.lifting.wheel_transverse_lifting`)
 ``geometry``           the realised static geometry of a :class:`RealisedCircuit` (span lengths,
                        inclinations, tension: the length-weighted mean of the per-span tensions)
@@ -287,7 +288,7 @@ def corrected_model(params, corrections, modes: int = 8, damping: float | None =
     rollers = extra = None
     if "roller-sites" in corrections:
         kinks = None if realised is None else realised.roller_kinks_rad
-        rollers = roller_sites_from_geometry(geometry, kinks)
+        rollers = roller_sites_from_geometry(geometry, kinks, p)
         extra = (wheel_transverse_lifting(p, LAYOUT.rollers), rollers.names)
     model = build_forced_model(basis, p, zeta, extra_inputs=extra)
     parts = None

@@ -337,15 +337,40 @@ class RollerSites:
         return roller_kink_amplitude(np.asarray(self.kink_rad), p) * np.exp(2j * np.pi * (n - np.floor(n)))
 
 
-def roller_sites_from_geometry(geometry=None, kink_rad=None) -> RollerSites:
-    """Roller sites of the track geometry: kinks = the rollers' wrap angles (or ``kink_rad``),
-    distances from the segment lengths (spans and wrap arcs in loop order)."""
+def static_roller_kinks(params, geometry=None) -> tuple:
+    """Static kink of the sagged run over each support roller, rad.
+
+    The chord-tangent geometry turns the run by the roller's wrap angle; the sagged spans on either
+    side meet the roller with their parabola end slopes ``K_i L_i / 2`` (both bend the run the same
+    way), so ``kappa = theta_wrap + (K_a L_a + K_b L_b) / 2`` with ``K_i = rho g cos(theta_i) / P0``
+    (paper values: 4.62 deg / 4.95 deg; the multibody's static pitch directions next to the roller
+    pins give 4.38 / 4.71 deg, half a pitch in from the contact, i.e. minus K L_p / 2 per side).
+    """
+    geometry = _geometry(geometry)
+    weight, p0 = params.track.weight_n_per_m, params.static_tension_n
+    out = []
+    for roller in LAYOUT.rollers:
+        a, b = LAYOUT.spans_over(roller)
+        end_slopes = sum(weight * np.cos(params.span_inclinations_rad[i - 1]) / p0 * params.span_lengths_m[i - 1] / 2
+                         for i in (a, b))
+        out.append(float(geometry.wrap_angles_rad[geometry.wheel_names.index(roller)] + end_slopes))
+    return tuple(out)
+
+
+def roller_sites_from_geometry(geometry=None, kink_rad=None, params=None) -> RollerSites:
+    """Roller sites of the track geometry: kinks ``kink_rad``, else :func:`static_roller_kinks` of
+    ``params`` (else the bare wrap angles); distances from the segment lengths (spans and wrap arcs
+    in loop order)."""
     geometry = _geometry(geometry)
     seg = np.asarray(geometry.segment_lengths_m)
     distances = []
     for roller in LAYOUT.rollers:
         k = geometry.wheel_names.index(roller)          # loop index; segment 2k - 1 is span k's
         distances.append(float(seg[:2 * k - 1].sum()))
-    kinks = tuple(geometry.wrap_angles_rad[geometry.wheel_names.index(r)] for r in LAYOUT.rollers) \
-        if kink_rad is None else tuple(float(x) for x in kink_rad)
+    if kink_rad is not None:
+        kinks = tuple(float(x) for x in kink_rad)
+    elif params is not None:
+        kinks = static_roller_kinks(params, geometry)
+    else:
+        kinks = tuple(geometry.wrap_angles_rad[geometry.wheel_names.index(r)] for r in LAYOUT.rollers)
     return RollerSites(kinks, tuple(distances), geometry.pitch_length_m)

@@ -243,6 +243,20 @@ def test_roller_amplitude_by_hand():
     assert roller_kink_amplitude(0.0, 0.197) == 0.0
 
 
+def test_static_roller_kink_by_hand():
+    """kappa = wrap + (K_a L_a + K_b L_b)/2, K = rho g cos(theta)/P0 (1e-12 rel); 4.62 / 4.95 deg here."""
+    from continuum.inputs import static_roller_kinks
+    g = load_geometry()
+    kinks = static_roller_kinks(P, g)
+    w = P.track.weight_n_per_m / P.static_tension_n
+    th, L = P.span_inclinations_rad, P.span_lengths_m
+    for k, (a, b), roller in zip(kinks, ((1, 2), (2, 3)), ("roller1", "roller2")):
+        hand = g.wrap_angles_rad[g.wheel_names.index(roller)] + w * (math.cos(th[a]) * L[a] + math.cos(th[b]) * L[b]) / 2
+        assert k == pytest.approx(hand, rel=1e-12)
+    assert math.degrees(kinks[0]) == pytest.approx(4.62, abs=0.01)
+    assert math.degrees(kinks[1]) == pytest.approx(4.95, abs=0.01)
+
+
 def test_roller_phases_from_pitch_counts():
     """Both rollers' phase = 2 pi frac(pitch count to the roller): span 1 + idler arc + span 2
     (roller 1), + roller-1 arc + span 3 (roller 2)."""
