@@ -50,6 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--span-length", type=float, default=None, help="test span chord length, m")
     p.add_argument("--tension", type=float, default=None, help="static tension, N (test span; circuit: P0 of both models)")
     p.add_argument("--bending-stiffness", type=float, default=None, help="multibody bushing k_t, N m/rad")
+    _corrections_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("frf", help="harmonic frequency response")
@@ -63,6 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--points", type=int, default=cases.fig8_points())
     p.add_argument("--modes", type=int, default=modes, help="continuum: retained modes")
     p.add_argument("--damping", type=float, default=damping, help="modal damping ratio")
+    _corrections_arg(p)
+    p.add_argument("--speed-mph", type=float, default=None,
+                   help="continuum --corrections transport: track speed relative to the hull, mph (default at rest)")
     _common(p, plot=True)
 
     p = sub.add_parser("polygonal", help="steady-state response to polygonal action vs speed")
@@ -73,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"{cases.fig9_points('continuum')} continuum / {cases.fig9_points('multibody')} multibody")
     p.add_argument("--modes", type=int, default=modes)
     p.add_argument("--damping", type=float, default=damping)
+    _corrections_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("bump", help=f"{cases.bump_duration_s():g} s bump-course response")
@@ -80,6 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=cases.bump_duration_s(), help="s")
     p.add_argument("--modes", type=int, default=modes)
     p.add_argument("--sample-rate", type=float, default=cases.bump_sample_rate_hz(), help="output sampling, Hz")
+    _corrections_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("export", help="N-mode continuum model as a state-space .npz")
@@ -98,6 +104,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true")
     p.add_argument("--json", action="store_true")
     return parser
+
+
+def _corrections_arg(p):
+    p.add_argument("--corrections", default=None, metavar="A,B,...",
+                   help="continuum: comma-separated corrections of issue 16 (geometry, wrap-inertia, boundary, dynamic-stretching, roller-sites, transport, bending, measured-input); default none = the paper")
 
 
 def _common(p, plot=False):
@@ -144,6 +155,9 @@ def _fmt(v) -> str:
 
 def run(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    for flag, attr in (("--corrections", "corrections"), ("--speed-mph", "speed_mph")):
+        if getattr(args, attr, None) is not None and getattr(args, "model", None) != "continuum":
+            raise TrackvibError(f"{flag} applies to --model continuum only (the multibody is the reference)")
     module = _command_module(args)
     result = module.run(args)
     plot_path = getattr(args, "plot", None)

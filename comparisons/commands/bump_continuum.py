@@ -39,11 +39,13 @@ def run(args) -> dict:
     internal = max(INTERNAL_RATE_HZ, rate)
     course = params.load_bump_course()
     hist = _histories(duration, internal)
+    from comparisons.realised import corrections_flag
+    cs, realised = corrections_flag(args)
     r = forcing.roadarm_time_response(
         params.load_circuit(), hist.time_s, hist.alpha_front_rad, hist.alpha_rear_rad,
         speed_m_s=hist.speed_m_s, alpha_front_accel_rad_s2=hist.alpha_front_accel_rad_s2,
         alpha_rear_accel_rad_s2=hist.alpha_rear_accel_rad_s2, modes=modes,
-        damping=params.load_circuit().modal_damping_ratio)
+        damping=params.load_circuit().modal_damping_ratio, corrections=cs, realised=realised)
     t_out = np.arange(0.0, hist.time_s[-1] + 0.5 / rate, 1.0 / rate)
     t_out = t_out[t_out <= hist.time_s[-1] + 1e-12]
 
@@ -51,7 +53,7 @@ def run(args) -> dict:
         return [float(v) for v in np.interp(t_out, r.time_s, x)]
 
     v = r.midspan_transverse_m
-    return {
+    out = {
         "model": "continuum",
         "modes": int(modes),
         "duration_s": duration,
@@ -69,6 +71,10 @@ def run(args) -> dict:
         "hull_clearance_m": float(course.hull_clearance_m),
         "min_clearance_m": {str(i + 1): float(course.hull_clearance_m - v[i].max()) for i in range(LAYOUT.n_spans)},
     }
+    if cs:
+        from continuum.corrections import ordered
+        out["corrections"] = list(ordered(cs))
+    return out
 
 
 def table(result) -> str:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from comparisons import cases
-from continuum.shared.errors import TrackvibError, check_choice, check_int
+from continuum.shared.errors import TrackvibError, check_choice, check_int, check_nonnegative
 from continuum.shared.layout import LAYOUT
 from continuum.shared.params import load_test_span_meta
 
@@ -42,15 +42,29 @@ def run(args) -> dict:
     damping = forcing.check_damping(args.damping)
     modes = check_int("--modes", args.modes, 1)
     if case == "test-span":
+        if getattr(args, "corrections", None) or getattr(args, "speed_mph", None) is not None:
+            raise TrackvibError("--corrections and --speed-mph apply to --case circuit only")
         check_choice("--input for --case test-span", inp, ("actuator",))
         if args.direction != "longitudinal":
             raise TrackvibError("--direction for --case test-span must be longitudinal (the actuator moves along the span)")
         return _test_span(f, damping, amplitude)
     check_choice("--input for --case circuit", inp, ("front-roadwheel", "rear-roadwheel"))
     circuit, _ = cases.circuit_from_flags(args)
-    r = forcing.harmonic_response(circuit, f, inp, args.direction, amplitude, modes, damping)
-    basis = forcing.circuit_basis(circuit, modes)
-    return {
+    from comparisons.realised import corrections_flag
+    cs, realised = corrections_flag(args)
+    speed = None
+    if getattr(args, "speed_mph", None) is not None:
+        from continuum.shared import params
+        speed = params.MPH * check_nonnegative("--speed-mph", args.speed_mph, "mph")
+    r = forcing.harmonic_response(circuit, f, inp, args.direction, amplitude, modes, damping,
+                                  corrections=cs, track_speed_m_s=speed, realised=realised)
+    if cs:
+        from continuum.corrections import corrected_model, ordered
+        cm = corrected_model(circuit, cs, modes, damping, speed, realised=realised)
+        basis_w = cm.model.base.frequencies_rad_s if hasattr(cm.model, "base") else cm.model.frequencies_rad_s
+    else:
+        basis_w = forcing.circuit_basis(circuit, modes).frequencies_rad_s
+    out = {
         "model": "continuum",
         "case": "circuit",
         "input": inp,
@@ -58,11 +72,16 @@ def run(args) -> dict:
         "amplitude_m": amplitude,
         "modes": int(modes),
         "damping": damping,
-        "mode_frequencies_hz": [float(w / (2 * np.pi)) for w in basis.frequencies_rad_s],
+        "mode_frequencies_hz": [float(w / (2 * np.pi)) for w in basis_w],
         "frequency_hz": [float(x) for x in f],
         "midspan_transverse_amplitude_m": _spanmap(np.abs(r.midspan_transverse_m)),
         "dynamic_tension_amplitude_n": _spanmap(np.abs(r.dynamic_tension_n)),
     }
+    if cs:
+        out["corrections"] = list(ordered(cs))
+        if speed is not None:
+            out["track_speed_m_s"] = float(speed)
+    return out
 
 
 def _test_span(f, damping, amplitude):

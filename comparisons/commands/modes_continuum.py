@@ -33,7 +33,9 @@ def compute(args):
     if case == "circuit":
         from comparisons.cases import circuit_from_flags
         circuit, _ = circuit_from_flags(args)  # multibody-only flags were refused above
-        return modes.circuit_modes(circuit, fmax, stretching)
+        return _corrected_circuit_modes(args, circuit, fmax, stretching)
+    if getattr(args, "corrections", None):
+        raise TrackvibError("--corrections applies to --case circuit only")
     span = params.load_test_span()
     changes = {}
     if getattr(args, "span_length", None) is not None:
@@ -43,6 +45,35 @@ def compute(args):
     if changes:
         span = dataclasses.replace(span, **changes)
     return modes.test_span_modes(span, fmax, stretching)
+
+
+#: Corrections that change the circuit's natural modes here (the others act on the forced response).
+MODE_CORRECTIONS = ("geometry", "wrap-inertia", "boundary", "dynamic-stretching")
+
+
+def _corrected_circuit_modes(args, circuit, fmax, stretching):
+    """Circuit modes with ``--corrections`` from :data:`MODE_CORRECTIONS` (``boundary``: a driven
+    sprocket is a held wheel, :class:`continuum.circuit.SpanChain`)."""
+    from continuum import modes
+    from continuum.corrections import corrected_parameters, ordered, parse_corrections
+    cs = parse_corrections(getattr(args, "corrections", None))
+    if not cs:
+        return modes.circuit_modes(circuit, fmax, stretching)
+    other = [c for c in ordered(cs) if c not in MODE_CORRECTIONS]
+    if other:
+        raise TrackvibError(f"--corrections {','.join(other)} for modes: valid here {', '.join(MODE_CORRECTIONS)} "
+                            f"(the others act on the forced response: frf, polygonal, bump)")
+    from comparisons.realised import corrections_flag
+    cs, realised = corrections_flag(args)
+    held = ()
+    if "boundary" in cs and realised.sprocket == "driven":
+        from continuum.shared.layout import LAYOUT
+        held = (LAYOUT.upper_wheels.index(LAYOUT.sprocket) + 1,)
+        realised = dataclasses.replace(realised, sprocket="free")   # held below, in the circuit itself
+    p = corrected_parameters(circuit, cs, realised=realised)
+    if "dynamic-stretching" in cs:
+        stretching = "dynamic"
+    return modes.circuit_modes(p, fmax, stretching, held_wheels=held)
 
 
 def run(args) -> dict:

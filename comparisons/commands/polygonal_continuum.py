@@ -31,10 +31,12 @@ def run(args) -> dict:
     speeds_mph = forcing.check_speed_range(args.vmin_mph, args.vmax_mph, points)
     modes = check_int("--modes", args.modes, 1)
     damping = forcing.check_damping(args.damping)
+    from comparisons.realised import corrections_flag
+    cs, realised = corrections_flag(args)
     r = forcing.polygonal_response(params.load_circuit(), speeds_mph * params.MPH, modes, damping,
-                                   pitch_band_fraction=PITCH_BAND)
+                                   pitch_band_fraction=PITCH_BAND, corrections=cs, realised=realised)
     sites = forcing.polygonal_sites_from_geometry()
-    return {
+    out = {
         "model": "continuum",
         "modes": int(modes),
         "damping": damping,
@@ -48,6 +50,15 @@ def run(args) -> dict:
         "pitch_band_min_m": _spanmap(r.band_min_m),
         "pitch_band_max_m": _spanmap(r.band_max_m),
     }
+    if cs:
+        from continuum.corrections import ordered
+        out["corrections"] = list(ordered(cs))
+        if "roller-sites" in cs:
+            from continuum.corrections import corrected_model
+            rs = corrected_model(params.load_circuit(), cs, modes, damping, realised=realised).roller_sites
+            out["roller_amplitudes_m"] = [float(abs(x)) for x in rs.phasors()]
+            out["roller_phases_rad"] = [float(np.angle(x) % (2 * np.pi)) for x in rs.phasors()]
+    return out
 
 
 def table(result) -> str:
