@@ -280,8 +280,11 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
         q_poly = polygonal_phasors(sites) if cm is None else cm.polygonal_phasors(sites)
         y_poly = model.harmonic_amplitudes(f_poly, q_poly)[0]     # (n_outputs,)
         harmonic = (y_poly * np.exp(1j * omega * t[0]), omega)   # simulate counts time from t[0]
-    run = simulate_coupled if isinstance(model, CoupledForcedModel) else simulate
-    r = run(model, h, a, accelerations_m_s2=aa, input_matrix=g, steady_harmonic=harmonic)
+    if isinstance(model, CoupledForcedModel):
+        r = simulate_coupled(model, h, a, accelerations_m_s2=aa, input_matrix=g, steady_harmonic=harmonic,
+                             dynamic_modes=None if cm is None else cm.dynamic_modes)
+    else:
+        r = simulate(model, h, a, accelerations_m_s2=aa, input_matrix=g, steady_harmonic=harmonic)
     v_mid, tension = split_outputs(r.outputs, axis=0)
     return RoadarmResponse(t, a[0], a[1], v_mid, tension,
                            None if speed_m_s is None else float(speed_m_s), f_poly, model.mode_count)

@@ -264,7 +264,7 @@ def couple(model: ModalForcedModel, coupling: ModalCoupling):
 
 
 def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, input_matrix=None,
-                     accelerations_m_s2=None, steady_harmonic=None):
+                     accelerations_m_s2=None, steady_harmonic=None, dynamic_modes: int | None = None):
     """Time response of a :class:`CoupledForcedModel` (first-order hold, exact per complex mode).
 
     With ``b = -G q + y1`` and ``y2 = y1' - c1 q`` (``c1 = C G - G_v``, ``c0 = K G - P``) the modal
@@ -273,6 +273,11 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     mode is a first-order recursive filter.  Starts at rest in the static state of the first
     sample.  Arguments as :func:`continuum.timeresponse.simulate`; returns
     :class:`continuum.timeresponse.TimeResponse`.
+
+    ``dynamic_modes`` (default all): step only the lowest that many complex mode pairs; the others
+    follow the input quasi-statically, ``z_j = -(L_j q) / lambda_j`` (a residual-flexibility term
+    at no cost per step: the enlarged projection basis of ``transport`` then costs no more per step
+    than its requested modes).
     """
     from .timeresponse import TimeResponse, second_derivative
     m, cp = model.base, model.coupling
@@ -292,6 +297,16 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     # real system: eigenvalues are real or come in conjugate pairs; keep one of each pair
     # (Im > 0, weight 2) and the real ones (weight 1): x(t) = sum_kept weight * Re(X_j z_j(t))
     keep = lam.imag >= 0
+    if dynamic_modes is not None and dynamic_modes < n:
+        order = np.argsort(np.abs(lam))
+        fast = np.zeros(lam.shape, dtype=bool)
+        n_fast = 2 * (n - int(dynamic_modes))
+        fast[order[-n_fast:]] = True
+        # quasi-static part of the fast modes: x_fast = -sum Re(X_j L_j / lambda_j) q  (all of them, both of a pair)
+        static_fast = -(x[:n, fast] @ ((xinv[fast] @ b_mat) / lam[fast][:, None])).real   # (N, k)
+        keep = keep & ~fast
+    else:
+        static_fast = np.zeros((n, s.shape[0]))
     lam, weight = lam[keep], np.where(lam[keep].imag > 0, 2.0, 1.0)
     left = xinv[keep] @ b_mat                                        # (n_kept, k)
     n_k, n_t, n_s = len(lam), s.shape[1], s.shape[0]
@@ -320,8 +335,9 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
         xs[n_s + j] = zj.real
         xs[n_s + n_k + j] = zj.imag
     top = x[:n, keep] * weight                                       # beta = Re(top z), y1 = b + G q
-    rows_beta = np.hstack([np.zeros((n, n_s)), top.real, -top.imag, np.zeros((n, n_a + n_h))])
-    rows_y = [m.static_output @ mix - m.modal_output @ g, m.modal_output @ top.real, -(m.modal_output @ top.imag)]
+    rows_beta = np.hstack([static_fast, top.real, -top.imag, np.zeros((n, n_a + n_h))])
+    rows_y = [m.static_output @ mix - m.modal_output @ g + m.modal_output @ static_fast, m.modal_output @ top.real,
+              -(m.modal_output @ top.imag)]
     if acc is not None:
         xs[n_s + 2 * n_k:n_s + 2 * n_k + n_a] = acc
         rows_y.append(m.acceleration_output @ mix)

@@ -156,17 +156,16 @@ def test_transport_at_zero_speed_is_uncorrected():
     assert np.array_equal(a.midspan_transverse_m, b.midspan_transverse_m)
 
 
-def test_transport_matters_little_at_11_mph():
-    """At 4.92 m/s (V/c = 0.227) the fundamental drops by (V/c)^2 = 5.2 % (within 10 % of it);
-    all first 8 circuit frequencies move by less than 8 % (the gyroscopic coupling pulls the close
-    modes near 11 Hz apart, the 8th rises by ~1.6 %)."""
+def test_transport_at_11_mph():
+    """At 4.92 m/s (V/c = 0.227) the first 8 circuit frequencies drop by (V/c)^2 = 5.16 % each,
+    within 0.3 percentage points (moving-string factor; 16-mode projection basis)."""
     cm = corrected_model(P, "transport", 8, track_speed_m_s=4.92)
-    f0 = cm.model.base.frequencies_rad_s / (2 * math.pi)
-    f1 = cm.model.natural_frequencies_hz()
+    assert cm.model.mode_count == 16
+    f0 = cm.model.base.frequencies_rad_s[:8] / (2 * math.pi)
+    f1 = cm.model.natural_frequencies_hz()[:8]
     drop = 1 - f1 / f0
     c = math.sqrt(P.static_tension_n / P.track.density_kg_per_m)
-    assert np.all(np.abs(drop) < 0.08)
-    assert drop[0] == pytest.approx((4.92 / c) ** 2, rel=0.1)
+    np.testing.assert_allclose(drop, (4.92 / c) ** 2, atol=0.003)
 
 
 def test_coupled_simulation_matches_uncoupled_stepper():
@@ -331,3 +330,24 @@ def test_all_cheap_corrections_run():
     r = forcing.roadarm_time_response(P, t, alpha, -alpha, speed_m_s=4.92,
                                       corrections="wrap-inertia,dynamic-stretching,roller-sites,transport,bending")
     assert np.all(np.isfinite(r.midspan_transverse_m))
+
+
+def test_transport_time_stepping_truncation():
+    """Transport + bending, 20 s of bump-like roadarm input: stepping the 8 lowest complex pairs of
+    the 16-mode coupled model (the rest quasi-static) against stepping all 16: mid-span V within
+    2 % of each span's peak (measured <= 1.3 %), tensions within 0.1 %."""
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_continuum_forced.py"
+    spec = importlib.util.spec_from_file_location("bench_forced_for_test", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    t, af, ar, aaf, aar = mod.synthetic_roadarm(20.0)
+    cm = corrected_model(P, "transport,bending", 8, track_speed_m_s=4.92)
+    assert cm.dynamic_modes == 8 and cm.model.mode_count == 16
+    g = forcing.roadarm_matrix_from_geometry()
+    a, aa = np.vstack([af, ar]), np.vstack([aaf, aar])
+    full = simulate_coupled(cm.model, 1e-3, a, input_matrix=g, accelerations_m_s2=aa).outputs
+    cut = simulate_coupled(cm.model, 1e-3, a, input_matrix=g, accelerations_m_s2=aa, dynamic_modes=8).outputs
+    err = np.abs(full - cut).max(axis=1) / np.abs(full).max(axis=1)
+    assert err[:5].max() < 0.02 and err[5:].max() < 1e-3, err
