@@ -100,6 +100,8 @@ def harmonic_response(params, frequency_hz, input: str = "front-roadwheel", dire
     amp = default_amplitude(amplitude_m)
     cs = parse_corrections(corrections)
     if cs:
+        if track_speed_m_s is None:
+            track_speed_m_s = 0.0   # at rest: transport has no effect (the paper's basis, exactly)
         model = corrected_model(params, cs, modes, damping, track_speed_m_s, realised=realised,
                                 bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad).model
     else:
@@ -188,14 +190,19 @@ def _corrected_polygonal(params, v, modes, damping, sites, band, n_band, cs, rea
     """:func:`polygonal_response` with corrections (one model per speed under ``transport``)."""
     cm = corrected_model(params, cs, modes, damping, None, realised=realised, bending_stiffness_nm_per_rad=kt)
     p0 = sites.pitch_length_m
-    pitches = np.linspace((1 - band) * p0, (1 + band) * p0, n_band)
-    nominal = np.empty((len(v), N_SPANS), dtype=complex)
-    env = np.empty((n_band, len(v), N_SPANS))
-    models = [cm.model_at(vk) for vk in v] if "transport" in cs else [cm.model] * len(v)
-    for k, (vk, model) in enumerate(zip(v, models)):
-        nominal[k] = split_outputs(model.harmonic_amplitudes(vk / p0, cm.polygonal_phasors(sites, p0)))[0][0]
-        for j, p in enumerate(pitches):
-            env[j, k] = np.abs(split_outputs(model.harmonic_amplitudes(vk / p, cm.polygonal_phasors(sites, p)))[0][0])
+    pitches = np.concatenate([[p0], np.linspace((1 - band) * p0, (1 + band) * p0, n_band)])   # nominal, band
+    q = np.stack([cm.polygonal_phasors(sites, p) for p in pitches])                             # (P, n_inputs)
+
+    def spans(model, speeds):      # mid-span amplitudes (speeds, pitches, spans), one FRF call
+        f = (speeds[:, None] / pitches[None, :]).ravel()
+        h = model.frequency_response(f)[:, :N_SPANS].reshape(len(speeds), len(pitches), N_SPANS, -1)
+        return np.einsum("vpob,pb->vpo", h, q)
+    if "transport" in cs:          # the track speed is the vehicle speed: one model per speed
+        y = np.concatenate([spans(cm.model_at(vk), np.array([vk])) for vk in v])
+    else:
+        y = spans(cm.model, v)
+    nominal = y[:, 0]
+    env = np.abs(np.moveaxis(y[:, 1:], 1, 0))
     return PolygonalResponse(v, v / p0, nominal, env.min(axis=0), env.max(axis=0), p0, band, cm.model.mode_count)
 
 
