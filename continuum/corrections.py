@@ -329,3 +329,32 @@ def corrected_model(params, corrections, modes: int = 8, damping: float | None =
 
 def check_speed(value) -> float:
     return check_finite("speed", value, "m/s")
+
+
+#: Corrections that change the circuit's natural modes (the others act on the forced response).
+MODE_CORRECTIONS = ("geometry", "wrap-inertia", "boundary", "dynamic-stretching")
+
+
+def corrected_circuit_modes(params, fmax_hz: float = 20.0, corrections=None, realised: RealisedCircuit | None = None,
+                            stretching: str = "quasi-static", geometry=None, certify: bool = True):
+    """:func:`continuum.modes.circuit_modes` with the corrections of :data:`MODE_CORRECTIONS`.
+
+    ``dynamic-stretching`` sets the stretching; ``boundary`` with ``realised.sprocket == "driven"``
+    holds the sprocket (a rotation-fixed wheel of :class:`continuum.circuit.SpanChain`; not
+    Ritz-certified).  Forced-response corrections are refused with a one-line error.
+    """
+    from .modes import circuit_modes
+    cs = parse_corrections(corrections)
+    other = [c for c in ordered(cs) if c not in MODE_CORRECTIONS]
+    if other:
+        raise TrackvibError(f"--corrections {','.join(other)} for modes: valid here {', '.join(MODE_CORRECTIONS)} "
+                            f"(the others act on the forced response: frf, polygonal, bump)")
+    realised = require_realised(cs, realised)
+    held = ()
+    if "boundary" in cs and realised.sprocket == "driven":
+        held = (LAYOUT.upper_wheels.index(LAYOUT.sprocket) + 1,)
+        realised = dataclasses.replace(realised, sprocket="free")   # held in the circuit itself
+    p = corrected_parameters(params, cs, geometry, realised)
+    if "dynamic-stretching" in cs:
+        stretching = "dynamic"
+    return circuit_modes(p, fmax_hz, stretching, certify, held_wheels=held)

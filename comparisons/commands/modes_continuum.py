@@ -47,33 +47,20 @@ def compute(args):
     return modes.test_span_modes(span, fmax, stretching)
 
 
-#: Corrections that change the circuit's natural modes here (the others act on the forced response).
-MODE_CORRECTIONS = ("geometry", "wrap-inertia", "boundary", "dynamic-stretching")
-
-
 def _corrected_circuit_modes(args, circuit, fmax, stretching):
-    """Circuit modes with ``--corrections`` from :data:`MODE_CORRECTIONS` (``boundary``: a driven
-    sprocket is a held wheel, :class:`continuum.circuit.SpanChain`)."""
+    """Circuit modes with ``--corrections`` (:func:`continuum.corrections.corrected_circuit_modes`)."""
     from continuum import modes
-    from continuum.corrections import corrected_parameters, ordered, parse_corrections
+    from continuum.corrections import corrected_circuit_modes, parse_corrections
     cs = parse_corrections(getattr(args, "corrections", None))
     if not cs:
         return modes.circuit_modes(circuit, fmax, stretching)
-    other = [c for c in ordered(cs) if c not in MODE_CORRECTIONS]
-    if other:
-        raise TrackvibError(f"--corrections {','.join(other)} for modes: valid here {', '.join(MODE_CORRECTIONS)} "
-                            f"(the others act on the forced response: frf, polygonal, bump)")
     from comparisons.realised import corrections_flag
+    from continuum.corrections import MODE_CORRECTIONS, ordered
+    other = [c for c in ordered(cs) if c not in MODE_CORRECTIONS]
+    if other:   # refuse before building the multibody statics
+        corrected_circuit_modes(circuit, fmax, cs)
     cs, realised = corrections_flag(args)
-    held = ()
-    if "boundary" in cs and realised.sprocket == "driven":
-        from continuum.shared.layout import LAYOUT
-        held = (LAYOUT.upper_wheels.index(LAYOUT.sprocket) + 1,)
-        realised = dataclasses.replace(realised, sprocket="free")   # held below, in the circuit itself
-    p = corrected_parameters(circuit, cs, realised=realised)
-    if "dynamic-stretching" in cs:
-        stretching = "dynamic"
-    return modes.circuit_modes(p, fmax, stretching, held_wheels=held)
+    return corrected_circuit_modes(circuit, fmax, cs, realised, stretching)
 
 
 def run(args) -> dict:

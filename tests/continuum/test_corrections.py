@@ -351,3 +351,17 @@ def test_transport_time_stepping_truncation():
     cut = simulate_coupled(cm.model, 1e-3, a, input_matrix=g, accelerations_m_s2=aa, dynamic_modes=8).outputs
     err = np.abs(full - cut).max(axis=1) / np.abs(full).max(axis=1)
     assert err[:5].max() < 0.02 and err[5:].max() < 1e-3, err
+
+
+def test_corrected_circuit_modes_driven_sprocket_and_identity():
+    """corrected_circuit_modes: the paper's realised circuit reproduces circuit_modes exactly; a
+    driven sprocket equals SpanChain held_wheels=(4,); forced-only corrections are refused."""
+    from continuum.corrections import corrected_circuit_modes
+    base = circuit_modes(P, 20.0)
+    same = corrected_circuit_modes(P, 20.0, "geometry,boundary", RealisedCircuit.from_paper(P))
+    assert np.array_equal(same.frequencies_hz, base.frequencies_hz)
+    driven = dataclasses.replace(RealisedCircuit.from_paper(P), sprocket="driven")
+    held = corrected_circuit_modes(P, 20.0, "boundary", driven)
+    np.testing.assert_array_equal(held.frequencies_hz, circuit_modes(P, 20.0, held_wheels=(4,)).frequencies_hz)
+    with pytest.raises(TrackvibError, match="forced response"):
+        corrected_circuit_modes(P, 20.0, "bending")
