@@ -8,6 +8,8 @@ model through eqs (17)-(18), with the polygonal action of the course speed super
 to ``--sample-rate``; peaks and RMS values are taken from the 1 kHz signals.  The smallest
 clearance to the hull is ``[bump] hull_clearance_m`` (data/excitations.toml) minus the largest
 upward (V > 0) mid-span displacement, as for ``--model multibody``.
+
+``--corrections a,b``: issue 16's corrections (:mod:`continuum.corrections`); ``transport`` at the course speed.
 """
 from __future__ import annotations
 

@@ -10,6 +10,10 @@ amplitude of each span from the ``--modes``-mode expansion with modal damping ``
 accelerometers per load-cell force for the actuator's longitudinal motion, closed form
 (:func:`continuum.direct.test_span_accelerance`, no modal truncation; ``--damping`` zeta enters
 as the hysteretic loss factor 2 zeta; ``--modes`` does not apply).
+
+``--corrections a,b`` (circuit): issue 16's corrections (:mod:`continuum.corrections`; geometry and
+boundary from the multibody statics through :mod:`comparisons.realised`), ``--speed-mph`` the track speed of
+``transport`` (default at rest).
 """
 from __future__ import annotations
 

@@ -6,6 +6,9 @@
 ``--span-length`` / ``--tension`` override the inferred length and the 66 818 N tension.
 ``--stretching quasi-static`` (the paper's model) or ``dynamic`` (longitudinal inertia kept).
 Every mode below ``--fmax`` is listed (exact count, certified against the Ritz model).
+
+``--corrections`` (circuit): geometry, wrap-inertia, boundary, dynamic-stretching of issue 16
+(:func:`continuum.corrections.corrected_circuit_modes`; geometry/boundary from :mod:`comparisons.realised`).
 """
 from __future__ import annotations
 

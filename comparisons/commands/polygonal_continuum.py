@@ -5,6 +5,9 @@ rear roadwheel with the (A11) amplitudes, frequency Omega = 2 pi V / L_pitch (23
 the fractional pitch counts of the geometry; ``--modes``-mode expansion, modal damping
 ``--damping``.  The phases swing strongly with the pitch length, so the result also carries the
 envelope over pitch lengths within +-2 % (``pitch_band_*`` keys, shaded in the plot).
+
+``--corrections a,b``: issue 16's corrections (:mod:`continuum.corrections`); ``transport`` takes each
+speed as the track speed, ``roller-sites`` adds the support rollers (their amplitudes and phases in the JSON).
 """
 from __future__ import annotations
 
