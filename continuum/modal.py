@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .inputs import INPUTS, N_INPUTS, N_SPANS, output_names
+from .inputs import INPUTS, N_SPANS, output_names
 from .lifting import Lifting, concatenate_liftings, inertia_residual_lifting, interpolation_lifting, static_lifting
 from .modes import circuit_modes
 from .shared.errors import TrackvibError, check_choice, check_int, check_range

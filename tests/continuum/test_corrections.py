@@ -13,7 +13,7 @@ from continuum.corrections import (CORRECTIONS, IDENTIFIED_BENDING_STIFFNESS_NM_
                                    with_wheel_inertias, wrapped_track_inertias)
 from continuum.direct import direct_frequency_response
 from continuum.inputs import roller_kink_amplitude, roller_sites_from_geometry
-from continuum.modal import build_forced_model, circuit_basis, model_for
+from continuum.modal import model_for
 from continuum.modalcoupling import (CoupledForcedModel, ModalCoupling, bending_matrix, legendre_derivative_matrices,
                                      simulate_coupled, transport_matrices)
 from continuum.modes import circuit_modes
