@@ -50,6 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--span-length", type=float, default=None, help="test span chord length, m")
     p.add_argument("--tension", type=float, default=None, help="static tension, N (test span; circuit: P0 of both models)")
     p.add_argument("--bending-stiffness", type=float, default=None, help="multibody bushing k_t, N m/rad")
+    _corrections_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("frf", help="harmonic frequency response")
@@ -63,6 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--points", type=int, default=cases.fig8_points())
     p.add_argument("--modes", type=int, default=modes, help="continuum: retained modes")
     p.add_argument("--damping", type=float, default=damping, help="modal damping ratio")
+    _corrections_arg(p)
+    p.add_argument("--speed-mph", type=float, default=None,
+                   help="continuum --corrections transport: track speed relative to the hull, mph (default at rest)")
     _common(p, plot=True)
 
     p = sub.add_parser("polygonal", help="steady-state response to polygonal action vs speed")
@@ -75,6 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--damping", type=float, default=damping)
     p.add_argument("--workers", type=int, default=None, help="multibody: Dask workers (0 = serial in process)")
     p.add_argument("--scheduler", default=None, help="multibody: address of an existing Dask scheduler")
+    _corrections_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("bump", help=f"{cases.bump_duration_s():g} s bump-course response")
@@ -85,6 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ensemble", type=int, default=None, help="multibody: ensemble members (>= 3 usable)")
     p.add_argument("--workers", type=int, default=None, help="multibody: Dask workers (0 = serial in process)")
     p.add_argument("--scheduler", default=None, help="multibody: address of an existing Dask scheduler")
+    _corrections_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("export", help="N-mode continuum model as a state-space .npz")
@@ -107,6 +113,11 @@ def build_parser() -> argparse.ArgumentParser:
     from comparisons.commands import check
     check.add_parser(sub)
     return parser
+
+
+def _corrections_arg(p):
+    p.add_argument("--corrections", default=None, metavar="A,B,...",
+                   help="continuum: comma-separated corrections of issue 16 (geometry, wrap-inertia, boundary, dynamic-stretching, roller-sites, transport, bending, measured-input); default none = the paper")
 
 
 def _common(p, plot=False):
@@ -153,6 +164,9 @@ def _fmt(v) -> str:
 
 def run(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    for flag, attr in (("--corrections", "corrections"), ("--speed-mph", "speed_mph")):
+        if getattr(args, attr, None) is not None and getattr(args, "model", None) != "continuum":
+            raise TrackvibError(f"{flag} applies to --model continuum only (the multibody is the reference)")
     module = _command_module(args)
     result = module.run(args)
     plot_path = getattr(args, "plot", None)

@@ -6,6 +6,9 @@
 ``--span-length`` / ``--tension`` override the inferred length and the 66 818 N tension.
 ``--stretching quasi-static`` (the paper's model) or ``dynamic`` (longitudinal inertia kept).
 Every mode below ``--fmax`` is listed (exact count, certified against the Ritz model).
+
+``--corrections`` (circuit): geometry, wrap-inertia, boundary, dynamic-stretching of issue 16
+(:func:`continuum.corrections.corrected_circuit_modes`; geometry/boundary from :mod:`comparisons.realised`).
 """
 from __future__ import annotations
 
@@ -33,7 +36,9 @@ def compute(args):
     if case == "circuit":
         from comparisons.cases import circuit_from_flags
         circuit, _ = circuit_from_flags(args)  # multibody-only flags were refused above
-        return modes.circuit_modes(circuit, fmax, stretching)
+        return _corrected_circuit_modes(args, circuit, fmax, stretching)
+    if getattr(args, "corrections", None):
+        raise TrackvibError("--corrections applies to --case circuit only")
     span = params.load_test_span()
     changes = {}
     if getattr(args, "span_length", None) is not None:
@@ -43,6 +48,22 @@ def compute(args):
     if changes:
         span = dataclasses.replace(span, **changes)
     return modes.test_span_modes(span, fmax, stretching)
+
+
+def _corrected_circuit_modes(args, circuit, fmax, stretching):
+    """Circuit modes with ``--corrections`` (:func:`continuum.corrections.corrected_circuit_modes`)."""
+    from continuum import modes
+    from continuum.corrections import corrected_circuit_modes, parse_corrections
+    cs = parse_corrections(getattr(args, "corrections", None))
+    if not cs:
+        return modes.circuit_modes(circuit, fmax, stretching)
+    from comparisons.realised import corrections_flag
+    from continuum.corrections import MODE_CORRECTIONS, ordered
+    other = [c for c in ordered(cs) if c not in MODE_CORRECTIONS]
+    if other:   # refuse before building the multibody statics
+        corrected_circuit_modes(circuit, fmax, cs)
+    cs, realised = corrections_flag(args)
+    return corrected_circuit_modes(circuit, fmax, cs, realised, stretching)
 
 
 def run(args) -> dict:

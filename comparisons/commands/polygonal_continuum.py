@@ -5,6 +5,9 @@ rear roadwheel with the (A11) amplitudes, frequency Omega = 2 pi V / L_pitch (23
 the fractional pitch counts of the geometry; ``--modes``-mode expansion, modal damping
 ``--damping``.  The phases swing strongly with the pitch length, so the result also carries the
 envelope over pitch lengths within +-2 % (``pitch_band_*`` keys, shaded in the plot).
+
+``--corrections a,b``: issue 16's corrections (:mod:`continuum.corrections`); ``transport`` takes each
+speed as the track speed, ``roller-sites`` adds the support rollers (their amplitudes and phases in the JSON).
 """
 from __future__ import annotations
 
@@ -31,10 +34,12 @@ def run(args) -> dict:
     speeds_mph = forcing.check_speed_range(args.vmin_mph, args.vmax_mph, points)
     modes = check_int("--modes", args.modes, 1)
     damping = forcing.check_damping(args.damping)
+    from comparisons.realised import corrections_flag
+    cs, realised = corrections_flag(args)
     r = forcing.polygonal_response(params.load_circuit(), speeds_mph * params.MPH, modes, damping,
-                                   pitch_band_fraction=PITCH_BAND)
+                                   pitch_band_fraction=PITCH_BAND, corrections=cs, realised=realised)
     sites = forcing.polygonal_sites_from_geometry()
-    return {
+    out = {
         "model": "continuum",
         "modes": int(modes),
         "damping": damping,
@@ -48,6 +53,15 @@ def run(args) -> dict:
         "pitch_band_min_m": _spanmap(r.band_min_m),
         "pitch_band_max_m": _spanmap(r.band_max_m),
     }
+    if cs:
+        from continuum.corrections import ordered
+        out["corrections"] = list(ordered(cs))
+        if "roller-sites" in cs:
+            from continuum.corrections import corrected_model
+            rs = corrected_model(params.load_circuit(), cs, modes, damping, realised=realised).roller_sites
+            out["roller_amplitudes_m"] = [float(abs(x)) for x in rs.phasors()]
+            out["roller_phases_rad"] = [float(np.angle(x) % (2 * np.pi)) for x in rs.phasors()]
+    return out
 
 
 def table(result) -> str:
