@@ -61,6 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="static tension, N (test span; circuit: P0 of both models) (default from data/)")
     p.add_argument("--bending-stiffness", type=float, default=None, metavar="NM_PER_RAD",
                    help="multibody bushing bending stiffness k_t, N m/rad (default from data/bushing.toml)")
+    _corrections_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("frf", help="harmonic frequency response",
@@ -83,6 +84,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"continuum: retained modes (default {modes})")
     p.add_argument("--damping", type=float, default=damping, metavar="ZETA",
                    help=f"modal damping ratio of both models, fraction (default {damping:g})")
+    _corrections_arg(p)
+    p.add_argument("--speed-mph", type=float, default=None, metavar="V",
+                   help="continuum --corrections transport: track speed relative to the hull, mph (default at rest)")
     _common(p, plot=True)
 
     p = sub.add_parser("polygonal", help="steady-state response to polygonal action vs speed",
@@ -98,6 +102,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--modes", type=int, default=modes, metavar="N", help=f"continuum: retained modes (default {modes})")
     p.add_argument("--damping", type=float, default=damping, metavar="ZETA",
                    help=f"modal damping ratio, fraction (default {damping:g})")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="multibody: Dask workers, 0 = serial in this process (default: one per CPU when dask is "
+                        "installed, else serial)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="multibody: address of an existing Dask scheduler (default: none, local)")
+    _corrections_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("bump", help=f"{cases.bump_duration_s():g} s bump-course response",
@@ -108,6 +118,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--modes", type=int, default=modes, metavar="N", help=f"continuum: retained modes (default {modes})")
     p.add_argument("--sample-rate", type=float, default=cases.bump_sample_rate_hz(), metavar="HZ",
                    help=f"output sampling, Hz (default {cases.bump_sample_rate_hz():g})")
+    p.add_argument("--ensemble", type=int, default=None, metavar="N",
+                   help="multibody: ensemble members, >= 3 usable (default: none, one deterministic run)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="multibody: Dask workers, 0 = serial in this process (default: one per CPU when dask is "
+                        "installed, else serial)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="multibody: address of an existing Dask scheduler (default: none, local)")
+    _corrections_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("export", help="N-mode continuum model as a state-space .npz",
@@ -125,10 +143,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true",
                    help="shortened runs (no multibody running track, coarser grids): ~1-3 min instead of ~30 min "
                         "(default: the full report)")
+    p.add_argument("--ensemble", type=int, default=None, metavar="N",
+                   help="bump-course ensemble members of the multibody running track (default 8; 4 with --quick)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of an existing Dask scheduler, e.g. tcp://host:8786 (default: none, local)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="local Dask worker processes (default: one per CPU when dask is installed, else serial)")
+                   help="local Dask worker processes, 0 = serial in this process (default: one per CPU when dask is "
+                        "installed, else serial)")
     p.add_argument("--json", action="store_true", help="print one JSON summary on stdout, no progress bar "
                    "(default: a short text summary)")
 
@@ -139,6 +160,11 @@ def build_parser() -> argparse.ArgumentParser:
     from comparisons.commands import check
     check.add_parser(sub)
     return parser
+
+
+def _corrections_arg(p):
+    p.add_argument("--corrections", default=None, metavar="A,B,...",
+                   help="continuum: comma-separated corrections of issue 16 (geometry, wrap-inertia, boundary, dynamic-stretching, roller-sites, transport, bending, measured-input); default none = the paper")
 
 
 def _common(p, plot=False):
@@ -185,6 +211,9 @@ def _fmt(v) -> str:
 
 def run(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    for flag, attr in (("--corrections", "corrections"), ("--speed-mph", "speed_mph")):
+        if getattr(args, attr, None) is not None and getattr(args, "model", None) != "continuum":
+            raise TrackvibError(f"{flag} applies to --model continuum only (the multibody is the reference)")
     module = _command_module(args)
     result = module.run(args)
     plot_path = getattr(args, "plot", None)
@@ -202,6 +231,8 @@ def run(argv=None) -> int:
 
 
 def main(argv=None) -> None:
+    from continuum.shared.sweep import apply_thread_policy
+    apply_thread_policy()       # one BLAS thread, set before numpy loads (continuum.shared.sweep)
     try:
         code = run(argv)
     except TrackvibError as exc:

@@ -129,39 +129,28 @@ def _inputs() -> list:
 
 
 def _execution(sweeper) -> dict:
-    """Scheduler, workers and thread policy of the run (from :mod:`continuum.shared.sweep`)."""
+    """Scheduler, workers and thread policy of the run (:func:`continuum.shared.sweep.thread_policy`)."""
     from continuum.shared import sweep as sw
 
-    policy = next((getattr(sw, n) for n in ("thread_policy", "threads_policy", "describe_threads")
-                   if callable(getattr(sw, n, None))), None)
-    described = getattr(sweeper, "describe", None)
-    if callable(described):     # the sweeper's own account of itself, when it gives one
-        try:
-            d = dict(described())
-            if {"scheduler", "workers"} <= set(d):
-                return {"scheduler": d["scheduler"], "workers": d["workers"],
-                        "threads": d.get("threads") or (policy() if policy and not _takes_argument(policy)
-                                                        else None)}
-        except Exception:  # noqa: BLE001 - fall back to what the report can see
-            pass
-    if sweeper is None:
-        out = {"scheduler": "serial (this process)", "workers": 0}
-    elif getattr(sweeper, "mode", "serial") == "serial":
-        out = {"scheduler": "serial (this process)", "workers": 0}
-    else:
-        out = {"scheduler": sweeper.scheduler or "local Dask cluster",
-               "workers": sweeper.workers or (os.cpu_count() or 1)}
+    policy = getattr(sw, "thread_policy", None)
+    info = {}
     if callable(policy):
         try:
-            out["threads"] = policy(sweeper) if _takes_argument(policy) else policy()
+            info = dict(policy(sweeper))
         except Exception:  # noqa: BLE001 - provenance must not fail the report
-            out["threads"] = None
-    if not out.get("threads"):
+            info = {}
+    mode = info.get("mode", getattr(sweeper, "mode", "serial") if sweeper is not None else "serial")
+    if mode == "serial":
+        scheduler, workers = "serial (this process)", 0
+    else:
+        scheduler = info.get("scheduler") or getattr(sweeper, "scheduler", None) or "local Dask cluster"
+        workers = info.get("workers", getattr(sweeper, "workers", None)) or (os.cpu_count() or 1)
+    if info.get("policy"):
+        threads = f"{info['policy']} (BLAS threads: {info.get('blas_threads')})"
+    else:
         env = {v: os.environ.get(v) for v in getattr(sw, "_THREAD_VARS", ())}
-        out["threads"] = ("one BLAS thread per worker process (" + ", ".join(f"{k}={v}" for k, v in env.items())
-                          + ")" if out["workers"] else
-                          "this process: " + (", ".join(f"{k}={v or 'unset'}" for k, v in env.items()) or "default"))
-    return out
+        threads = ", ".join(f"{k}={v or 'unset'}" for k, v in env.items()) or "default"
+    return {"scheduler": scheduler, "workers": workers, "threads": threads, "thread_policy": info or None}
 
 
 def _takes_argument(fn) -> bool:
