@@ -162,7 +162,12 @@ def validity_table(ctx):
     if bump.get("multibody") is not None:
         c = bump.get("continuum_same_window") or bump.get("continuum")
         e = c / bump["multibody"] - 1
-        add("bump", "bump course (span-3 peak, Fig 11)", f"span-3 peak {_pct(e, 0)}", abs(e),
+        band = bump.get("multibody_band_m")
+        txt = f"span-3 peak {_pct(e, 0)}"
+        if band:
+            txt += (f" against the ensemble median ({bump.get('members', '?')} members); "
+                    f"{bump.get('verdict', '')} {band[0]:.3f}-{band[2]:.3f} m (5-95 %)")
+        add("bump", "bump course (span-3 peak, Fig 11)", txt, abs(e),
             condb + "; multibody: running track, prescribed roadarm angles")
     else:
         add("bump", "bump course (span-3 peak, Fig 11)",

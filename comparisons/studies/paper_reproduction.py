@@ -294,12 +294,21 @@ def _forced_claims(ctx, claims):
     bc = params.load_bump_course()
     cval, mval = bump.get("continuum"), bump.get("multibody")
     csame = bump.get("continuum_same_window")
+    band = bump.get("multibody_band_m")
+    if band and mval is not None:
+        # ensemble of the running track: agreement = inside its 5-95 % band (forced study's verdict)
+        inside = bump.get("verdict", "inside band" if band[0] <= (csame or cval) <= band[2] else "outside band")
+        ref = "agrees" if inside == "inside band" else "disagrees"
+        ref_note = (f"reference verdict: continuum inside the multibody ensemble's 5-95 % band "
+                    f"{band[0]:.3f}-{band[2]:.3f} m ({bump.get('members', '?')} members; multibody column: median)")
+    else:
+        ref = _agree(csame if csame is not None else cval, mval, AMP_RTOL)
+        ref_note = (f"reference verdict: continuum within {100 * AMP_RTOL:g} % of the multibody running track over "
+                    "the same window")
     claims.add("Fig 11: span-3 peak about 5 in", "sec 4.4.3", bc.span3_peak_m, cval,
                _verdict(cval, bc.span3_peak_m, 0.5) if cval is not None else "not available",
                "roadarm histories from trackvib's own vehicle model (the paper's came from TACOM): 50 % tolerance; "
-               f"reference verdict: continuum within {100 * AMP_RTOL:g} % of the multibody running track over the same "
-               "window", multibody=mval, unit="m",
-               reference=_agree(csame if csame is not None else cval, mval, AMP_RTOL))
+               + ref_note, multibody=mval, unit="m", reference=ref)
     energy = forced.get("bump_span3_energy_below_5hz") or {}
     ce, me = energy.get("continuum"), energy.get("multibody")
     split = cases.bump_energy_split_hz()
