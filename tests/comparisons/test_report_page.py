@@ -145,3 +145,40 @@ def test_every_flag_has_help_with_default():
             if not a.help or (not switch and "default" not in a.help and "required" not in a.help):
                 missing.append(f"{name} {a.option_strings[0]}")
     assert not missing, missing
+
+
+def test_fig9_and_bump_rows_take_the_multibody_running_track_when_present():
+    """With running-track results in the forced study, the Fig 9 / bump rows get a reference verdict
+    (full report), and the bump peak is judged against the ensemble band."""
+    from comparisons.report import ReportContext, StudyResult
+    from comparisons.studies import paper_reproduction as pr
+
+    amp = {1: 0.075, 2: 0.049, 3: 0.02, 4: 0.046, 5: 0.2}       # span 5 far off, span 3 responds
+    rows = [{"case": "fig9", "span": s, "quantity": "midspan_transverse_m", "continuum_at": 1.0,
+             "continuum_peak": 0.05, "multibody_at": 1.0, "multibody_peak": a} for s, a in amp.items()]
+    forced = {"forced_peaks": rows, "forced": {},
+              "bump_span3_peak_m": {"continuum": 0.107, "continuum_same_window": 0.107, "multibody": 0.12,
+                                    "multibody_band_m": [0.09, 0.12, 0.15], "members": 8, "verdict": "inside band"}}
+    ctx = ReportContext(quick=True, progress=False)
+    ctx.results["forced"] = StudyResult("forced", "f", results=forced)
+    by = {r["claim"]: r for r in pr.run(ctx).results["paper_reproduction"]}
+    assert by["Fig 9: span 5 largest"]["trackvib_multibody"] == 5
+    assert by["Fig 9: span 5 largest"]["reference_verdict"] == "agrees"
+    assert by["Fig 9: resonant amplitudes 3.8-7.6 cm"]["reference_verdict"] == "disagrees"
+    assert by["Fig 11: span-3 peak about 5 in"]["reference_verdict"] == "agrees"
+
+
+def test_fig11_ripple_with_a_multibody_run():
+    import numpy as np
+    from comparisons.studies import forced
+
+    hist = forced.bump_histories(forced.BUMP_DURATION_S[True])
+    cont = forced.continuum_bump(forced.params.load_circuit(), hist)
+    t = np.arange(0, 10, 0.002)
+    fpp = hist.speed_m_s / forced.params.load_circuit().track.pitch_length_m
+    v = np.zeros((5, t.size))
+    v[2] = 0.003 * np.sin(2 * np.pi * fpp * t) + 0.05 * np.sin(2 * np.pi * 3.7 * t)
+    r = forced._ripple(hist, cont, {"time_s": t, "midspan_transverse_m": v})
+    assert r["multibody_amplitude_m"] == pytest.approx(0.003, rel=0.05)
+    assert r["continuum_amplitude_m"] < 0.1 * r["multibody_amplitude_m"]
+    assert "multibody running track, whose pitches also ride over the rollers" in forced._ripple_text(r)
