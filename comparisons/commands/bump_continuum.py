@@ -30,6 +30,8 @@ def _histories(duration_s: float, rate_hz: float):
 
 
 def run(args) -> dict:
+    from comparisons.commands import refuse_multibody_flags
+    refuse_multibody_flags(args)
     from continuum import forcing
     from continuum.shared import params
 

@@ -27,6 +27,8 @@ def _spanmap(a) -> dict:
 
 
 def run(args) -> dict:
+    from comparisons.commands import refuse_multibody_flags
+    refuse_multibody_flags(args)
     from continuum import forcing
     from continuum.shared import params
 

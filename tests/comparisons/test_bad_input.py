@@ -35,6 +35,9 @@ ROWS = [
     ("frf --model multibody --case test-span --points 1", "points"),
     ("frf --model multibody --case test-span --damping 2", "damping"),
     ("polygonal --model continuum --vmin-mph 0", "vmin"),
+    ("polygonal --model continuum --workers 2", "workers"),
+    ("polygonal --model continuum --scheduler tcp://127.0.0.1:1", "scheduler"),
+    ("bump --model continuum --ensemble 4", "ensemble"),
     ("polygonal --model continuum --vmin-mph 3 --vmax-mph 2", "vmin"),
     ("polygonal --model continuum --points 1", "points"),
     ("polygonal --model continuum --damping 1.5", "damping"),
@@ -61,3 +64,4 @@ def test_bad_input_exit_2_one_line_nothing_written(cli, tmp_path, argv, word):
     assert "Traceback" not in err
     assert word.lstrip("-").split("-")[0] in err.lower(), err
     assert list(tmp_path.iterdir()) == []
+
