@@ -264,7 +264,7 @@ def _validity_view(df):
 def _provenance_lines(meta) -> list:
     v = meta.get("versions", {})
     return [("report", f"{meta.get('mode', 'quick' if meta.get('quick') else 'full')} "
-                       f"({'--quick: shortened runs, no multibody running track' if meta.get('quick') else 'full runs'})"),
+                       f"({'--quick: shortened runs; each section says what it skipped' if meta.get('quick') else 'full runs'})"),
             ("command", meta.get("command", "")),
             ("date (UTC)", meta.get("date", "")),
             ("elapsed", f"{meta.get('elapsed_s', 0):.1f} s"),
@@ -322,7 +322,7 @@ _STYLE = ("body{font-family:sans-serif;max-width:1150px;margin:auto;padding:1em;
           "table{border-collapse:collapse;font-size:85%;width:max-content}td,th{border:1px solid #ccc;padding:2px 6px;"
           "max-width:26em;"
           "vertical-align:top;text-align:left}th{background:#eee}"
-          ".summary td{max-width:32em}.lead{font-size:105%}"
+          ".summary table{width:100%}.summary td,.summary th{max-width:none}.lead{font-size:105%}"
           ".figs{display:flex;flex-wrap:wrap;gap:1em 1.5em;align-items:flex-start}"
           "figure{margin:0.5em 0;flex:1 1 520px;max-width:560px}figure img{width:100%}"
           "figcaption{font-size:88%;color:#333}"

@@ -267,7 +267,8 @@ def scorecard_sentence(counts) -> str:
     return (f"Paper-reproduction scorecard ({counts['claims']} stated numbers): {rc.get('reproduced', 0)} reproduced "
             f"by the paper's continuum ({rc.get('differs', 0)} differ, {rc.get('anomaly', 0)} paper anomalies); of the "
             f"reproduced ones {counts['both']} also agree with the multibody reference, "
-            f"{counts['reproduced_but_reference_disagrees']} are contradicted by it"
+            f"{counts['reproduced_but_reference_disagrees']} "
+            f"{'is' if counts['reproduced_but_reference_disagrees'] == 1 else 'are'} contradicted by it"
             + (f" ({'; '.join(counts['contradicted_claims'])})" if counts.get("contradicted_claims") else "")
             + " and "
             f"{counts['reproduced_reference_not_run']} have no multibody result in this run. Continuum vs reference "
