@@ -128,6 +128,10 @@ class CircuitOptions:
         configuration, to test that statics finds the same equilibrium.
     seed : int
         Seed of the perturbation.
+    attachment_stiffness_factor : float, optional
+        Stiffness of the bushing that holds a wrapped / ground-run pin, in units of the pitch's
+        k = EA / l (default data/circuit_multibody.toml, 2).  For controlled experiments (the
+        compliance the attachments add to the track's longitudinal path, issue 15 item 5).
     """
 
     pitches: int | None = None
@@ -135,6 +139,7 @@ class CircuitOptions:
     tensioner: bool = True
     start_perturbation_m: float = 0.0
     seed: int = 0
+    attachment_stiffness_factor: float | None = None
 
     def __post_init__(self):
         if self.pitches is not None:
@@ -142,6 +147,8 @@ class CircuitOptions:
         if self.bending_stiffness_nm_per_rad is not None:
             check_nonnegative("bending stiffness (k_t)", self.bending_stiffness_nm_per_rad, "N m/rad")
         check_nonnegative("start_perturbation_m", self.start_perturbation_m, "m")
+        if self.attachment_stiffness_factor is not None:
+            check_positive("attachment_stiffness_factor", self.attachment_stiffness_factor, "")
 
 
 # ----------------------------------------------------------------------------- layout
@@ -508,7 +515,8 @@ def build_circuit(circuit: CircuitParameters | None = None, options: CircuitOpti
                             bending=joint.bending))
 
     # wrapped pins to their wheels, ground-run pins to the ground (no slip)
-    factor = float(defaults["attachment_stiffness_factor"])
+    factor = float(defaults["attachment_stiffness_factor"] if o.attachment_stiffness_factor is None
+                   else o.attachment_stiffness_factor)
 
     def hold(chain_, pin, support, pos=None):
         pos = _pitch_end_reference(chain_, pin) if pos is None else pos
