@@ -51,6 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tension", type=float, default=None, help="static tension, N (test span; circuit: P0 of both models)")
     p.add_argument("--bending-stiffness", type=float, default=None, help="multibody bushing k_t, N m/rad")
     _corrections_arg(p)
+    p.add_argument("--like", choices=("multibody",), default=None,
+                   help="continuum circuit: the multibody circuit's static geometry, wrapped inertias and wheel "
+                        "conditions (= --corrections geometry,wrap-inertia,boundary from the multibody statics)")
     _common(p, plot=True)
 
     p = sub.add_parser("frf", help="harmonic frequency response")
@@ -164,7 +167,7 @@ def _fmt(v) -> str:
 
 def run(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    for flag, attr in (("--corrections", "corrections"), ("--speed-mph", "speed_mph")):
+    for flag, attr in (("--corrections", "corrections"), ("--speed-mph", "speed_mph"), ("--like", "like")):
         if getattr(args, attr, None) is not None and getattr(args, "model", None) != "continuum":
             raise TrackvibError(f"{flag} applies to --model continuum only (the multibody is the reference)")
     module = _command_module(args)

@@ -9,6 +9,9 @@ Every mode below ``--fmax`` is listed (exact count, certified against the Ritz m
 
 ``--corrections`` (circuit): geometry, wrap-inertia, boundary, dynamic-stretching of issue 16
 (:func:`continuum.corrections.corrected_circuit_modes`; geometry/boundary from :mod:`comparisons.realised`).
+``--like multibody`` (circuit): the continuum given the multibody circuit's static geometry, wrapped
+inertias and wheel conditions, i.e. ``geometry,wrap-inertia,boundary`` (plus any ``--corrections``)
+from the multibody circuit of the same parameters (:func:`comparisons.realised.like_multibody`).
 """
 from __future__ import annotations
 
@@ -39,6 +42,8 @@ def compute(args):
         return _corrected_circuit_modes(args, circuit, fmax, stretching)
     if getattr(args, "corrections", None):
         raise TrackvibError("--corrections applies to --case circuit only")
+    if getattr(args, "like", None):
+        raise TrackvibError("--like applies to --case circuit only")
     span = params.load_test_span()
     changes = {}
     if getattr(args, "span_length", None) is not None:
@@ -55,6 +60,12 @@ def _corrected_circuit_modes(args, circuit, fmax, stretching):
     from continuum import modes
     from continuum.corrections import corrected_circuit_modes, parse_corrections
     cs = parse_corrections(getattr(args, "corrections", None))
+    like = getattr(args, "like", None)
+    if like is not None:
+        from comparisons.realised import like_multibody
+        check_choice("--like", like, ("multibody",))
+        cs, realised = like_multibody(circuit, cs)
+        return corrected_circuit_modes(circuit, fmax, cs, realised, stretching)
     if not cs:
         return modes.circuit_modes(circuit, fmax, stretching)
     from comparisons.realised import corrections_flag
@@ -78,6 +89,12 @@ def run(args) -> dict:
     }
     if m.case == "circuit":
         out["dominant_span"] = [int(s) for s in m.dominant_span]
+        if getattr(args, "like", None):
+            out["like"] = args.like
+            from comparisons.realised import LIKE_MULTIBODY
+            from continuum.corrections import ordered, parse_corrections
+            out["corrections"] = list(ordered(parse_corrections(getattr(args, "corrections", None))
+                                              | frozenset(LIKE_MULTIBODY)))
     out["modal_mass_kg"] = [float(x) for x in m.modal_masses_kg]
     out["dynamic_tension_n_per_m"] = {str(i + 1): [float(x) for x in m.tension_amplitude_n[:, i]]
                                       for i in range(m.chain.n_spans)}
