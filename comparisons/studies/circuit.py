@@ -148,6 +148,75 @@ def comparison_table(cm_sets: dict, mmodes):
     return df
 
 
+# ----------------------------------------------------------------------------- like for like (issue 15 item 4)
+#: The like-for-like check: the first ``LIKE_MODES`` transverse modes, allowance = the dispersion
+#: law's discreteness at the mode's lambda / L_pitch + ``LIKE_MARGIN``, never more than ``LIKE_CAP``.
+LIKE_MODES = 8
+LIKE_MARGIN = 0.005
+LIKE_CAP = 0.02
+
+
+def like_for_like_table(cmodes, mmodes, model):
+    """The first :data:`LIKE_MODES` transverse modes of the ``--like multibody`` continuum against
+    the multibody circuit, paired by shape (:func:`compare`: both sampled at the multibody's static
+    pin stations of every free span, the continuum at the same chord fractions of its realised spans).
+
+    Per pair: lambda = c / (2 f) of the dominant span (c = sqrt(T / rho) with that span's static
+    tension, f the continuum frequency: the string's node distance at that frequency), its ratio to
+    the span's pitch, the discreteness e_d the dispersion law predicts for it
+    (:func:`comparisons.dispersion_law.predicted_error`, the multibody's k_t), the allowance
+    min(|e_d| + LIKE_MARGIN, LIKE_CAP) and the error e = f_c / f_mb - 1.  ``passed`` when the pair
+    exists (both modes among the first LIKE_MODES transverse of their model) and |e| <= allowance.
+    """
+    import pandas as pd
+    from comparisons.dispersion_law import predicted_error
+    from multibody import circuit as mc
+    pairs, mac, how = compare(cmodes, mmodes)
+    to_mb = dict(pairs)
+    c_tr = [i for i, k in enumerate(cmodes.kind) if k == "transverse"][:LIKE_MODES]
+    m_tr = [j for j, k in enumerate(mmodes.kinds) if k == "transverse"][:LIKE_MODES]
+    rho = model.circuit.track.density_kg_per_m
+    kt = model.chains[0].bushing.bending_stiffness_nm_per_rad
+    xc = continuum_pin_shapes(cmodes, mmodes.pin_shapes)
+    xm = multibody_pin_shapes(mmodes)
+    fm_all = np.asarray(mmodes.frequencies_hz)
+    rows = []
+    for n, i in enumerate(c_tr, 1):
+        j = to_mb.get(i)
+        cluster_mac = math.nan
+        if j is not None:   # near-double modes (within 1 %) mix differently: their common subspace
+            group = [(a, b) for a, b in pairs if abs(fm_all[b] / fm_all[j] - 1.0) < 0.01]
+            cluster_mac = subspace_mac(xc[:, [a for a, _ in group]], xm[:, [b for _, b in group]])
+        span = int(cmodes.dominant_span[i])
+        seg = model.segments[mc.SEGMENTS.index(f"span{span}")]
+        tension = float(model.static.mean_tension_n[span - 1])
+        fc = float(cmodes.frequencies_hz[i])
+        lam = math.sqrt(tension / rho) / (2.0 * fc)
+        ratio = lam / seg.loaded_pitch_m
+        disc = float(predicted_error(max(ratio, 1.0), tension, seg.loaded_pitch_m, kt))
+        allowance = min(abs(disc) + LIKE_MARGIN, LIKE_CAP)
+        fm = float(mmodes.frequencies_hz[j]) if j is not None else math.nan
+        err = fc / fm - 1.0 if j is not None else math.nan
+        rows.append({"mode": n, "continuum_hz": fc, "multibody_hz": fm, "multibody_mode": (j + 1) if j is not None else None,
+                     "mac": float(mac[i, j]) if j is not None else math.nan,
+                     "pairing": how[(i, j)] if j is not None else "unmatched",
+                     "cluster_subspace_mac": cluster_mac, "dominant_span": span, "pitch_m": float(seg.loaded_pitch_m),
+                     "lambda_over_pitch": ratio, "discreteness": disc, "allowance": allowance, "error": err,
+                     "passed": bool(j is not None and j in m_tr and abs(err) <= allowance)})
+    return pd.DataFrame(rows)
+
+
+def like_multibody_modes(fmax_hz: float = FMAX_HZ, stretching: str = "quasi-static", circuit=None):
+    """The ``--like multibody`` continuum circuit modes (``trackvib modes --model continuum --case
+    circuit --like multibody``)."""
+    from comparisons import cases
+    from comparisons.realised import like_multibody
+    from continuum.corrections import corrected_circuit_modes
+    circuit = cases.circuit() if circuit is None else circuit
+    cs, realised = like_multibody(circuit)
+    return corrected_circuit_modes(circuit, fmax_hz, cs, realised, stretching)
+
+
 def _refinement_case(pitches):
     """Module-level (picklable) worker: multibody circuit frequencies for one pitch count."""
     from multibody import circuit as mc
@@ -174,7 +243,8 @@ def run(ctx):
         "continuum_equivalent_dynamic": circuit_modes(equivalent, FMAX_HZ, "dynamic"),
     }
     df = comparison_table(cm_sets, mmodes)
-    tables = {"modes": df, "static": static.to_frame()}
+    like = like_for_like_table(like_multibody_modes(FMAX_HZ), mmodes, model)
+    tables = {"modes": df, "static": static.to_frame(), "like_for_like": like}
     figures = {"frequencies": _figure(df)}
 
     matched = df[np.isfinite(df["multibody_hz"]) & np.isfinite(df["continuum_hz"])]
@@ -198,11 +268,18 @@ def run(ctx):
         f"{_first_longitudinal(cm_sets['continuum_equivalent_dynamic'].frequencies_hz, cm_sets['continuum_equivalent_dynamic'].kind)}); "
         f"the quasi-static model has none. Unmatched modes: {_describe_unmatched(unmatched)}."
     )
+    n_pass = int(like["passed"].sum())
+    findings += (f" Like for like (`modes --model continuum --case circuit --like multibody`: the multibody's "
+                 f"static geometry, wrapped inertias, same wheel conditions): {n_pass} of {len(like)} first "
+                 f"transverse modes pair by MAC (min {np.nanmin(like['mac']):.3f}) within the dispersion law's "
+                 f"discreteness + {100 * LIKE_MARGIN:g} % (capped at {100 * LIKE_CAP:g} %); errors "
+                 + ", ".join(f"{100 * e:+.2f}" for e in like["error"]) + " %.")
     rows = [dict(_json_row(r), continuum_hz=_finite(r.get("continuum_hz")), mac=_finite(r.get("continuum_mac")))
             for r in df.to_dict("records")]
     results = {"circuit": rows,
                "circuit_static_tension_n": [float(t) for t in static.mean_tension_n],
-               "circuit_static_sag_m": [float(s) for s in static.midspan_sag_m]}
+               "circuit_static_sag_m": [float(s) for s in static.midspan_sag_m],
+               "circuit_like_for_like": [_json_row(r) for r in like.to_dict("records")]}
 
     if not ctx.quick:
         pitch_counts = [mmodes.pitches, 2 * mmodes.pitches, 4 * mmodes.pitches]
