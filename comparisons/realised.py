@@ -85,11 +85,14 @@ def roadwheel_kinematics(geometry=None, roadwheels: str = "held") -> dict:
     return out
 
 
-def realised_circuit(circuit=None, options=None, roadwheels: str = "held", sprocket: str = "free") -> RealisedCircuit:
+def realised_circuit(circuit=None, options=None, roadwheels: str = "held", sprocket: str = "free",
+                     contact: bool = False) -> RealisedCircuit:
     """Build the multibody circuit, solve its statics and return its :class:`RealisedCircuit`.
 
     ``roadwheels``: the roadwheel kinematics k_u, k_v (:func:`roadwheel_kinematics`; the circuit's
-    are ``"held"``); ``sprocket``: ``"free"`` (the multibody circuit) or ``"driven"`` (the running track).
+    are ``"held"``); ``sprocket``: ``"free"`` (the multibody circuit) or ``"driven"`` (the running
+    track); ``contact``: also the compliance of the multibody's wheel holds (:func:`contact_lengths_m`;
+    circuit modes only).
     """
     from multibody.circuit import build_circuit, solve_static, wrapped_track_inertias_kg_m2
     model = build_circuit(circuit, options)
@@ -98,6 +101,7 @@ def realised_circuit(circuit=None, options=None, roadwheels: str = "held", sproc
                            static_tensions_n=static.mean_tension_n,
                            wrapped_inertias_kg_m2=tuple(float(x) for x in wrapped_track_inertias_kg_m2(model)),
                            sprocket=sprocket, roller_kinks_rad=roller_kinks_rad(static),
+                           contact_lengths_m=contact_lengths_m(model) if contact else None,
                            **roadwheel_kinematics(model.geometry, roadwheels))
 
 
@@ -105,12 +109,14 @@ def realised_circuit(circuit=None, options=None, roadwheels: str = "held", sproc
 LIKE_MULTIBODY = ("geometry", "wrap-inertia", "boundary")
 
 
-def like_multibody(circuit=None, corrections=None):
+def like_multibody(circuit=None, corrections=None, options=None, contact: bool = True):
     """``(corrections, realised)`` of ``--like multibody``: :data:`LIKE_MULTIBODY` plus ``corrections``,
-    with the realised circuit of the multibody circuit built from ``circuit`` (same P0, EA, rho, g, inertias)."""
+    with the realised circuit of the multibody circuit built from ``circuit`` (same P0, EA, rho, g,
+    inertias): static geometry, wrapped inertias, its wheel conditions (roadwheels held, sprocket
+    free, and with ``contact`` the compliance of its wheel holds, :func:`contact_lengths_m`)."""
     from continuum.corrections import parse_corrections
     cs = parse_corrections(corrections) | frozenset(LIKE_MULTIBODY)
-    return cs, realised_circuit(circuit)
+    return cs, realised_circuit(circuit, options, contact=contact)
 
 
 def corrections_flag(args):
@@ -131,3 +137,55 @@ def corrections_flag(args):
 
 __all__ = ["realised_circuit", "roller_kinks_rad", "corrections_flag", "roadwheel_kinematics", "like_multibody",
            "LIKE_MULTIBODY", "ROADWHEEL_KINEMATICS"]
+
+
+# ----------------------------------------------------------------------------- wheel-contact compliance
+def contact_lengths_m(model) -> tuple:
+    """Longitudinal compliance of the multibody's hold of the track at every span end, as EA / k_c (m).
+
+    For :attr:`continuum.circuit.SpanChain.contact_lengths_m` (start and end of each span).  In the
+    multibody circuit (:func:`multibody.circuit.build_circuit`) a span's end pitch is joined to the
+    first pitch of the wheel's wrap arc by a joint bushing k_j = 2 EA / (l_span + l_wrap), and each
+    wrap pin is held to the wheel (or, on the roadwheels, to the held roadwheel) by an attachment of
+    ``attachment_stiffness_factor`` x EA / l_wrap.  The span's own n pitches carry n - 1 bushings,
+    (L - l_span) / EA, so relative to the continuum's L / EA each end adds
+    (l_wrap / 2) / EA + 1 / K_w, K_w the static stiffness of the wrap's attachment ladder seen from
+    the joint with the wheel held (a 1-D static solve of the wrap chain: inner bushings EA / l_wrap
+    between rigid pitches, the attachments to ground; the far end of the wrap left free, which
+    neglects the ladder's coupling to the next span, < 1 % of K_w after 2 pitches).  Rollers carry
+    one pin of the track itself (no wrap arc): 0.  Nothing is fitted: pitch lengths, counts and the
+    attachment factor of the built model.
+    """
+    import numpy as np
+    from multibody import circuit as mc
+    ea = model.circuit.track.ea_n
+    from multibody.circuit import load_circuit_multibody_defaults
+    factor = (float(load_circuit_multibody_defaults()["attachment_stiffness_factor"])
+              if model.options.attachment_stiffness_factor is None else model.options.attachment_stiffness_factor)
+
+    def ladder(seg, from_end: bool) -> float:
+        n = len(seg.pins) - 1
+        k = ea / seg.loaded_pitch_m
+        kk = np.zeros((n, n))
+        for p in range(n - 1):
+            kk[p, p] += k
+            kk[p + 1, p + 1] += k
+            kk[p, p + 1] -= k
+            kk[p + 1, p] -= k
+        for pin in range(n + 1):
+            kk[min(pin, n - 1), min(pin, n - 1)] += factor * k
+        f = np.zeros(n)
+        f[n - 1 if from_end else 0] = 1.0
+        x = np.linalg.solve(kk, f)
+        return float(x[n - 1 if from_end else 0]) * ea   # EA / K_w, m
+
+    out = []
+    segs = model.segments
+    for span in mc.SPANS:
+        k = mc.SEGMENTS.index(f"span{span}")
+        for nb, from_end in ((segs[k - 1], True), (segs[(k + 1) % len(segs)], False)):
+            if nb.support is None:       # a roller pin / another span: the track itself
+                out.append(0.0)
+            else:
+                out.append(0.5 * nb.loaded_pitch_m + ladder(nb, from_end))
+    return tuple(out)

@@ -82,12 +82,21 @@ class SpanChain:
         Wheels (1-based) whose rotation is prescribed (e.g. a driven sprocket): ``U_i(L_i) =
         U_{i+1}(0) = 0`` replaces eqs (13)-(14) there; the limit of an infinite inertia.
         Default none (the paper: every wheel free).
+    contact_lengths_m : tuple of float
+        Longitudinal compliance of the track's hold on the wheel at each span end, as the length
+        EA / k_c (m) of a massless spring k_c between the span end and the wheel rim (or the fixed
+        end), ``2 n`` values: (start of span 1, end of span 1, start of span 2, ..., end of span n).
+        The rim moves by U(0) - l_c eps(0) at a span start and U(L) + l_c eps(L) at an end, and
+        the wheel conditions (eqs 13, 14, 16, a held wheel, the fixed ends) act on the rim.
+        Default none (the paper: rigid hold); a realised multibody wheel contact is not rigid
+        (:func:`comparisons.realised.contact_lengths_m`).  Found by the subdivision count only.
     """
 
     spans: tuple
     wheel_radii_m: tuple = ()
     wheel_inertias_kg_m2: tuple = ()
     held_wheels: tuple = ()
+    contact_lengths_m: tuple = ()
 
     def __post_init__(self):
         if len(self.spans) < 1:
@@ -101,16 +110,25 @@ class SpanChain:
         for h in self.held_wheels:
             if not (isinstance(h, int) and 1 <= h <= n_w):
                 raise TrackvibError(f"held wheel must be a wheel number in [1, {n_w}], got {h!r}")
+        if self.contact_lengths_m:
+            if len(self.contact_lengths_m) != 2 * len(self.spans):
+                raise TrackvibError(f"contact_lengths_m needs {2 * len(self.spans)} values (start and end of "
+                                    f"every span), got {len(self.contact_lengths_m)}")
+            for c in self.contact_lengths_m:
+                if not (math.isfinite(float(c)) and float(c) >= 0.0):
+                    raise TrackvibError(f"contact lengths must be finite and >= 0 m, got {c!r}")
         ea = {s.ea_n for s in self.spans}
         if len(ea) != 1:
             raise TrackvibError("all spans of a chain must share one EA (paper sec 4.1 assumption 2)")
 
     @classmethod
-    def from_circuit(cls, params, held_wheels: tuple = ()) -> "SpanChain":
-        """The circuit of a :class:`continuum.shared.params.CircuitParameters` (``held_wheels``: see the class)."""
+    def from_circuit(cls, params, held_wheels: tuple = (), contact_lengths_m: tuple = ()) -> "SpanChain":
+        """The circuit of a :class:`continuum.shared.params.CircuitParameters` (``held_wheels``,
+        ``contact_lengths_m``: see the class)."""
         spans = tuple(SpanElement.from_track(params.track, params.static_tension_n, length, theta)
                       for length, theta in zip(params.span_lengths_m, params.span_inclinations_rad))
-        return cls(spans, tuple(params.wheel_radii_m), tuple(params.wheel_inertias_kg_m2), tuple(held_wheels))
+        return cls(spans, tuple(params.wheel_radii_m), tuple(params.wheel_inertias_kg_m2), tuple(held_wheels),
+                   tuple(float(c) for c in contact_lengths_m))
 
     @classmethod
     def from_test_span(cls, params, inclination_rad: float = 0.0) -> "SpanChain":
@@ -161,6 +179,14 @@ def _span_rows(span: SpanElement, w, stretching):
     return eye, t[..., [0, 1, 2], :]
 
 
+def _with_contact(start, end, l_start, l_end):
+    """Span end rows with the U row moved to the wheel rim across a contact spring (see SpanChain)."""
+    start, end = start.copy(), end.copy()
+    start[..., 0, :] = start[..., 0, :] - float(l_start) * start[..., 1, :]
+    end[..., 0, :] = end[..., 0, :] + float(l_end) * end[..., 1, :]
+    return start, end
+
+
 def chain_matrix(chain: SpanChain, omega_rad_s, stretching: str = "quasi-static") -> np.ndarray:
     """R(w) of a span chain, shape (..., 4n, 4n); see :func:`circuit_matrix` for the layout."""
     check_stretching(stretching)
@@ -168,6 +194,9 @@ def chain_matrix(chain: SpanChain, omega_rad_s, stretching: str = "quasi-static"
     n = chain.n_spans
     r = np.zeros(w.shape + (4 * n, 4 * n))
     rows = [_span_rows(s, w, stretching) for s in chain.spans]
+    if chain.contact_lengths_m:   # wheel conditions act on the rim: U_rim = U -+ l_c N / EA
+        rows = [_with_contact(st, en, chain.contact_lengths_m[2 * j], chain.contact_lengths_m[2 * j + 1])
+                for j, (st, en) in enumerate(rows)]
     masses = chain.wheel_masses_kg
     U, N, V = 0, 1, 2
     start0, _ = rows[0]
@@ -363,7 +392,19 @@ class _Subdivision:
             piece = SpanElement(s.length_m / m, s.tension_n, s.ea_n, s.density_kg_per_m, s.curvature_per_m)
             h_min = min(h_min, piece.length_m)
             self.span_pieces.append(piece)
+            contact = chain.contact_lengths_m[2 * j: 2 * j + 2] if chain.contact_lengths_m else (0.0, 0.0)
+            if contact[0] > 0:   # rim (a) -- spring -- span start node
+                c = self._add_node(None, 0.0, True)
+                self.pieces.append((("spring", s.ea_n / contact[0]), a, c))
+                a = c
             for p in range(m):
+                if p == m - 1 and contact[1] > 0:   # span end node -- spring -- rim
+                    c = self._add_node(None, 0.0, True)
+                    self.pieces.append((j, a, c))
+                    a = c
+                    j_piece = ("spring", s.ea_n / contact[1])
+                else:
+                    j_piece = j
                 if p < m - 1:
                     b = self._add_node((math.sqrt(piece.length_m / s.ea_n), math.sqrt(piece.length_m / s.tension_n)),
                                        0.0, False)
@@ -373,7 +414,7 @@ class _Subdivision:
                         self.held_nodes.append(b)
                 else:
                     b = None
-                self.pieces.append((j, a, b))
+                self.pieces.append((j_piece, a, b))
                 a = b
         wheel_scale = (math.sqrt(h_min / chain.ea_n), 1.0)
         self.node_scale = [wheel_scale if sc is None else sc for sc in self.node_scale]
@@ -392,7 +433,12 @@ class _Subdivision:
         off = np.zeros((max(self.n_nodes - 1, 0),) + w.shape + (2, 2))
         sc = np.array(self.node_scale)
         for j, a, b in self.pieces:
-            k = ke[j]
+            if isinstance(j, tuple):   # contact spring k_c on u
+                k = np.zeros(w.shape + (4, 4))
+                k[..., 0, 0] = k[..., 2, 2] = j[1]
+                k[..., 0, 2] = k[..., 2, 0] = -j[1]
+            else:
+                k = ke[j]
             if a is not None:
                 diag[a] += k[..., :2, :2] * np.outer(sc[a], sc[a])
             if b is not None:
@@ -480,6 +526,8 @@ def eigenvalue_count(chain: SpanChain, omega_rad_s, stretching: str = "quasi-sta
     """
     check_stretching(stretching)
     w = _omega_array(omega_rad_s)
+    if chain.contact_lengths_m and method == "auto":
+        method = "subdivision"   # the closed-form count has no contact springs
     method = _method(stretching, method)
     if method == "closed-form":
         return _quasi_static_count(chain, w)[0]
@@ -575,6 +623,8 @@ def natural_frequencies(chain: SpanChain, fmax_hz: float, stretching: str = "qua
     """
     fmax_hz = check_positive("fmax_hz (fmax)", fmax_hz, "Hz")
     check_stretching(stretching)
+    if chain.contact_lengths_m and method == "auto":
+        method = "subdivision"   # the closed-form count has no contact springs
     method = _method(stretching, method)
     w_max = 2.0 * math.pi * fmax_hz
     if method == "closed-form":

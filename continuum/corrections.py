@@ -21,7 +21,8 @@ Nothing here is fitted to the multibody: every correction comes from geometry or
                        transverse boundary inputs (:func:`continuum.lifting.wheel_transverse_lifting`)
 ``geometry``           the realised static geometry of a :class:`RealisedCircuit` (span lengths,
                        inclinations, tension: the length-weighted mean of the per-span tensions)
-``boundary``           the realised roadwheel kinematics k_u, k_v of a :class:`RealisedCircuit`
+``boundary``           the realised roadwheel kinematics k_u, k_v of a :class:`RealisedCircuit`, its
+                       sprocket condition and (circuit modes) its wheel-contact compliance
 ``measured-input``     the model driven by given boundary motion at every site
                        (:func:`continuum.forcing.measured_input_response`) instead of eqs (19)-(23)
 =====================  =========================================================================
@@ -110,6 +111,10 @@ class RealisedCircuit:
         Sprocket condition (``driven`` = rotation prescribed).
     roller_kinks_rad : tuple (n_rollers,) or None
         Static kink of the run over each support roller, rad (None: geometry wrap angles).
+    contact_lengths_m : tuple (2 n_spans,) or None
+        Longitudinal compliance EA / k_c of the track's hold on the wheels at the start and end of
+        every span, m (:attr:`continuum.circuit.SpanChain.contact_lengths_m`; None: rigid, the
+        paper).  Used under ``boundary`` in the circuit modes; the forced response refuses it.
     """
 
     span_lengths_m: tuple
@@ -122,6 +127,7 @@ class RealisedCircuit:
     k_v5: float | None = None
     sprocket: str = "free"
     roller_kinks_rad: tuple | None = None
+    contact_lengths_m: tuple | None = None
 
     def __post_init__(self):
         n = LAYOUT.n_spans
@@ -223,6 +229,9 @@ def corrected_parameters(params, corrections, geometry=None, realised: RealisedC
     if "boundary" in corrections and realised.sprocket == "driven":
         raise TrackvibError("--corrections boundary: a driven sprocket is available in the circuit modes only "
                             "(continuum.circuit held_wheels); the forced response keeps it free")
+    if "boundary" in corrections and realised.contact_lengths_m is not None:
+        raise TrackvibError("--corrections boundary: compliant wheel contacts (realised contact_lengths_m) are "
+                            "available in the circuit modes only (continuum.circuit SpanChain.contact_lengths_m)")
     return out
 
 
@@ -350,11 +359,14 @@ def corrected_circuit_modes(params, fmax_hz: float = 20.0, corrections=None, rea
         raise TrackvibError(f"--corrections {','.join(other)} for modes: valid here {', '.join(MODE_CORRECTIONS)} "
                             f"(the others act on the forced response: frf, polygonal, bump)")
     realised = require_realised(cs, realised)
-    held = ()
+    held, contact = (), ()
     if "boundary" in cs and realised.sprocket == "driven":
         held = (LAYOUT.upper_wheels.index(LAYOUT.sprocket) + 1,)
         realised = dataclasses.replace(realised, sprocket="free")   # held in the circuit itself
+    if "boundary" in cs and realised.contact_lengths_m is not None:
+        contact = tuple(realised.contact_lengths_m)
+        realised = dataclasses.replace(realised, contact_lengths_m=None)   # in the circuit itself
     p = corrected_parameters(params, cs, geometry, realised)
     if "dynamic-stretching" in cs:
         stretching = "dynamic"
-    return circuit_modes(p, fmax_hz, stretching, certify, held_wheels=held)
+    return circuit_modes(p, fmax_hz, stretching, certify, held_wheels=held, contact_lengths_m=contact)

@@ -181,7 +181,11 @@ def _energies(chain, omegas, coefficients, stretching, n_gauss=None):
         longi.append((u.T * w) @ u if stretching == "dynamic" else np.zeros((u.shape[1],) * 2))
     theta = np.zeros((chain.n_spans - 1, np.shape(coefficients)[1]))
     for i, r in enumerate(chain.wheel_radii_m):
-        theta[i] = _fields(chain, i + 1, omegas, coefficients, [0.0], stretching)[0][0] / r
+        u0, _, e0 = _fields(chain, i + 1, omegas, coefficients, [0.0], stretching)
+        rim = u0[0]
+        if chain.contact_lengths_m:   # the rim beyond the contact spring (SpanChain.contact_lengths_m)
+            rim = u0[0] - chain.contact_lengths_m[2 * (i + 1)] * e0[0]
+        theta[i] = rim / r
     wheels = (theta.T * np.array(chain.wheel_inertias_kg_m2)) @ theta
     return trans, longi, wheels, theta
 
@@ -247,7 +251,7 @@ def chain_modes(chain: SpanChain, fmax_hz: float, stretching: str = "quasi-stati
 
 
 def circuit_modes(params, fmax_hz: float = 20.0, stretching: str = "quasi-static", certify: bool = True,
-                  n_points: int = 51, held_wheels: tuple = ()) -> CircuitModes:
+                  n_points: int = 51, held_wheels: tuple = (), contact_lengths_m: tuple = ()) -> CircuitModes:
     """Every natural mode of the track circuit below ``fmax_hz`` (paper sec 4.2, Fig 7).
 
     Parameters
@@ -266,9 +270,13 @@ def circuit_modes(params, fmax_hz: float = 20.0, stretching: str = "quasi-static
     held_wheels : tuple of int
         Wheels with prescribed rotation (e.g. ``(4,)``: the driven sprocket); not certified by the
         Ritz model (``certify`` is ignored for them).
+    contact_lengths_m : tuple of float
+        Compliance of the track's hold on the wheels (:class:`continuum.circuit.SpanChain`); not
+        certified by the Ritz model either.
     """
-    chain = SpanChain.from_circuit(params, held_wheels)
-    return chain_modes(chain, fmax_hz, stretching, "circuit", certify and not chain.held_wheels, n_points)
+    chain = SpanChain.from_circuit(params, held_wheels, contact_lengths_m)
+    return chain_modes(chain, fmax_hz, stretching, "circuit",
+                       certify and not chain.held_wheels and not chain.contact_lengths_m, n_points)
 
 
 def test_span_modes(span_params, fmax_hz: float = 150.0, stretching: str = "quasi-static",

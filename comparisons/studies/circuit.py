@@ -217,6 +217,66 @@ def like_multibody_modes(fmax_hz: float = FMAX_HZ, stretching: str = "quasi-stat
     return corrected_circuit_modes(circuit, fmax_hz, cs, realised, stretching)
 
 
+# ----------------------------------------------------------------------------- the longitudinal mode (item 5)
+#: Attachment stiffness factor of the "stiff hold" experiment (x EA / l_wrap; the default is 2).
+STIFF_ATTACHMENT_FACTOR = 1000.0
+LONGITUDINAL_TOLERANCE = 0.02
+
+
+def _longitudinal_hz(freqs, kinds) -> float:
+    f = [float(x) for x, k in zip(freqs, kinds) if k == "longitudinal"]
+    return f[0] if f else math.nan
+
+
+def longitudinal_table(mmodes=None, circuit=None):
+    """The upper run's longitudinal mode, like for like: which difference owns the continuum-multibody gap.
+
+    Controlled experiments (nothing fitted): the multibody with its default wheel holds and with
+    attachments ``STIFF_ATTACHMENT_FACTOR`` x stiffer; the dynamic-stretching continuum of the paper,
+    with the realised geometry and wrapped inertias (rigid wheel contact), and with the compliance of
+    the multibody's wheel holds of each multibody variant (:func:`comparisons.realised.contact_lengths_m`:
+    the joint bushing's wrap half plus the attachment ladder, per span end).  ``error`` is against the
+    multibody variant named in ``against``.
+    """
+    import pandas as pd
+    from comparisons import cases
+    from comparisons.realised import like_multibody
+    from continuum.corrections import corrected_circuit_modes
+    from continuum.modes import circuit_modes
+    from multibody import circuit as mc
+    circuit = cases.circuit() if circuit is None else circuit
+    if mmodes is None:
+        mmodes = mc.circuit_modes(circuit, None, FMAX_HZ)
+    stiff_opts = mc.CircuitOptions(attachment_stiffness_factor=STIFF_ATTACHMENT_FACTOR)
+    stiff = mc.circuit_modes(circuit, stiff_opts, FMAX_HZ)
+    mb = {"default": _longitudinal_hz(mmodes.frequencies_hz, mmodes.kinds),
+          "stiff": _longitudinal_hz(stiff.frequencies_hz, stiff.kinds)}
+    rows = [{"model": "multibody", "variant": "default wheel holds (attachments 2 EA/l)", "against": "default",
+             "frequency_hz": mb["default"]},
+            {"model": "multibody", "variant": f"wheel holds x{STIFF_ATTACHMENT_FACTOR / 2:g} stiffer",
+             "against": "stiff", "frequency_hz": mb["stiff"]}]
+
+    def cont(label, against, cs=None, realised=None, params=circuit):
+        m = (corrected_circuit_modes(params, FMAX_HZ, cs, realised, "dynamic") if cs
+             else circuit_modes(params, FMAX_HZ, "dynamic"))
+        rows.append({"model": "continuum", "variant": label, "against": against,
+                     "frequency_hz": _longitudinal_hz(m.frequencies_hz, m.kind)})
+
+    cont("paper (nominal geometry, Table-3 inertias)", "default")
+    cs, rigid = like_multibody(circuit, contact=False)
+    cont("realised geometry + wrapped inertia, rigid wheel contact", "default", cs, rigid)
+    cs, real = like_multibody(circuit)
+    cont("--like multibody (+ compliance of the default wheel holds)", "default", cs, real)
+    cs, real_stiff = like_multibody(circuit, options=stiff_opts)
+    cont("realised + compliance of the stiff wheel holds", "stiff", cs, real_stiff)
+    df = pd.DataFrame(rows)
+    df["error"] = [r["frequency_hz"] / mb[r["against"]] - 1.0 for r in rows]
+    df["within_tolerance"] = [bool(abs(e) <= LONGITUDINAL_TOLERANCE) for e in df["error"]]
+    df["contact_lengths_m"] = [None, None, None, None, ",".join(f"{c:.4f}" for c in real.contact_lengths_m),
+                               ",".join(f"{c:.4f}" for c in real_stiff.contact_lengths_m)]
+    return df
+
+
 def _refinement_case(pitches):
     """Module-level (picklable) worker: multibody circuit frequencies for one pitch count."""
     from multibody import circuit as mc
@@ -244,7 +304,8 @@ def run(ctx):
     }
     df = comparison_table(cm_sets, mmodes)
     like = like_for_like_table(like_multibody_modes(FMAX_HZ), mmodes, model)
-    tables = {"modes": df, "static": static.to_frame(), "like_for_like": like}
+    longi = longitudinal_table(mmodes, nominal)
+    tables = {"modes": df, "static": static.to_frame(), "like_for_like": like, "longitudinal": longi}
     figures = {"frequencies": _figure(df)}
 
     matched = df[np.isfinite(df["multibody_hz"]) & np.isfinite(df["continuum_hz"])]
@@ -274,12 +335,23 @@ def run(ctx):
                  f"transverse modes pair by MAC (min {np.nanmin(like['mac']):.3f}) within the dispersion law's "
                  f"discreteness + {100 * LIKE_MARGIN:g} % (capped at {100 * LIKE_CAP:g} %); errors "
                  + ", ".join(f"{100 * e:+.2f}" for e in like["error"]) + " %.")
+    lf = longi.set_index("variant")["frequency_hz"]
+    le = longi.set_index("variant")["error"]
+    findings += (f" Longitudinal mode like for like: multibody {lf.iloc[0]:.2f} Hz; the continuum with the realised "
+                 f"geometry and wrapped inertia but rigid wheel contact {lf.iloc[3]:.2f} Hz ({100 * le.iloc[3]:+.1f} %); "
+                 f"the gap is owned by the compliance of the multibody's hold of the track on the wheels "
+                 f"(each span end: half a joint bushing of the wrap pitch plus the attachment ladder, "
+                 f"{100 * (lf.iloc[1] / lf.iloc[0] - 1):+.1f} % in the multibody when the attachments are made "
+                 f"{STIFF_ATTACHMENT_FACTOR / 2:g}x stiffer): with it the continuum gives {lf.iloc[4]:.2f} Hz "
+                 f"({100 * le.iloc[4]:+.2f} %), {lf.iloc[5]:.2f} Hz against the stiff-hold multibody "
+                 f"({100 * le.iloc[5]:+.2f} %).")
     rows = [dict(_json_row(r), continuum_hz=_finite(r.get("continuum_hz")), mac=_finite(r.get("continuum_mac")))
             for r in df.to_dict("records")]
     results = {"circuit": rows,
                "circuit_static_tension_n": [float(t) for t in static.mean_tension_n],
                "circuit_static_sag_m": [float(s) for s in static.midspan_sag_m],
-               "circuit_like_for_like": [_json_row(r) for r in like.to_dict("records")]}
+               "circuit_like_for_like": [_json_row(r) for r in like.to_dict("records")],
+               "circuit_longitudinal": [_json_row(r) for r in longi.to_dict("records")]}
 
     if not ctx.quick:
         pitch_counts = [mmodes.pitches, 2 * mmodes.pitches, 4 * mmodes.pitches]

@@ -40,11 +40,43 @@ def test_cli_like_multibody_json(capsys):
     assert out["like"] == "multibody"
     assert out["corrections"] == ["geometry", "wrap-inertia", "boundary"]
     assert out["frequencies_hz"][0] == pytest.approx(3.70, abs=0.02)
-    # = the explicit corrections
+    # the explicit corrections (rigid wheel contact): the same transverse modes within 0.1 %
     assert run(["modes", "--model", "continuum", "--case", "circuit", "--corrections",
                 "geometry,wrap-inertia,boundary", "--json"]) == 0
     explicit = json.loads(capsys.readouterr().out)
-    assert np.array_equal(explicit["frequencies_hz"], out["frequencies_hz"])
+    assert len(explicit["frequencies_hz"]) == len(out["frequencies_hz"])
+    assert np.allclose(explicit["frequencies_hz"], out["frequencies_hz"], rtol=1e-3)
+
+
+def test_longitudinal_mode_like_for_like():
+    """The 9 % gap of the longitudinal mode is the multibody's compliant wheel hold: with it, < 2 %."""
+    table = study.longitudinal_table().set_index("variant")
+    rigid = table.loc["realised geometry + wrapped inertia, rigid wheel contact"]
+    assert rigid["error"] > 0.08                       # the gap of issue 15 item 5
+    like = table[table.index.str.startswith("--like")].iloc[0]
+    assert abs(like["error"]) < study.LONGITUDINAL_TOLERANCE
+    stiff = table[(table["model"] == "continuum") & (table["against"] == "stiff")].iloc[0]
+    assert abs(stiff["error"]) < study.LONGITUDINAL_TOLERANCE
+    mb = table[table["model"] == "multibody"]["frequency_hz"]
+    assert mb.iloc[1] / mb.iloc[0] - 1 > 0.02           # the hold's compliance moves the multibody too
+
+
+def test_contact_compliance_limits():
+    """Contact lengths -> 0 give the rigid chain; the rows and the count agree (roots found by subdivision)."""
+    from continuum.circuit import SpanChain, chain_matrix
+    from continuum.modes import circuit_modes
+    from continuum.shared.params import load_circuit
+    p = load_circuit()
+    rigid = circuit_modes(p, 20.0, "dynamic", certify=False)
+    tiny = circuit_modes(p, 20.0, "dynamic", certify=False, contact_lengths_m=(1e-7,) * 10)
+    assert np.allclose(rigid.frequencies_hz, tiny.frequencies_hz, rtol=1e-6)
+    soft = circuit_modes(p, 20.0, "dynamic", certify=False, contact_lengths_m=(0.1,) * 10)
+    chain = SpanChain.from_circuit(p, (), (0.1,) * 10)
+    for w in soft.omegas_rad_s:   # every root is a singular point of R(w)
+        sv = np.linalg.svd(chain_matrix(chain, w, "dynamic"), compute_uv=False)
+        assert sv[-1] < 1e-8 * sv[0]
+    with pytest.raises(Exception, match="contact_lengths_m needs"):
+        SpanChain.from_circuit(p, (), (0.1,) * 3)
 
 
 def test_cli_like_refusals():
