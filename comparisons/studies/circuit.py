@@ -13,6 +13,23 @@ eq (14) omits): its error against the multibody is the modelling error proper, t
 the nominal continuum is the geometry/inertia mismatch.  In the full (non-quick) report a pitch
 refinement (pitch halved and quartered on the same geometry) shows the multibody converging to
 the continuum of the same layout.
+
+Like for like (issue 15, "boundary conditions like the continuum's", items 4-5):
+
+* ``like_for_like`` table / results key ``circuit_like_for_like``: the ``--like multibody``
+  continuum (the multibody's static geometry, wrapped inertias, wheel conditions:
+  :func:`comparisons.realised.like_multibody`) against the multibody, first eight transverse
+  modes, each within the dispersion law's discreteness at its lambda / L_pitch + 0.5 % (<= 2 %).
+* ``longitudinal`` table / results key ``circuit_longitudinal``: the upper run's longitudinal
+  mode.  The 9 % gap (continuum with rigid wheel contact 16.73 Hz against 15.31 Hz) is the
+  compliance of the multibody's hold of the track on the wheels: a span end pitch is joined to the
+  wrap arc by a joint bushing that carries the wrap pitch's half too, and the wrap pins are held by
+  attachments of only 2 EA / l (a ladder of stiffness ~2.7 EA / l).  A 1-D longitudinal pitch-chain
+  model of the multibody (same masses, bushings, attachments) gives 15.34 Hz against 15.31, so
+  the roadwheels' wrap and the lower run's hold enter only through these attachments; stiffening
+  the attachments 500x moves the multibody to 15.79 Hz.  The continuum given the holds' compliance
+  (:attr:`continuum.circuit.SpanChain.contact_lengths_m`, computed from the multibody's pitch
+  lengths and attachment factor, nothing fitted) gives 15.40 / 15.84 Hz: +0.6 / +0.3 %.
 """
 from __future__ import annotations
 
