@@ -62,6 +62,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--bending-stiffness", type=float, default=None, metavar="NM_PER_RAD",
                    help="multibody bushing bending stiffness k_t, N m/rad (default from data/bushing.toml)")
     _corrections_arg(p)
+    p.add_argument("--like", choices=("multibody",), default=None,
+                   help="continuum circuit: the multibody circuit's static geometry, wrapped inertias and wheel "
+                        "conditions (= --corrections geometry,wrap-inertia,boundary from the multibody statics)")
     _common(p, plot=True)
 
     p = sub.add_parser("frf", help="harmonic frequency response",
@@ -211,7 +214,7 @@ def _fmt(v) -> str:
 
 def run(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    for flag, attr in (("--corrections", "corrections"), ("--speed-mph", "speed_mph")):
+    for flag, attr in (("--corrections", "corrections"), ("--speed-mph", "speed_mph"), ("--like", "like")):
         if getattr(args, attr, None) is not None and getattr(args, "model", None) != "continuum":
             raise TrackvibError(f"{flag} applies to --model continuum only (the multibody is the reference)")
     module = _command_module(args)

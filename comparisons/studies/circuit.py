@@ -19,6 +19,23 @@ errors there use the report's convention e = f_continuum / f_multibody - 1.
 
 Figures: ``frequencies`` (paired frequencies and errors), ``fig7_continuum`` and
 ``fig7_multibody`` (the paper's Fig 7: the first mode shapes drawn on the track geometry).
+
+Like for like (issue 15, "boundary conditions like the continuum's", items 4-5):
+
+* ``like_for_like`` table / results key ``circuit_like_for_like``: the ``--like multibody``
+  continuum (the multibody's static geometry, wrapped inertias, wheel conditions:
+  :func:`comparisons.realised.like_multibody`) against the multibody, first eight transverse
+  modes, each within the dispersion law's discreteness at its lambda / L_pitch + 0.5 % (<= 2 %).
+* ``longitudinal`` table / results key ``circuit_longitudinal``: the upper run's longitudinal
+  mode.  The 9 % gap (continuum with rigid wheel contact 16.73 Hz against 15.31 Hz) is the
+  compliance of the multibody's hold of the track on the wheels: a span end pitch is joined to the
+  wrap arc by a joint bushing that carries the wrap pitch's half too, and the wrap pins are held by
+  attachments of only 2 EA / l (a ladder of stiffness ~2.7 EA / l).  A 1-D longitudinal pitch-chain
+  model of the multibody (same masses, bushings, attachments) gives 15.34 Hz against 15.31, so
+  the roadwheels' wrap and the lower run's hold enter only through these attachments; stiffening
+  the attachments 500x moves the multibody to 15.79 Hz.  The continuum given the holds' compliance
+  (:attr:`continuum.circuit.SpanChain.contact_lengths_m`, computed from the multibody's pitch
+  lengths and attachment factor, nothing fitted) gives 15.40 / 15.84 Hz: +0.6 / +0.3 %.
 """
 from __future__ import annotations
 
@@ -154,6 +171,135 @@ def comparison_table(cm_sets: dict, mmodes):
     return df
 
 
+# ----------------------------------------------------------------------------- like for like (issue 15 item 4)
+#: The like-for-like check: the first ``LIKE_MODES`` transverse modes, allowance = the dispersion
+#: law's discreteness at the mode's lambda / L_pitch + ``LIKE_MARGIN``, never more than ``LIKE_CAP``.
+LIKE_MODES = 8
+LIKE_MARGIN = 0.005
+LIKE_CAP = 0.02
+
+
+def like_for_like_table(cmodes, mmodes, model):
+    """The first :data:`LIKE_MODES` transverse modes of the ``--like multibody`` continuum against
+    the multibody circuit, paired by shape (:func:`compare`: both sampled at the multibody's static
+    pin stations of every free span, the continuum at the same chord fractions of its realised spans).
+
+    Per pair: lambda = c / (2 f) of the dominant span (c = sqrt(T / rho) with that span's static
+    tension, f the continuum frequency: the string's node distance at that frequency), its ratio to
+    the span's pitch, the discreteness e_d the dispersion law predicts for it
+    (:func:`comparisons.dispersion_law.predicted_error`, the multibody's k_t), the allowance
+    min(|e_d| + LIKE_MARGIN, LIKE_CAP) and the error e = f_c / f_mb - 1.  ``passed`` when the pair
+    exists (both modes among the first LIKE_MODES transverse of their model) and |e| <= allowance.
+    """
+    import pandas as pd
+    from comparisons.dispersion_law import predicted_error
+    from multibody import circuit as mc
+    pairs, mac, how = compare(cmodes, mmodes)
+    to_mb = dict(pairs)
+    c_tr = [i for i, k in enumerate(cmodes.kind) if k == "transverse"][:LIKE_MODES]
+    m_tr = [j for j, k in enumerate(mmodes.kinds) if k == "transverse"][:LIKE_MODES]
+    rho = model.circuit.track.density_kg_per_m
+    kt = model.chains[0].bushing.bending_stiffness_nm_per_rad
+    xc = continuum_pin_shapes(cmodes, mmodes.pin_shapes)
+    xm = multibody_pin_shapes(mmodes)
+    fm_all = np.asarray(mmodes.frequencies_hz)
+    rows = []
+    for n, i in enumerate(c_tr, 1):
+        j = to_mb.get(i)
+        cluster_mac = math.nan
+        if j is not None:   # near-double modes (within 1 %) mix differently: their common subspace
+            group = [(a, b) for a, b in pairs if abs(fm_all[b] / fm_all[j] - 1.0) < 0.01]
+            cluster_mac = subspace_mac(xc[:, [a for a, _ in group]], xm[:, [b for _, b in group]])
+        span = int(cmodes.dominant_span[i])
+        seg = model.segments[mc.SEGMENTS.index(f"span{span}")]
+        tension = float(model.static.mean_tension_n[span - 1])
+        fc = float(cmodes.frequencies_hz[i])
+        lam = math.sqrt(tension / rho) / (2.0 * fc)
+        ratio = lam / seg.loaded_pitch_m
+        disc = float(predicted_error(max(ratio, 1.0), tension, seg.loaded_pitch_m, kt))
+        allowance = min(abs(disc) + LIKE_MARGIN, LIKE_CAP)
+        fm = float(mmodes.frequencies_hz[j]) if j is not None else math.nan
+        err = fc / fm - 1.0 if j is not None else math.nan
+        rows.append({"mode": n, "continuum_hz": fc, "multibody_hz": fm, "multibody_mode": (j + 1) if j is not None else None,
+                     "mac": float(mac[i, j]) if j is not None else math.nan,
+                     "pairing": how[(i, j)] if j is not None else "unmatched",
+                     "cluster_subspace_mac": cluster_mac, "dominant_span": span, "pitch_m": float(seg.loaded_pitch_m),
+                     "lambda_over_pitch": ratio, "discreteness": disc, "allowance": allowance, "error": err,
+                     "passed": bool(j is not None and j in m_tr and abs(err) <= allowance)})
+    return pd.DataFrame(rows)
+
+
+def like_multibody_modes(fmax_hz: float = FMAX_HZ, stretching: str = "quasi-static", circuit=None):
+    """The ``--like multibody`` continuum circuit modes (``trackvib modes --model continuum --case
+    circuit --like multibody``)."""
+    from comparisons import cases
+    from comparisons.realised import like_multibody
+    from continuum.corrections import corrected_circuit_modes
+    circuit = cases.circuit() if circuit is None else circuit
+    cs, realised = like_multibody(circuit)
+    return corrected_circuit_modes(circuit, fmax_hz, cs, realised, stretching)
+
+
+# ----------------------------------------------------------------------------- the longitudinal mode (item 5)
+#: Attachment stiffness factor of the "stiff hold" experiment (x EA / l_wrap; the default is 2).
+STIFF_ATTACHMENT_FACTOR = 1000.0
+LONGITUDINAL_TOLERANCE = 0.02
+
+
+def _longitudinal_hz(freqs, kinds) -> float:
+    f = [float(x) for x, k in zip(freqs, kinds) if k == "longitudinal"]
+    return f[0] if f else math.nan
+
+
+def longitudinal_table(mmodes=None, circuit=None):
+    """The upper run's longitudinal mode, like for like: which difference owns the continuum-multibody gap.
+
+    Controlled experiments (nothing fitted): the multibody with its default wheel holds and with
+    attachments ``STIFF_ATTACHMENT_FACTOR`` x stiffer; the dynamic-stretching continuum of the paper,
+    with the realised geometry and wrapped inertias (rigid wheel contact), and with the compliance of
+    the multibody's wheel holds of each multibody variant (:func:`comparisons.realised.contact_lengths_m`:
+    the joint bushing's wrap half plus the attachment ladder, per span end).  ``error`` is against the
+    multibody variant named in ``against``.
+    """
+    import pandas as pd
+    from comparisons import cases
+    from comparisons.realised import like_multibody
+    from continuum.corrections import corrected_circuit_modes
+    from continuum.modes import circuit_modes
+    from multibody import circuit as mc
+    circuit = cases.circuit() if circuit is None else circuit
+    if mmodes is None:
+        mmodes = mc.circuit_modes(circuit, None, FMAX_HZ)
+    stiff_opts = mc.CircuitOptions(attachment_stiffness_factor=STIFF_ATTACHMENT_FACTOR)
+    stiff = mc.circuit_modes(circuit, stiff_opts, FMAX_HZ)
+    mb = {"default": _longitudinal_hz(mmodes.frequencies_hz, mmodes.kinds),
+          "stiff": _longitudinal_hz(stiff.frequencies_hz, stiff.kinds)}
+    rows = [{"model": "multibody", "variant": "default wheel holds (attachments 2 EA/l)", "against": "default",
+             "frequency_hz": mb["default"]},
+            {"model": "multibody", "variant": f"wheel holds x{STIFF_ATTACHMENT_FACTOR / 2:g} stiffer",
+             "against": "stiff", "frequency_hz": mb["stiff"]}]
+
+    def cont(label, against, cs=None, realised=None, params=circuit):
+        m = (corrected_circuit_modes(params, FMAX_HZ, cs, realised, "dynamic") if cs
+             else circuit_modes(params, FMAX_HZ, "dynamic"))
+        rows.append({"model": "continuum", "variant": label, "against": against,
+                     "frequency_hz": _longitudinal_hz(m.frequencies_hz, m.kind)})
+
+    cont("paper (nominal geometry, Table-3 inertias)", "default")
+    cs, rigid = like_multibody(circuit, contact=False)
+    cont("realised geometry + wrapped inertia, rigid wheel contact", "default", cs, rigid)
+    cs, real = like_multibody(circuit)
+    cont("--like multibody (+ compliance of the default wheel holds)", "default", cs, real)
+    cs, real_stiff = like_multibody(circuit, options=stiff_opts)
+    cont("realised + compliance of the stiff wheel holds", "stiff", cs, real_stiff)
+    df = pd.DataFrame(rows)
+    df["error"] = [r["frequency_hz"] / mb[r["against"]] - 1.0 for r in rows]
+    df["within_tolerance"] = [bool(abs(e) <= LONGITUDINAL_TOLERANCE) for e in df["error"]]
+    df["contact_lengths_m"] = [None, None, None, None, ",".join(f"{c:.4f}" for c in real.contact_lengths_m),
+                               ",".join(f"{c:.4f}" for c in real_stiff.contact_lengths_m)]
+    return df
+
+
 def _refinement_case(pitches):
     """Module-level (picklable) worker: multibody circuit frequencies for one pitch count."""
     from multibody import circuit as mc
@@ -180,7 +326,9 @@ def run(ctx):
         "continuum_equivalent_dynamic": circuit_modes(equivalent, FMAX_HZ, "dynamic"),
     }
     df = comparison_table(cm_sets, mmodes)
-    tables = {"modes": df, "static": static.to_frame()}
+    like = like_for_like_table(like_multibody_modes(FMAX_HZ), mmodes, model)
+    longi = longitudinal_table(mmodes, nominal)
+    tables = {"modes": df, "static": static.to_frame(), "like_for_like": like, "longitudinal": longi}
     figures = {"frequencies": _figure(df)}
     figures.update(_figures_fig7(cm_sets["continuum"], model, mmodes))
 
@@ -205,11 +353,29 @@ def run(ctx):
         f"{_first_longitudinal(cm_sets['continuum_equivalent_dynamic'].frequencies_hz, cm_sets['continuum_equivalent_dynamic'].kind)}); "
         f"the quasi-static model has none. Unmatched modes: {_describe_unmatched(unmatched)}."
     )
+    n_pass = int(like["passed"].sum())
+    findings += (f" Like for like (`modes --model continuum --case circuit --like multibody`: the multibody's "
+                 f"static geometry, wrapped inertias, same wheel conditions): {n_pass} of {len(like)} first "
+                 f"transverse modes pair by MAC (min {np.nanmin(like['mac']):.3f}) within the dispersion law's "
+                 f"discreteness + {100 * LIKE_MARGIN:g} % (capped at {100 * LIKE_CAP:g} %); errors "
+                 + ", ".join(f"{100 * e:+.2f}" for e in like["error"]) + " %.")
+    lf = longi.set_index("variant")["frequency_hz"]
+    le = longi.set_index("variant")["error"]
+    findings += (f" Longitudinal mode like for like: multibody {lf.iloc[0]:.2f} Hz; the continuum with the realised "
+                 f"geometry and wrapped inertia but rigid wheel contact {lf.iloc[3]:.2f} Hz ({100 * le.iloc[3]:+.1f} %); "
+                 f"the gap is owned by the compliance of the multibody's hold of the track on the wheels "
+                 f"(each span end: half a joint bushing of the wrap pitch plus the attachment ladder, "
+                 f"{100 * (lf.iloc[1] / lf.iloc[0] - 1):+.1f} % in the multibody when the attachments are made "
+                 f"{STIFF_ATTACHMENT_FACTOR / 2:g}x stiffer): with it the continuum gives {lf.iloc[4]:.2f} Hz "
+                 f"({100 * le.iloc[4]:+.2f} %), {lf.iloc[5]:.2f} Hz against the stiff-hold multibody "
+                 f"({100 * le.iloc[5]:+.2f} %).")
     rows = [dict(_json_row(r), continuum_hz=_finite(r.get("continuum_hz")), mac=_finite(r.get("continuum_mac")))
             for r in df.to_dict("records")]
     results = {"circuit": rows,
                "circuit_static_tension_n": [float(t) for t in static.mean_tension_n],
-               "circuit_static_sag_m": [float(s) for s in static.midspan_sag_m]}
+               "circuit_static_sag_m": [float(s) for s in static.midspan_sag_m],
+               "circuit_like_for_like": [_json_row(r) for r in like.to_dict("records")],
+               "circuit_longitudinal": [_json_row(r) for r in longi.to_dict("records")]}
 
     if not ctx.quick:
         pitch_counts = [mmodes.pitches, 2 * mmodes.pitches, 4 * mmodes.pitches]
