@@ -64,7 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
     _corrections_arg(p)
     p.add_argument("--like", choices=("multibody",), default=None,
                    help="continuum circuit: the multibody circuit's static geometry, wrapped inertias and wheel "
-                        "conditions (= --corrections geometry,wrap-inertia,boundary from the multibody statics)")
+                        "conditions (= --corrections geometry,wrap-inertia,boundary from the multibody statics); "
+                        "default: the paper's circuit")
     _common(p, plot=True)
 
     p = sub.add_parser("frf", help="harmonic frequency response",

@@ -295,8 +295,11 @@ def longitudinal_table(mmodes=None, circuit=None):
     df = pd.DataFrame(rows)
     df["error"] = [r["frequency_hz"] / mb[r["against"]] - 1.0 for r in rows]
     df["within_tolerance"] = [bool(abs(e) <= LONGITUDINAL_TOLERANCE) for e in df["error"]]
-    df["contact_lengths_m"] = [None, None, None, None, ",".join(f"{c:.4f}" for c in real.contact_lengths_m),
-                               ",".join(f"{c:.4f}" for c in real_stiff.contact_lengths_m)]
+    # one number per cell (issue 17): the largest and the mean extra contact length of the holds
+    extra = [None, None, None, None, np.asarray(real.contact_lengths_m, float),
+             np.asarray(real_stiff.contact_lengths_m, float)]
+    df["contact_length_max_m"] = [None if c is None else float(c.max()) for c in extra]
+    df["contact_length_mean_m"] = [None if c is None else float(c[c > 0].mean()) for c in extra]
     return df
 
 
