@@ -347,6 +347,25 @@ def check_damping(value) -> float:
     return check_range("damping", value, 0.0, 1.0)
 
 
+def with_mode_damping(model, damping_ratios):
+    """``model`` with one viscous damping ratio per mode (e.g. a reference's zeta(omega)).
+
+    ``model`` is a :class:`ModalForcedModel` or a coupled model with a ``base`` (its coupling
+    kept); ``damping_ratios`` (N,) in [0, 1).  The frequency response, the time stepping
+    (:func:`continuum.timeresponse.simulate`) and the coupled model accept the array; a scalar
+    default is untouched elsewhere.
+    """
+    import dataclasses
+    if hasattr(model, "base"):
+        return dataclasses.replace(model, base=with_mode_damping(model.base, damping_ratios))
+    z = np.asarray(damping_ratios, dtype=float)
+    if z.shape != (model.mode_count,):
+        raise TrackvibError(f"per-mode damping needs one ratio per mode ({model.mode_count}), got shape {z.shape}")
+    for v in z:
+        check_damping(float(v))
+    return dataclasses.replace(model, damping_ratio=z)
+
+
 def model_for(params, modes: int = 8, damping: float | None = None, static_correction: bool = True,
               residual_inertia: bool = True, stretching: str = "quasi-static") -> ModalForcedModel:
     """The N-mode forced-response model of a circuit (modes from :func:`circuit_basis`);

@@ -50,8 +50,31 @@ class DiscreteModalFilters:
     a: np.ndarray
 
 
-def discretise_modes(frequencies_rad_s, damping_ratio: float, time_step_s: float) -> DiscreteModalFilters:
+def damping_per_mode(damping_ratio, n_modes: int):
+    """``damping_ratio`` as given when scalar (a float), else a float array of one ratio per mode.
+
+    Raises
+    ------
+    TrackvibError
+        Not a scalar or an array of ``n_modes`` values, or a value outside [0, 1).
+    """
+    if np.ndim(damping_ratio) == 0:
+        z = float(damping_ratio)
+        ok = 0 <= z < 1
+    else:
+        z = np.asarray(damping_ratio, dtype=float)
+        if z.shape != (n_modes,):
+            raise TrackvibError(f"per-mode damping needs one ratio per mode ({n_modes}), got shape {z.shape}")
+        ok = bool(np.all((z >= 0) & (z < 1)))
+    if not ok:
+        raise TrackvibError("modal frequencies must be > 0 and the damping ratio in [0, 1)")
+    return z
+
+
+def discretise_modes(frequencies_rad_s, damping_ratio, time_step_s: float) -> DiscreteModalFilters:
     """Exact first-order-hold discretisation of ``x'' + 2 zeta w x' + w^2 x = u`` for every mode.
+
+    ``damping_ratio`` is one zeta for every mode, or an array of one zeta per mode.
 
     With ``u`` linear between samples, ``x_{k+1} = Phi x_k + Gamma0 u_k + Gamma1 (u_{k+1}-u_k)/h``
     with ``Phi = e^{Ah}``, ``Gamma0 = int_0^h e^{As} ds B = A^-1 (Phi - I) B`` and
@@ -61,9 +84,9 @@ def discretise_modes(frequencies_rad_s, damping_ratio: float, time_step_s: float
     """
     h = check_positive("time step", time_step_s, "s")
     w = np.asarray(frequencies_rad_s, dtype=float)
-    z = float(damping_ratio)
-    if np.any(w <= 0) or not 0 <= z < 1:
+    if np.any(w <= 0):
         raise TrackvibError("modal frequencies must be > 0 and the damping ratio in [0, 1)")
+    z = damping_per_mode(damping_ratio, w.size)
     sigma = z * w
     wd = w * np.sqrt(1 - z * z)
     decay = np.exp(-sigma * h)
@@ -85,7 +108,7 @@ def discretise_modes(frequencies_rad_s, damping_ratio: float, time_step_s: float
     return DiscreteModalFilters(h, b_x1, b_x2, a)
 
 
-def discretise_modes_expm(frequencies_rad_s, damping_ratio: float, time_step_s: float) -> DiscreteModalFilters:
+def discretise_modes_expm(frequencies_rad_s, damping_ratio, time_step_s: float) -> DiscreteModalFilters:
     """Reference implementation of :func:`discretise_modes` from the exponential of the augmented
     matrix ``[[A, B, 0], [0, 0, 1], [0, 0, 0]] h`` (used by the tests as an independent check)."""
     h = check_positive("time step", time_step_s, "s")
@@ -94,7 +117,7 @@ def discretise_modes_expm(frequencies_rad_s, damping_ratio: float, time_step_s: 
     aug = np.zeros((n, 4, 4))
     aug[:, 0, 1] = 1.0
     aug[:, 1, 0] = -w**2
-    aug[:, 1, 1] = -2 * damping_ratio * w
+    aug[:, 1, 1] = -2 * damping_per_mode(damping_ratio, n) * w
     aug[:, 1, 2] = 1.0
     aug[:, 2, 3] = 1.0
     e = scipy.linalg.expm(aug * h)
@@ -219,7 +242,8 @@ def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
     if not np.isfinite(s.sum()):
         raise TrackvibError("inputs must be finite (in m)")
     w = model.frequencies_rad_s
-    z = model.damping_ratio
+    z = damping_per_mode(model.damping_ratio, len(w))    # scalar, or one zeta per mode
+    zj = np.broadcast_to(z, w.shape)
     if filters is None:
         filters = discretise_modes(w, z, time_step_s)
     g = model.inertia_participation @ mix                     # (N, k)
@@ -235,7 +259,7 @@ def simulate(model: ModalForcedModel, time_step_s: float, inputs_m: np.ndarray,
             raise TrackvibError(f"accelerations must have the shape of the inputs {s.shape}, got {acc.shape}")
     # per-mode filter coefficients; initial states: at rest in the static configuration of s[:, 0]
     if proportional:   # n1 = (2 zeta / w) n0: one filter (2 zeta w s + w^2) / w^2 on r0 = n0 s
-        num = [(filters.b_displacement[j] + (2 * z / w[j]) * filters.b_velocity[j],) for j in range(len(w))]
+        num = [(filters.b_displacement[j] + (2 * zj[j] / w[j]) * filters.b_velocity[j],) for j in range(len(w))]
         drive = [(n0,)] * len(w)
     else:
         num = [(filters.b_displacement[j], filters.b_velocity[j]) for j in range(len(w))]

@@ -174,3 +174,35 @@ def test_block_size_does_not_change_the_result(model, monkeypatch):
     t = np.arange(q.shape[1]) * h
     exact = plain + np.real(amp[:, None] * np.exp(1j * omega * t)[None, :])
     np.testing.assert_allclose(many, exact, rtol=0, atol=1e-12 * np.abs(exact).max())
+
+
+def test_per_mode_damping_matches_the_coupled_stepping_and_keeps_the_scalar_default():
+    """One zeta per mode (issue 16: the bump course with the multibody's zeta(omega)): the biquad
+    stepping equals the independent complex-mode stepping of :func:`simulate_coupled` (zero
+    coupling) with the same damping; an array of equal ratios is bit-identical to the scalar."""
+    from continuum import forcing, modal
+    from continuum.modalcoupling import CoupledForcedModel, ModalCoupling, simulate_coupled
+    from continuum.shared import params as pm
+    c = pm.load_circuit()
+    m = forcing.model_for(c, 6, 0.05)
+    t = np.arange(0.0, 3.0, 1e-3)
+    q = np.vstack([0.02 * np.sin(2 * np.pi * 3.1 * t) * (t > 0.2), 0.01 * np.sin(2 * np.pi * 7.3 * t)])
+    g = forcing.roadarm_matrix_from_geometry()
+    from continuum.shared.errors import TrackvibError
+    from continuum.timeresponse import simulate
+    same = simulate(modal.with_mode_damping(m, np.full(6, 0.05)), 1e-3, q, input_matrix=g)
+    ref = simulate(m, 1e-3, q, input_matrix=g)
+    assert np.array_equal(same.outputs, ref.outputs)
+    zeta = np.array([0.05, 0.027, 0.026, 0.019, 0.011, 0.02])
+    mz = modal.with_mode_damping(m, zeta)
+    a = simulate(mz, 1e-3, q, input_matrix=g)
+    zero = np.zeros((6, 6))
+    b = simulate_coupled(CoupledForcedModel(mz, ModalCoupling(zero, zero, np.zeros((6, 6)), np.zeros((6, 6)))),
+                         1e-3, q, input_matrix=g)
+    scale = np.abs(b.outputs).max(axis=1, keepdims=True)
+    assert np.abs(a.outputs - b.outputs).max() / scale.max() < 1e-8
+    assert not np.allclose(a.outputs, ref.outputs, rtol=1e-3)   # the damping did change something
+    with pytest.raises(TrackvibError):
+        modal.with_mode_damping(m, np.full(5, 0.05))
+    with pytest.raises(TrackvibError):
+        modal.with_mode_damping(m, np.full(6, 1.5))
