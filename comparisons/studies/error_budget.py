@@ -1,0 +1,526 @@
+"""Study "Error budget" (issue 16): which assumption of the paper's continuum owns which part of its gap to the multibody.
+
+Each correction of :mod:`continuum.corrections` is added to the paper's continuum **cumulatively**
+in the order :data:`CUMULATIVE_ORDER` (one row per step) and **alone** (one row each); every row
+carries the error of that continuum against the multibody (fractions, e = continuum / multibody - 1).
+The multibody results are the forced study's (its caches in :mod:`comparisons.studies.forced`:
+the linearised circuit FRF for Fig 8, the running track per span resonance speed for Fig 9, the
+bump-course ensemble); this study never runs the multibody's dynamics.  Nothing is fitted: the
+multibody is only the judge.  The realised static circuit (``geometry``, ``wrap-inertia``,
+``roller-sites``' kinks) comes from :func:`comparisons.realised.realised_circuit` (the exudyn
+circuit's statics, ~2 s).
+
+Outputs per span:
+
+* Fig 8 (0-14 Hz, front roadwheel longitudinal, 5 % modal damping on each model's own modes):
+  mid-span peak frequency, peak amplitude, peak dynamic tension (refined grid maxima).
+* Fig 9 (polygonal action): the continuum's resonance speed and peak (the 5 % sweep of the forced
+  study) against the running track at the speed where the pitch passing hits the span's lowest
+  running-track mode; the amplitude at that same speed with the multibody's zeta(omega) (mode by
+  mode, as the forced study's same-speed column).
+* Bump course: peak and RMS of the mid-span displacement and the station-tension band (1st / 99th
+  percentile of P0 + dynamic tension) over the multibody window, judged against the ensemble band;
+  the continuum gets the multibody's zeta(omega) per mode (:func:`continuum.modal.with_mode_damping`);
+  the row ``paper, 5 %`` is the forced study's scalar-damped continuum, so the damping's share is
+  measured too.
+
+The circuit part: frequencies and MAC of the circuit modes below 20 Hz (pairing of
+:mod:`comparisons.studies.circuit`) for ``geometry``, ``wrap-inertia``, ``boundary``,
+``dynamic-stretching`` and ``bending`` (the last one projected on the corrected modes below
+40 Hz: ``K = W^2 + EI int psi'' psi''``).
+
+``measured-input`` has no extractor of the multibody's measured boundary motion yet, and the
+realised k_u, k_v of ``boundary`` are not extracted (with a free sprocket ``boundary`` is then
+the paper's model): both are named as open in the findings, not left out silently.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from continuum.shared import metrics, params
+from continuum.shared.errors import TrackvibError
+from continuum.shared.layout import LAYOUT
+
+KEY = "error_budget"
+TITLE = "Error budget: which continuum assumption owns which part of the gap to the multibody"
+
+#: The stated order of the cumulative rows (issue 16's list; measured-input has no source yet).
+CUMULATIVE_ORDER = ("geometry", "wrap-inertia", "boundary", "dynamic-stretching", "roller-sites", "transport",
+                    "bending")
+#: Corrections of the circuit (mode) part.
+CIRCUIT_CORRECTIONS = ("geometry", "wrap-inertia", "boundary", "dynamic-stretching", "bending")
+#: Goal of issue 16 (measured, not tuned).
+GOAL = {"fig8_frequency": 0.01, "fig8_amplitude": 0.10, "fig9_amplitude": 0.25}
+SPANS = LAYOUT.spans
+#: Projection band of the ``bending`` circuit modes, Hz.
+BENDING_PROJECTION_HZ = 40.0
+FMAX_HZ = 20.0
+PAPER = "paper"
+
+
+def configurations(order=CUMULATIVE_ORDER) -> list:
+    """``(mode, label, corrections)`` rows: ``paper``, then each cumulative step, then each alone."""
+    rows = [("paper", PAPER, frozenset())]
+    acc = []
+    for c in order:
+        acc.append(c)
+        rows.append(("cumulative", "+" + c, frozenset(acc)))
+    rows += [("alone", c, frozenset([c])) for c in order]
+    return rows
+
+
+def _label(cs) -> str:
+    from continuum.corrections import ordered
+    return ",".join(ordered(cs)) or "none"
+
+
+# ============================================================================= evaluation (memoised per set)
+class Evaluator:
+    """Continuum outputs per correction set, computed once per set (a cumulative row with one
+    correction is the same computation as that correction's alone row)."""
+
+    def __init__(self, circuit, realised, zeta, quick, mb_damping=None, hist=None, window_s=None):
+        self.circuit, self.realised, self.zeta, self.quick = circuit, realised, zeta, quick
+        self.mb_damping, self.hist, self.window_s = mb_damping, hist, window_s
+        self._memo = {}
+
+    def __call__(self, what, cs, *args):
+        key = (what, frozenset(cs)) + tuple(tuple(np.ravel(a).tolist()) if isinstance(a, np.ndarray) else a
+                                            for a in args)
+        if key not in self._memo:
+            self._memo[key] = getattr(self, "_" + what)(frozenset(cs), *args)
+        return self._memo[key]
+
+    # ---------------------------------------------------------------- Fig 8
+    def _fig8(self, cs, f):
+        from comparisons import cases
+        from continuum import forcing
+        from comparisons.studies import forced
+        amp = cases.fig8().amplitude_m
+        return forcing.harmonic_response(self.circuit, f, "front-roadwheel", "longitudinal", amp, forced.CONTINUUM_MODES,
+                                         self.zeta, corrections=cs or None, realised=self.realised if cs else None)
+
+    # ---------------------------------------------------------------- Fig 9
+    def _fig9(self, cs, v_mph):
+        from continuum import forcing
+        from comparisons.studies import forced
+        return forcing.polygonal_response(self.circuit, np.asarray(v_mph) * params.MPH, forced.CONTINUUM_MODES,
+                                          self.zeta, band_samples=2, corrections=cs or None,
+                                          realised=self.realised if cs else None)
+
+    def polygonal_at(self, cs, speed_mph):
+        """Continuum mid-span amplitudes (5,) at one speed with the multibody's zeta(omega)."""
+        return self("same_speed", cs, float(speed_mph))
+
+    def _same_speed(self, cs, speed_mph):
+        from comparisons.studies import forced
+        from continuum import forcing
+        from continuum.corrections import corrected_model
+        from continuum.modal import with_mode_damping
+        sites = forcing.polygonal_sites_from_geometry()
+        v = speed_mph * params.MPH
+        if not cs:
+            model, _ = forced._polygonal_model(self.circuit, self.zeta, self.mb_damping)
+            return forced.continuum_polygonal_amplitudes(model, sites, speed_mph)
+        cm = corrected_model(self.circuit, cs, forced.CONTINUUM_MODES, self.zeta, v, realised=self.realised)
+        model = cm.model_at(v)
+        if self.mb_damping is not None:
+            model = with_mode_damping(model, forced.matched_damping(model.frequencies_rad_s, self.mb_damping))
+        q = cm.polygonal_phasors(sites)
+        return np.abs(model.harmonic_amplitudes(v / sites.pitch_length_m, q)[0][:len(SPANS)])
+
+    # ---------------------------------------------------------------- bump
+    def _bump(self, cs, matched):
+        """Window peak, RMS (5,), tension p01/p99 (P0 + dynamic, 5,) of the continuum on the course."""
+        from comparisons.studies import forced
+        from continuum import forcing
+        from continuum.corrections import corrected_model, corrected_parameters
+        from continuum.modal import with_mode_damping
+        hist = self.hist
+        v = hist.speed_m_s
+        if cs:
+            cm = corrected_model(self.circuit, cs, forced.CONTINUUM_MODES, self.zeta, v, realised=self.realised)
+            model = cm.model
+            p0 = corrected_parameters(self.circuit, cs, realised=self.realised).static_tension_n
+        else:
+            cm = None
+            model = forcing.model_for(self.circuit, forced.CONTINUUM_MODES, self.zeta)
+            p0 = self.circuit.static_tension_n
+        if matched and self.mb_damping is not None:
+            model = with_mode_damping(model, forced.matched_damping(model.frequencies_rad_s, self.mb_damping))
+        if cm is not None:
+            import dataclasses
+            model = dataclasses.replace(cm, model=model)
+        r = forcing.roadarm_time_response(
+            self.circuit, hist.time_s, hist.alpha_front_rad, hist.alpha_rear_rad, speed_m_s=v,
+            alpha_front_accel_rad_s2=hist.alpha_front_accel_rad_s2, alpha_rear_accel_rad_s2=hist.alpha_rear_accel_rad_s2,
+            modes=forced.CONTINUUM_MODES, damping=self.zeta, model=model, realised=self.realised if cs else None)
+        w = hist.time_s <= (self.window_s if self.window_s is not None else hist.time_s[-1]) + 1e-9
+        vm, tn = r.midspan_transverse_m[:, w], r.dynamic_tension_n[:, w]
+        return {"peak_m": np.abs(vm).max(axis=1), "rms_m": metrics.rms(vm, axis=1),
+                "tension_p01_n": p0 + np.percentile(tn, 1.0, axis=1),
+                "tension_p99_n": p0 + np.percentile(tn, 99.0, axis=1),
+                "tension_peak_n": np.abs(tn).max(axis=1)}
+
+
+# ============================================================================= rows
+def fig8_rows(ev, configs, f, mb8) -> list:
+    """One row per (configuration, span): peak frequency, peak amplitude, peak dynamic tension and their errors."""
+    rows = []
+    mref = []
+    for i in range(len(SPANS)):
+        fm, am = metrics.refined_peak(f, np.abs(mb8["midspan_transverse_m"][:, i]))
+        _, tm = metrics.refined_peak(f, np.abs(mb8["dynamic_tension_n"][:, i]))
+        mref.append((fm, am, tm))
+    for mode, label, cs in configs:
+        r = ev("fig8", cs, np.asarray(f))
+        for i, s in enumerate(SPANS):
+            fc, ac = metrics.refined_peak(f, np.abs(r.midspan_transverse_m[:, i]))
+            _, tc = metrics.refined_peak(f, np.abs(r.dynamic_tension_n[:, i]))
+            fm, am, tm = mref[i]
+            rows.append({"output": "fig8", "mode": mode, "configuration": label, "corrections": _label(cs), "span": s,
+                         "continuum_peak_hz": fc, "multibody_peak_hz": fm, "peak_frequency_error": metrics.relative_error(fc, fm),
+                         "continuum_peak_m": ac, "multibody_peak_m": am, "peak_amplitude_error": metrics.relative_error(ac, am),
+                         "continuum_tension_peak_n": tc, "multibody_tension_peak_n": tm,
+                         "tension_peak_error": metrics.relative_error(tc, tm)})
+    return rows
+
+
+def fig9_rows(ev, configs, v_mph, running) -> list:
+    """One row per (configuration, span) with a running-track resonance run of that span."""
+    by_span = {r["span"]: r for r in running if r.get("span") is not None and "error" not in r}
+    rows = []
+    for mode, label, cs in configs:
+        pr = ev("fig9", cs, np.asarray(v_mph, float))
+        for i, s in enumerate(SPANS):
+            r = by_span.get(s)
+            if r is None:
+                continue
+            vc, ac = metrics.refined_peak(v_mph, np.abs(pr.midspan_transverse_m[:, i]))
+            am = float(r["amplitude_m"][i])
+            same = float(ev.polygonal_at(cs, r["speed_mph"])[i])
+            rows.append({"output": "fig9", "mode": mode, "configuration": label, "corrections": _label(cs), "span": s,
+                         "continuum_resonance_mph": vc, "multibody_resonance_mph": float(r["speed_mph"]),
+                         "resonance_speed_error": metrics.relative_error(vc, float(r["speed_mph"])),
+                         "continuum_peak_m": ac, "multibody_peak_m": am, "peak_amplitude_error": metrics.relative_error(ac, am),
+                         "continuum_same_speed_m": same, "same_speed_error": metrics.relative_error(same, am)})
+    return rows
+
+
+def bump_rows(ev, configs, ensemble, matched=True) -> list:
+    """One row per (configuration, span) against the ensemble band (``paper, 5 %`` row: scalar damping)."""
+    from comparisons.studies.running import verdict
+    rows = []
+    extra = [("paper", PAPER + ", 5 %", frozenset(), False)] if (matched and ev.mb_damping is not None) else []
+    for mode, label, cs, m in extra + [(a, b, c, matched) for a, b, c in configs]:
+        out = ev("bump", cs, bool(m and ev.mb_damping is not None))
+        for i, s in enumerate(SPANS):
+            e = ensemble[str(s)]
+            row = {"output": "bump", "mode": mode, "configuration": label, "corrections": _label(cs), "span": s,
+                   "damping": "multibody zeta(omega)" if (m and ev.mb_damping is not None) else "5 % scalar"}
+            for name, key in (("peak", "peak_m"), ("rms", "rms_m"), ("tension_p01", "tension_p01_n"),
+                              ("tension_p99", "tension_p99_n")):
+                vd = verdict(float(out[key][i]), e[key])
+                row.update({f"continuum_{name}": vd["continuum"], f"multibody_{name}_median": vd["multibody_median"],
+                            f"multibody_{name}_p05": vd["multibody_p05"], f"multibody_{name}_p95": vd["multibody_p95"],
+                            f"{name}_error": vd["error_vs_median"], f"{name}_verdict": vd["verdict"]})
+            rows.append(row)
+    return rows
+
+
+# ============================================================================= circuit part
+class ProjectedModes:
+    """Circuit modes with the ``bending`` stiffness ``EI int psi'' psi''`` added in the basis of
+    corrected circuit modes (``fields``/``frequencies_hz``/``kind``/``dominant_span``/``chain``
+    as :class:`continuum.modes.CircuitModes`, for :func:`comparisons.studies.circuit.compare`)."""
+
+    def __init__(self, cmodes, ei_n_m2, fmax_hz=FMAX_HZ):
+        from continuum.modal import modal_basis
+        from continuum.modalcoupling import _span_derivatives, bending_matrix
+        basis = modal_basis(cmodes)
+        _, dd = _span_derivatives(basis.transverse_at_nodes, basis.span_lengths_m)
+        k = np.diag(basis.frequencies_rad_s ** 2) + bending_matrix(ei_n_m2, dd, basis.quadrature_w_m)
+        lam, vec = np.linalg.eigh(0.5 * (k + k.T))
+        keep = np.sqrt(np.maximum(lam, 0)) / (2 * np.pi) <= fmax_hz
+        self._base, self._scale = cmodes, 1.0 / np.sqrt(np.asarray(cmodes.modal_masses_kg, float))
+        self._vec = vec[:, keep]
+        self.frequencies_hz = np.sqrt(lam[keep]) / (2 * np.pi)
+        self.n_modes = int(keep.sum())
+        self.chain = cmodes.chain
+        dom = np.argmax(np.abs(self._vec), axis=0)
+        self.kind = tuple(cmodes.kind[j] for j in dom)
+        self.dominant_span = tuple(cmodes.dominant_span[j] for j in dom)
+
+    def fields(self, m, span, s):
+        out = None
+        for j in range(self._base.n_modes):
+            c = self._vec[j, m] * self._scale[j]
+            if c == 0.0:
+                continue
+            parts = [c * np.asarray(x) for x in self._base.fields(j, span, s)]
+            out = parts if out is None else [a + b for a, b in zip(out, parts)]
+        return tuple(out)
+
+
+def circuit_modes_for(circuit, cs, realised):
+    from continuum.corrections import IDENTIFIED_BENDING_STIFFNESS_NM_PER_RAD, corrected_circuit_modes
+    from continuum.modalcoupling import bending_stiffness_ei
+    rest = frozenset(cs) - {"bending"}
+    real = realised if any(c in ("geometry", "boundary") for c in rest) else None
+    if "bending" not in cs:
+        return corrected_circuit_modes(circuit, FMAX_HZ, rest or None, real, certify=False)
+    from continuum.corrections import corrected_parameters
+    base = corrected_circuit_modes(circuit, BENDING_PROJECTION_HZ, rest or None, real, certify=False)
+    p = corrected_parameters(circuit, rest, realised=real)
+    return ProjectedModes(base, bending_stiffness_ei(IDENTIFIED_BENDING_STIFFNESS_NM_PER_RAD, p.track.pitch_length_m))
+
+
+def circuit_rows(circuit, realised, mmodes, configs) -> list:
+    """One row per (configuration, multibody mode below 20 Hz): paired frequency error and MAC."""
+    from comparisons.studies.circuit import compare
+    rows = []
+    memo = {}
+    for mode, label, cs in configs:
+        if cs not in memo:
+            cm = circuit_modes_for(circuit, cs, realised)
+            memo[cs] = (cm, compare(cm, mmodes))
+        cm, (pairs, mac, how) = memo[cs]
+        matched = {j: i for i, j in pairs}
+        for j, fm in enumerate(mmodes.frequencies_hz):
+            i = matched.get(j)
+            rows.append({"output": "circuit", "mode": mode, "configuration": label, "corrections": _label(cs),
+                         "multibody_mode": j + 1, "multibody_hz": float(fm), "kind": mmodes.kinds[j],
+                         "dominant_span": int(mmodes.dominant_span[j]),
+                         "continuum_hz": float(cm.frequencies_hz[i]) if i is not None else math.nan,
+                         "frequency_error": float(cm.frequencies_hz[i] / fm - 1.0) if i is not None else math.nan,
+                         "mac": float(mac[i, j]) if i is not None else math.nan,
+                         "pairing": how[(i, j)] if i is not None else "unmatched"})
+    return rows
+
+
+_MB_MODES: dict = {}
+
+
+def multibody_circuit_modes():
+    """The multibody circuit's modes below 20 Hz (static + linearised eigen, a few seconds; cached)."""
+    if "m" not in _MB_MODES:
+        from multibody import circuit as mc
+        model = mc.build_circuit()
+        mc.solve_static(model)
+        _MB_MODES["m"] = mc.modes(model, FMAX_HZ)
+    return _MB_MODES["m"]
+
+
+_REALISED: dict = {}
+
+
+def realised():
+    if "r" not in _REALISED:
+        from comparisons.realised import realised_circuit
+        _REALISED["r"] = realised_circuit()
+    return _REALISED["r"]
+
+
+# ============================================================================= summary
+def _worst(df, col, label):
+    d = df[df["configuration"] == label][col].abs()
+    return float(d.max()) if len(d) and np.isfinite(d).any() else None
+
+
+def summary(df8, df9, dfb, dfc, full_label) -> dict:
+    """Accuracy of the paper's continuum vs the fully corrected one per output (largest |e| over
+    spans / paired modes; bump: spans inside the band), and the goal status of issue 16."""
+    out = {"fully_corrected": full_label, "outputs": {}, "goal": {}}
+    specs = []
+    if df8 is not None:
+        specs += [("fig8_peak_frequency", df8, "peak_frequency_error"), ("fig8_peak_amplitude", df8, "peak_amplitude_error"),
+                  ("fig8_tension_peak", df8, "tension_peak_error")]
+    if df9 is not None:
+        specs += [("fig9_resonance_speed", df9, "resonance_speed_error"), ("fig9_peak_amplitude", df9, "peak_amplitude_error"),
+                  ("fig9_same_speed_amplitude", df9, "same_speed_error")]
+    if dfb is not None:
+        specs += [("bump_peak", dfb, "peak_error"), ("bump_rms", dfb, "rms_error"),
+                  ("bump_tension_p01", dfb, "tension_p01_error"), ("bump_tension_p99", dfb, "tension_p99_error")]
+    if dfc is not None:
+        specs += [("circuit_frequency", dfc, "frequency_error")]
+    for name, df, col in specs:
+        lab = _circuit_full() if name.startswith("circuit") else full_label
+        out["outputs"][name] = {"paper_max_abs_error": _worst(df, col, PAPER),
+                                "corrected_max_abs_error": _worst(df, col, lab), "corrected": lab}
+    if dfb is not None:
+        for name in ("peak", "rms"):
+            for lab in (PAPER, full_label):
+                d = dfb[dfb["configuration"] == lab]
+                out["outputs"][f"bump_{name}"][("paper" if lab == PAPER else "corrected") + "_spans_inside_band"] = \
+                    int((d[f"{name}_verdict"] == "inside band").sum())
+    if dfc is not None:
+        for lab in (PAPER, _circuit_full()):
+            d = dfc[dfc["configuration"] == lab]
+            out["outputs"]["circuit_frequency"][("paper" if lab == PAPER else "corrected") + "_min_mac"] = \
+                float(d["mac"].min()) if d["mac"].notna().any() else None
+            out["outputs"]["circuit_frequency"][("paper" if lab == PAPER else "corrected") + "_paired_modes"] = \
+                int(d["mac"].notna().sum())
+    g = out["goal"]
+    if df8 is not None:
+        d = df8[df8["configuration"] == full_label]
+        g["fig8_peak_frequency_within_1pct"] = bool((d["peak_frequency_error"].abs() <= GOAL["fig8_frequency"]).all())
+        g["fig8_peak_amplitude_within_10pct"] = bool((d["peak_amplitude_error"].abs() <= GOAL["fig8_amplitude"]).all())
+    if df9 is not None and len(df9):
+        d = df9[df9["configuration"] == full_label]
+        g["fig9_peak_amplitude_within_25pct"] = bool((d["peak_amplitude_error"].abs() <= GOAL["fig9_amplitude"]).all())
+    if dfb is not None:
+        d = dfb[dfb["configuration"] == full_label]
+        g["bump_inside_band"] = bool(((d["peak_verdict"] == "inside band") & (d["rms_verdict"] == "inside band")).all())
+    return out
+
+
+def _circuit_full() -> str:
+    return "+" + CIRCUIT_CORRECTIONS[-1]
+
+
+def _share(df, col, order, quantity_label, spans=SPANS) -> str:
+    """Plain words: per span, the paper's error and how much each cumulative step moved it."""
+    parts = []
+    for s in spans:
+        d = df[df["span"] == s].set_index("configuration")
+        if PAPER not in d.index:
+            continue
+        e0 = float(d.loc[PAPER, col])
+        prev = e0
+        moves = []
+        for c in order:
+            lab = "+" + c
+            if lab not in d.index:
+                continue
+            e = float(d.loc[lab, col])
+            if abs(abs(prev) - abs(e)) >= 0.02:
+                moves.append((abs(prev) - abs(e), c, e))
+            prev = e
+        moves.sort(reverse=True)
+        txt = f"span {s} {100 * e0:+.0f} % → {100 * prev:+.0f} %"
+        if moves:
+            txt += " (" + ", ".join(f"{c} {'closes' if m > 0 else 'opens'} {100 * abs(m):.0f} pt" for m, c, _ in moves[:3]) + ")"
+        parts.append(txt)
+    return f"{quantity_label}: " + "; ".join(parts)
+
+
+def _findings(df8, df9, dfb, dfc, summ, order, notes) -> str:
+    full = summ["fully_corrected"]
+    parts = [f"Corrections added cumulatively in the order {', '.join(order)} (rows '+name'), and each alone; "
+             "e = continuum / multibody - 1, nothing fitted."]
+    if df8 is not None:
+        parts.append("Fig 8 " + _share(df8, "peak_amplitude_error", order, "peak amplitude") + ". "
+                     + _share(df8, "tension_peak_error", order, "peak dynamic tension") + ". "
+                     + _share(df8, "peak_frequency_error", order, "peak frequency") + ".")
+    if df9 is not None and len(df9):
+        parts.append("Fig 9 " + _share(df9, "peak_amplitude_error", order, "resonant peak", sorted(set(df9["span"])))
+                     + ". " + _share(df9, "same_speed_error", order, "amplitude at the multibody's speed (its zeta(omega))",
+                                     sorted(set(df9["span"]))) + ".")
+    else:
+        parts.append("Fig 9: the running track did not run in this report (full report only): no budget rows.")
+    if dfb is not None:
+        d5 = dfb[dfb["configuration"] == PAPER + ", 5 %"].set_index("span")
+        d0 = dfb[dfb["configuration"] == PAPER].set_index("span")
+        if len(d5):
+            parts.append("Bump course, damping alone (paper continuum, 5 % scalar → the multibody's zeta(omega) per mode): "
+                         "peak error " + ", ".join(f"span {s} {100 * d5.loc[s, 'peak_error']:+.0f} → "
+                                                   f"{100 * d0.loc[s, 'peak_error']:+.0f} %" for s in d0.index) + ".")
+        parts.append("Bump " + _share(dfb, "peak_error", order, "peak vs ensemble median") + ". "
+                     + _share(dfb, "rms_error", order, "RMS vs ensemble median") + ".")
+    else:
+        parts.append("Bump course: no multibody ensemble in this report (full report only): no budget rows.")
+    if dfc is not None:
+        o = summ["outputs"]["circuit_frequency"]
+        parts.append(f"Circuit modes (corrections {', '.join(CIRCUIT_CORRECTIONS)}): largest |frequency error| of a "
+                     f"paired mode {100 * o['paper_max_abs_error']:.1f} % (paper, {o['paper_paired_modes']} paired, "
+                     f"min MAC {o['paper_min_mac']:.2f}) → {100 * o['corrected_max_abs_error']:.1f} % "
+                     f"({o['corrected_paired_modes']} paired, min MAC {o['corrected_min_mac']:.2f}).")
+    g = summ["goal"]
+    if g:
+        parts.append(f"Goal with all corrections ({full}): " + ", ".join(f"{k.replace('_', ' ')}: {'met' if v else 'NOT met'}"
+                                                                         for k, v in g.items()) + ".")
+    parts.append("Left, named: " + " ".join(notes))
+    return " ".join(parts)
+
+
+# ============================================================================= the study
+def _stats_from_forced():
+    """The forced study's multibody results from its process caches (never runs the multibody)."""
+    from comparisons.studies import forced
+    running = forced.cached_running_polygonal()
+    mb_bump = forced.cached_running_bump()
+    ensemble = None if mb_bump is None else mb_bump.get("ensemble")
+    damping = forced._DAMPING_CACHE.get("d") if running else None
+    return running, mb_bump, ensemble, damping
+
+
+def run(ctx):
+    import pandas as pd
+    from comparisons.report import StudyResult
+    from comparisons.studies import forced
+
+    circuit = params.load_circuit()
+    zeta = circuit.modal_damping_ratio
+    notes = ["measured-input: no extractor of the multibody's measured boundary motion (the API exists), so the "
+             "split input model vs response model is not measured;",
+             "boundary: the running track's effective k_u, k_v are not extracted and the forced response refuses a "
+             "driven sprocket, so 'boundary' equals the paper's roadwheel kinematics and free sprocket here (the "
+             "review measured dL/dalpha = -0.30 / -0.23 m/rad against the continuum's k_u1 = 0.088, k_u5 = -0.44);",
+             "the multibody's nonlinearity on the bump course (slack spans, 0.13-7.9 P0 station tension) is outside "
+             "every linear correction."]
+    configs = configurations()
+    try:
+        real = realised()
+    except TrackvibError as exc:
+        return StudyResult.unavailable(KEY, TITLE, f"realised multibody circuit: {exc}")
+    running, mb_bump, ensemble, mb_damping = _stats_from_forced()
+    hist = None
+    if ensemble is not None:
+        hist = forced.bump_histories(forced.BUMP_DURATION_S[bool(ctx.quick)])
+    ev = Evaluator(circuit, real, zeta, ctx.quick, mb_damping, hist,
+                   None if mb_bump is None else float(mb_bump["time_s"][-1]))
+    # Fig 8: the forced study's (cached) multibody FRF
+    f = forced.fig8_frequencies(ctx.quick)
+    mb = forced.multibody_frfs([forced.multibody_frf_case_spec(f, damping=zeta)], ctx.sweeper)[0]
+    df8 = None
+    if "error" not in mb:
+        from comparisons import cases
+        amp = cases.fig8().amplitude_m
+        mb8 = {"midspan_transverse_m": mb["midspan_transverse_m"] * amp, "dynamic_tension_n": mb["dynamic_tension_n"] * amp}
+        df8 = pd.DataFrame(fig8_rows(ev, configs, f, mb8))
+    else:
+        notes.append(f"Fig 8 multibody: {mb['error']}.")
+    df9 = None
+    if running:
+        fig9 = params.load_fig9()
+        v_mph = np.linspace(max(forced.FIG9_SPEED_MIN_MPH, fig9.speed_min_mph), fig9.speed_max_mph,
+                            forced.FIG9_POINTS[bool(ctx.quick)])
+        df9 = pd.DataFrame(fig9_rows(ev, configs, v_mph, running))
+    dfb = pd.DataFrame(bump_rows(ev, configs, ensemble)) if ensemble is not None else None
+    circuit_configs = configurations(CIRCUIT_CORRECTIONS)
+    dfc = None
+    try:
+        dfc = pd.DataFrame(circuit_rows(circuit, real, multibody_circuit_modes(), circuit_configs))
+    except TrackvibError as exc:
+        notes.append(f"circuit part: {exc}.")
+    full = "+" + CUMULATIVE_ORDER[-1]
+    summ = summary(df8, df9, dfb, dfc, full)
+    findings = _findings(df8, df9, dfb, dfc, summ, CUMULATIVE_ORDER, notes)
+    frames = [d for d in (df8, df9, dfb, dfc) if d is not None]
+    budget = pd.concat(frames, ignore_index=True, sort=False) if frames else pd.DataFrame()
+    results = {"error_budget": {
+        "order": list(CUMULATIVE_ORDER), "circuit_corrections": list(CIRCUIT_CORRECTIONS), "goal": GOAL,
+        "summary": summ, "notes": notes,
+        "bump_damping": None if mb_damping is None else "continuum given the multibody's zeta(omega) per mode "
+                                                          "(nearest running-track mode); row 'paper, 5 %' scalar",
+        "fig8": _records(df8), "fig9": _records(df9), "bump": _records(dfb), "circuit": _records(dfc)}}
+    tables = {"budget": budget}
+    return StudyResult(KEY, TITLE, findings=findings, tables=tables, results=results)
+
+
+def _records(df):
+    if df is None:
+        return None
+    return metrics.json_clean(df.to_dict("records"))
