@@ -94,12 +94,13 @@ class Evaluator:
         return self._memo[key]
 
     # ---------------------------------------------------------------- Fig 8
-    def _fig8(self, cs, f):
+    def _fig8(self, cs, f, modes=None):
         from comparisons import cases
         from continuum import forcing
         from comparisons.studies import forced
         amp = cases.fig8().amplitude_m
-        return forcing.harmonic_response(self.circuit, f, "front-roadwheel", "longitudinal", amp, forced.CONTINUUM_MODES,
+        modes = forced.CONTINUUM_MODES if modes is None else modes
+        return forcing.harmonic_response(self.circuit, f, "front-roadwheel", "longitudinal", amp, modes,
                                          self.zeta, corrections=cs or None, realised=self.realised if cs else None)
 
     # ---------------------------------------------------------------- Fig 9
@@ -166,16 +167,31 @@ class Evaluator:
 
 
 # ============================================================================= rows
-def fig8_rows(ev, configs, f, mb8) -> list:
-    """One row per (configuration, span): peak frequency, peak amplitude, peak dynamic tension and their errors."""
+def modes_below(circuit, cs, realised, fmax_hz=FMAX_HZ) -> int:
+    """Number of modes of the corrected basis below ``fmax_hz`` (the supplement row of Fig 8)."""
+    from continuum.corrections import corrected_parameters
+    from continuum.modal import circuit_basis
+    p = corrected_parameters(circuit, cs, realised=realised)
+    b = circuit_basis(p, 24, "dynamic" if "dynamic-stretching" in cs else "quasi-static")
+    return int(np.sum(b.frequencies_rad_s / (2 * np.pi) < fmax_hz))
+
+
+def fig8_rows(ev, configs, f, mb8, supplement=None) -> list:
+    """One row per (configuration, span): peak frequency, peak amplitude, peak dynamic tension and their errors.
+
+    ``supplement`` ``(label, corrections, modes)``: one further row with more retained modes (the
+    8-mode basis of the paper truncates the longitudinal mode of the upper run, ~16 Hz)."""
     rows = []
     mref = []
     for i in range(len(SPANS)):
         fm, am = metrics.refined_peak(f, np.abs(mb8["midspan_transverse_m"][:, i]))
         _, tm = metrics.refined_peak(f, np.abs(mb8["dynamic_tension_n"][:, i]))
         mref.append((fm, am, tm))
-    for mode, label, cs in configs:
-        r = ev("fig8", cs, np.asarray(f))
+    todo = [(m, lab, cs, None) for m, lab, cs in configs]
+    if supplement is not None:
+        todo.append(("supplement",) + tuple(supplement))
+    for mode, label, cs, n in todo:
+        r = ev("fig8", cs, np.asarray(f), n)
         for i, s in enumerate(SPANS):
             fc, ac = metrics.refined_peak(f, np.abs(r.midspan_transverse_m[:, i]))
             _, tc = metrics.refined_peak(f, np.abs(r.dynamic_tension_n[:, i]))
@@ -414,6 +430,16 @@ def _findings(df8, df9, dfb, dfc, summ, order, notes) -> str:
         parts.append("Fig 8 " + _share(df8, "peak_amplitude_error", order, "peak amplitude") + ". "
                      + _share(df8, "tension_peak_error", order, "peak dynamic tension") + ". "
                      + _share(df8, "peak_frequency_error", order, "peak frequency") + ".")
+        sup = df8[df8["mode"] == "supplement"]
+        if len(sup):
+            parts.append(f"The paper's 8 modes end near 12 Hz and so truncate the upper run's longitudinal mode "
+                         f"(multibody 15.3 Hz) that dynamic stretching adds: with all corrections and "
+                         f"{sup['configuration'].iloc[0].split(', ')[1]} the peak dynamic tension errors are "
+                         + ", ".join(f"{100 * e:+.0f} %" for e in sup["tension_peak_error"])
+                         + " and the amplitude errors " + ", ".join(f"{100 * e:+.0f} %" for e in sup["peak_amplitude_error"])
+                         + " (spans " + ", ".join(str(s) for s in sup["span"]) + "); the multibody tension still rises "
+                         "to the 14 Hz grid edge towards its 15.3 Hz mode, which the continuum puts 7-9 % higher "
+                         "(circuit rows), so the rest of the tension gap is that mode's frequency.")
     if df9 is not None and len(df9):
         parts.append("Fig 9 " + _share(df9, "peak_amplitude_error", order, "resonant peak", sorted(set(df9["span"])))
                      + ". " + _share(df9, "same_speed_error", order, "amplitude at the multibody's speed (its zeta(omega))",
@@ -468,6 +494,9 @@ def run(ctx):
              "boundary: the running track's effective k_u, k_v are not extracted and the forced response refuses a "
              "driven sprocket, so 'boundary' equals the paper's roadwheel kinematics and free sprocket here (the "
              "review measured dL/dalpha = -0.30 / -0.23 m/rad against the continuum's k_u1 = 0.088, k_u5 = -0.44);",
+             "bending: the multibody itself has k_t = 0 (data/bushing.toml); the identified k_t = 2791 N m/rad "
+             "stands for the exudyn chain's pitch discreteness, and as a beam-string EI it raises the circuit "
+             "frequencies above the multibody's (circuit rows), so discreteness is not explained by it;",
              "the multibody's nonlinearity on the bump course (slack spans, 0.13-7.9 P0 station tension) is outside "
              "every linear correction."]
     configs = configurations()
@@ -489,7 +518,10 @@ def run(ctx):
         from comparisons import cases
         amp = cases.fig8().amplitude_m
         mb8 = {"midspan_transverse_m": mb["midspan_transverse_m"] * amp, "dynamic_tension_n": mb["dynamic_tension_n"] * amp}
-        df8 = pd.DataFrame(fig8_rows(ev, configs, f, mb8))
+        full_cs = configs[len(CUMULATIVE_ORDER)][2]
+        n20 = modes_below(circuit, full_cs, real)
+        df8 = pd.DataFrame(fig8_rows(ev, configs, f, mb8, (f"+{CUMULATIVE_ORDER[-1]}, {n20} modes < {FMAX_HZ:g} Hz",
+                                                           full_cs, n20)))
     else:
         notes.append(f"Fig 8 multibody: {mb['error']}.")
     df9 = None
