@@ -257,16 +257,47 @@ def run(ctx):
     two = two_mode_table(df, n20)
     need = minimum_modes(df, counts)
     findings = _findings(df, two, need, counts, n20, n_all, notes)
+    which, change = _which_modes(ctx, circuit, zeta, f, mbs[0], running, notes)
+    if which is not None:
+        findings += " " + _which_findings(which, change)
     results = {"two_modes_suffice": _records(two[["input", "speed_mph", "span", "reference", "peak_error",
                                                   "rms_error", "suffices"]]),
                "modecount": {"criterion": f"peak and RMS of the mid-span transverse displacement within "
                                           f"{100 * CRITERION:.0f} % of the reference",
                              "mode_counts": list(counts), "modes_below_20_hz": n20,
                              "bump_converged_modes": n_all, "notes": notes,
-                             "modes_needed": _records(need)}}
-    return StudyResult(KEY, TITLE, findings=findings,
-                       tables={"two_modes_suffice": two, "modes_needed": need, "error_vs_modes": df},
+                             "modes_needed": _records(need),
+                             "which_modes": None if which is None else _records(which),
+                             "which_modes_change": None if which is None else _records(change)}}
+    tables = {"two_modes_suffice": two, "modes_needed": need, "error_vs_modes": df}
+    if which is not None:
+        tables.update(which_modes=which, which_modes_change=change)
+    return StudyResult(KEY, TITLE, findings=findings, tables=tables,
                        figures={"error_vs_modes": _figure(df, counts)}, results=results)
+
+
+def _which_modes(ctx, circuit, zeta, f, mb, running, notes):
+    """The issue-16 map from the forced study's cached multibody results (never runs the multibody)."""
+    import pandas as pd
+    from comparisons.studies import error_budget, forced
+    try:
+        realised = error_budget.realised()
+    except TrackvibError as exc:
+        notes.append(f"which modes: realised circuit unavailable ({exc})")
+        return None, None
+    mb8 = None if "error" in mb else mb["midspan_transverse_m"] * params.load_fig8().amplitude_m
+    mb_bump = forced.cached_running_bump()
+    ensemble = None if mb_bump is None else mb_bump.get("ensemble")
+    mb_damping = forced._DAMPING_CACHE.get("d") if running else None
+    hist, window = None, None
+    try:
+        hist = forced.bump_histories(forced.BUMP_DURATION_S[bool(ctx.quick)])
+        window = None if mb_bump is None else float(mb_bump["time_s"][-1])
+    except TrackvibError as exc:
+        notes.append(f"which modes, bump: {exc}")
+    df = pd.DataFrame(which_modes_rows(circuit, zeta, ctx.quick, realised, f, mb8, running, hist, ensemble,
+                                       mb_damping, window))
+    return df, which_modes_change(df)
 
 
 def _records(df):
@@ -364,3 +395,240 @@ def _figure(df, counts):
     fig.suptitle("Continuum error vs retained modes (solid: vs converged continuum; dashed: vs multibody)")
     fig.tight_layout()
     return fig
+
+
+# ============================================================================= two modes, again (issue 16)
+#: The corrected continuum of the "which modes" map: every correction of the error budget.
+def corrected_set():
+    from comparisons.studies.error_budget import CUMULATIVE_ORDER
+    return frozenset(CUMULATIVE_ORDER)
+
+
+def subset_model(model, sel):
+    """The forced model keeping only the modes ``sel`` (indices of its basis), the others dropped.
+
+    A dropped mode keeps its quasi-static part (the static lifting is exact quasi-statically, and
+    the mode-acceleration term ``R`` takes over the dropped modes' ``-G q'' / w^2``); a coupled
+    model keeps the ``sel`` block of its coupling matrices (a Galerkin truncation).
+    """
+    import dataclasses
+    from continuum.modalcoupling import CoupledForcedModel, ModalCoupling
+    sel = np.asarray(sorted(int(j) for j in sel), dtype=int)
+    if isinstance(model, CoupledForcedModel):
+        c = model.coupling
+        ix = np.ix_(sel, sel)
+        return CoupledForcedModel(subset_model(model.base, sel),
+                                  ModalCoupling(c.gyroscopic[ix], c.stiffness[ix], c.input_stiffness[sel],
+                                                c.input_velocity[sel]))
+    drop = np.setdiff1d(np.arange(model.mode_count), sel)
+    acc = model.acceleration_output
+    if acc is not None and len(drop):
+        w2 = model.frequencies_rad_s[drop] ** 2
+        acc = acc - model.modal_output[:, drop] @ (model.inertia_participation[drop] / w2[:, None])
+    z = model.damping_ratio if np.ndim(model.damping_ratio) == 0 else np.asarray(model.damping_ratio)[sel]
+    return dataclasses.replace(model, frequencies_rad_s=model.frequencies_rad_s[sel], damping_ratio=z,
+                               inertia_participation=model.inertia_participation[sel],
+                               stiffness_participation=model.stiffness_participation[sel],
+                               modal_output=model.modal_output[:, sel], acceleration_output=acc)
+
+
+def modes_needed(evaluate, candidates, criterion=CRITERION) -> list:
+    """Which modes each span needs: per span the smallest set of ``candidates`` (basis indices) whose
+    response meets the criterion against the response with all candidates.
+
+    ``evaluate(sel) -> (peak (n_spans,), rms (n_spans,))``.  Modes are ranked per span by the error
+    of dropping each one alone from the full set (most important first); the answer is the
+    shortest prefix of that ranking that meets the criterion (all candidates at worst).
+
+    Returns
+    -------
+    list (n_spans) of (sorted tuple of mode indices, peak error, rms error of that set)
+    """
+    cand = list(candidates)
+    full_p, full_r = evaluate(cand)
+    drop_err = []
+    for j in cand:
+        p, r = evaluate([k for k in cand if k != j])
+        drop_err.append(np.maximum(np.abs(p / full_p - 1), np.abs(r / full_r - 1)))
+    drop_err = np.array(drop_err)                     # (n_cand, n_spans)
+    out = []
+    for i in range(len(full_p)):
+        order = [cand[k] for k in np.argsort(-drop_err[:, i], kind="stable")]
+        for n in range(1, len(order) + 1):
+            sel = order[:n]
+            p, r = evaluate(sel)
+            ep, er = float(p[i] / full_p[i] - 1), float(r[i] / full_r[i] - 1)
+            if (abs(ep) <= criterion and abs(er) <= criterion) or n == len(order):
+                out.append((tuple(sorted(sel)), ep, er))
+                break
+    return out
+
+
+class _Variant:
+    """The paper's or the corrected continuum with every basis mode below ``ALL_BELOW_HZ``."""
+
+    def __init__(self, circuit, cs, realised, zeta, speed_m_s, mb_damping):
+        from comparisons.studies import forced
+        from continuum import forcing
+        from continuum.corrections import corrected_model, corrected_parameters
+        from continuum.modal import circuit_basis, with_mode_damping
+        self.cs, self.realised = cs, realised
+        stretching = "dynamic" if "dynamic-stretching" in cs else "quasi-static"
+        p = corrected_parameters(circuit, cs, realised=realised) if cs else circuit
+        n20 = int(np.sum(circuit_basis(p, 24, stretching).frequencies_rad_s / (2 * np.pi) < ALL_BELOW_HZ))
+        if cs:
+            self.cm = corrected_model(circuit, cs, n20, zeta, speed_m_s, realised=realised)
+            model = self.cm.model
+        else:
+            self.cm = None
+            model = forcing.model_for(circuit, n20, zeta)
+        if mb_damping is not None:
+            model = with_mode_damping(model, forced.matched_damping(model.frequencies_rad_s, mb_damping))
+        self.model = model
+        f = model.frequencies_rad_s / (2 * np.pi)
+        self.candidates = [int(j) for j in np.flatnonzero(f < ALL_BELOW_HZ)]
+        self.frequencies_hz = f
+
+    def wrap(self, sel):
+        """A prebuilt model for :func:`continuum.forcing.roadarm_time_response`."""
+        sub = subset_model(self.model, sel)
+        if self.cm is None:
+            return sub
+        import dataclasses
+        return dataclasses.replace(self.cm, model=sub, parts=None, dynamic_modes=None)
+
+    def phasors(self, sites):
+        from continuum import forcing
+        return forcing.polygonal_phasors(sites) if self.cm is None else self.cm.polygonal_phasors(sites)
+
+    def describe(self, sel) -> str:
+        return ", ".join(f"{j + 1} ({self.frequencies_hz[j]:.2f} Hz)" for j in sel)
+
+
+def which_modes_rows(circuit, zeta, quick, realised, f, mb8, running, hist, ensemble, mb_damping, window_s):
+    """The "which modes are needed" map (issue 16) for the paper's and the corrected continuum.
+
+    Per input (harmonic front-roadwheel longitudinal 0-14 Hz; polygonal action at the running-track
+    speeds; the bump course), speed and span: the modes needed against the same continuum with
+    every mode below 20 Hz (:func:`modes_needed`), and that all-modes continuum against the
+    multibody (linearised circuit FRF, running track, bump ensemble median and band).
+    """
+    from comparisons.studies import forced
+    from comparisons.studies.running import verdict
+    from continuum import forcing
+    sites = forcing.polygonal_sites_from_geometry()
+    rows = []
+    variants = {"paper": frozenset(), "corrected": corrected_set()}
+    for name, cs in variants.items():
+        # harmonic (5 % modal damping on every mode, as the Fig 8 comparison)
+        var = _Variant(circuit, cs, realised, zeta, 0.0, None)
+        b = forcing.harmonic_input_index("front-roadwheel", "longitudinal")
+        amp = params.load_fig8().amplitude_m
+
+        def ev_h(sel, var=var):
+            h = np.abs(subset_model(var.model, sel).frequency_response(f)[:, :len(SPANS), b]) * amp
+            return h.max(axis=0), metrics.rms(h, axis=0)
+        need = modes_needed(ev_h, var.candidates)
+        ref = None if mb8 is None else (np.abs(mb8).max(axis=0), metrics.rms(np.abs(mb8), axis=0))
+        full = ev_h(var.candidates)
+        for i, s in enumerate(SPANS):
+            row = {"input": "harmonic front-roadwheel longitudinal", "speed_mph": None, "span": s, "continuum": name}
+            row.update(_need_cols(var, need[i]))
+            if ref is not None:
+                row.update(all_modes_peak_error=float(full[0][i] / ref[0][i] - 1),
+                           all_modes_rms_error=float(full[1][i] / ref[1][i] - 1), reference="multibody circuit FRF")
+            rows.append(row)
+        # polygonal action at the running-track speeds (the multibody's zeta(omega) per mode)
+        for r in sorted((r for r in running if "error" not in r), key=lambda r: r["speed_mph"]):
+            v = r["speed_mph"] * params.MPH
+            var = _Variant(circuit, cs, realised, zeta, v, mb_damping)
+            model_v = var.model      # at this track speed, with the multibody's zeta(omega)
+            q = var.phasors(sites)
+
+            def ev_p(sel, model_v=model_v, v=v, q=q):
+                a = np.abs(subset_model(model_v, sel).harmonic_amplitudes(v / sites.pitch_length_m, q)[0][:len(SPANS)])
+                return a, a / np.sqrt(2)
+            need = modes_needed(ev_p, var.candidates)
+            full = ev_p(var.candidates)[0]
+            for i, s in enumerate(SPANS):
+                row = {"input": "polygonal", "speed_mph": round(float(r["speed_mph"]), 3), "span": s, "continuum": name}
+                row.update(_need_cols(var, need[i]))
+                am = float(r["amplitude_m"][i])
+                row.update(all_modes_peak_error=float(full[i] / am - 1) if am > 0 else float("nan"),
+                           all_modes_rms_error=float(full[i] / am - 1) if am > 0 else float("nan"),
+                           reference="running track")
+                rows.append(row)
+        # bump course
+        if hist is not None:
+            var = _Variant(circuit, cs, realised, zeta, hist.speed_m_s, mb_damping)
+            w = hist.time_s <= (hist.time_s[-1] if window_s is None else window_s) + 1e-9
+
+            def ev_b(sel, var=var):
+                r = forcing.roadarm_time_response(
+                    circuit, hist.time_s, hist.alpha_front_rad, hist.alpha_rear_rad, speed_m_s=hist.speed_m_s,
+                    alpha_front_accel_rad_s2=hist.alpha_front_accel_rad_s2,
+                    alpha_rear_accel_rad_s2=hist.alpha_rear_accel_rad_s2, model=var.wrap(sel),
+                    realised=realised if var.cs else None)
+                x = r.midspan_transverse_m[:, w]
+                return np.abs(x).max(axis=1), metrics.rms(x, axis=1)
+            need = modes_needed(ev_b, var.candidates)
+            full = ev_b(var.candidates)
+            for i, s in enumerate(SPANS):
+                row = {"input": "bump roadarm", "speed_mph": round(float(hist.speed_m_s / params.MPH), 3), "span": s,
+                       "continuum": name}
+                row.update(_need_cols(var, need[i]))
+                if ensemble is not None:
+                    e = ensemble[str(s)]
+                    vp, vr = verdict(float(full[0][i]), e["peak_m"]), verdict(float(full[1][i]), e["rms_m"])
+                    row.update(all_modes_peak_error=vp["error_vs_median"], all_modes_rms_error=vr["error_vs_median"],
+                               reference="ensemble median", all_modes_peak_verdict=vp["verdict"],
+                               all_modes_rms_verdict=vr["verdict"])
+                rows.append(row)
+    return rows
+
+
+def _need_cols(var, need) -> dict:
+    sel, ep, er = need
+    return {"modes_needed": len(sel), "modes": var.describe(sel), "mode_indices": " ".join(str(j + 1) for j in sel),
+            "two_suffice": len(sel) <= 2, "subset_peak_error": ep, "subset_rms_error": er,
+            "candidate_modes": len(var.candidates)}
+
+
+def which_modes_change(df):
+    """Per (input, speed, span): the paper's and the corrected continuum's needed modes, and whether they differ."""
+    import pandas as pd
+    rows = []
+    d = df.copy()
+    d["speed_key"] = d["speed_mph"].map(_speed_key)
+    for (inp, sk, span), g in d.groupby(["input", "speed_key", "span"], sort=False):
+        p = g[g["continuum"] == "paper"]
+        c = g[g["continuum"] == "corrected"]
+        if not len(p) or not len(c):
+            continue
+        rows.append({"input": inp, "speed_mph": g["speed_mph"].iloc[0], "span": int(span),
+                     "paper_modes": p["modes"].iloc[0], "corrected_modes": c["modes"].iloc[0],
+                     "paper_count": int(p["modes_needed"].iloc[0]), "corrected_count": int(c["modes_needed"].iloc[0]),
+                     "count_changes": bool(p["modes_needed"].iloc[0] != c["modes_needed"].iloc[0]),
+                     "set_changes": bool(p["mode_indices"].iloc[0] != c["mode_indices"].iloc[0])})
+    return pd.DataFrame(rows)
+
+
+def _which_findings(df, ch) -> str:
+    if not len(df):
+        return ""
+    parts = [f"Two modes, again (issue 16): which modes each case needs (peak and RMS within {100 * CRITERION:.0f} % of the "
+             f"same continuum with every mode below {ALL_BELOW_HZ:g} Hz; modes ranked by the error of dropping each), "
+             "for the paper's and the corrected continuum (all corrections of the error budget)."]
+    for name in ("paper", "corrected"):
+        d = df[df["continuum"] == name]
+        parts.append(f"{name}: two modes suffice in {int(d['two_suffice'].sum())}/{len(d)} cases, needed "
+                     f"{int(d['modes_needed'].min())}-{int(d['modes_needed'].max())} modes.")
+    if len(ch):
+        parts.append(f"The needed set changes between the two in {int(ch['set_changes'].sum())}/{len(ch)} cases, the "
+                     f"count in {int(ch['count_changes'].sum())} (table which_modes_change).")
+    d = df[(df["continuum"] == "corrected") & df.get("all_modes_peak_error", df["span"] * np.nan).notna()]
+    if len(d):
+        ok = d[(d["all_modes_peak_error"].abs() <= CRITERION) & (d["all_modes_rms_error"].abs() <= CRITERION)]
+        parts.append(f"Against the multibody the corrected continuum with all its modes meets the criterion in "
+                     f"{len(ok)}/{len(d)} cases: elsewhere no mode count suffices (modelling error).")
+    return " ".join(parts)
