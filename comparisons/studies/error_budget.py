@@ -422,9 +422,41 @@ def _share(df, col, order, quantity_label, spans=SPANS) -> str:
     return f"{quantity_label}: " + "; ".join(parts)
 
 
+def owners(df, col, order, threshold=0.05) -> list:
+    """Corrections that, alone, shrink the summed |error| over spans by more than ``threshold``
+    (fraction), largest first: ``[(name, summed |e| closed, paper's summed |e|)]``."""
+    d = df.groupby("configuration")[col].apply(lambda x: float(np.nansum(np.abs(x))))
+    if PAPER not in d.index:
+        return []
+    base = float(d[PAPER])
+    out = [(c, base - float(d[c]), base) for c in order if c in d.index and base - float(d[c]) > threshold]
+    return sorted(out, key=lambda x: -x[1])
+
+
+def _lead(df8, df9, dfb, order) -> str:
+    """Plain words first: which assumption owns which part of the gap (alone rows)."""
+    items = []
+    for df, col, what in ((df8, "peak_amplitude_error", "Fig 8 amplitude"), (df8, "tension_peak_error", "Fig 8 dynamic tension"),
+                          (df9, "peak_amplitude_error", "Fig 9 resonant peak"),
+                          (df9, "same_speed_error", "Fig 9 amplitude at equal speed"),
+                          (dfb, "peak_error", "bump peak"), (dfb, "rms_error", "bump RMS")):
+        if df is None or not len(df):
+            continue
+        own = owners(df, col, order)
+        if own:
+            items.append(f"{what}: " + ", ".join(f"{c} ({100 * g / b:.0f} % of the paper's summed |error|)"
+                                                  for c, g, b in own[:3]))
+        else:
+            items.append(f"{what}: no correction alone moves it by more than 5 points in sum")
+    if not items:
+        return ""
+    return ("Who owns the gap (each correction alone, share of the paper's |error| summed over spans that it closes): "
+            + "; ".join(items) + ".")
+
+
 def _findings(df8, df9, dfb, dfc, summ, order, notes) -> str:
     full = summ["fully_corrected"]
-    parts = [f"Corrections added cumulatively in the order {', '.join(order)} (rows '+name'), and each alone; "
+    parts = [_lead(df8, df9, dfb, order), f"Corrections added cumulatively in the order {', '.join(order)} (rows '+name'), and each alone; "
              "e = continuum / multibody - 1, nothing fitted."]
     if df8 is not None:
         parts.append("Fig 8 " + _share(df8, "peak_amplitude_error", order, "peak amplitude") + ". "

@@ -72,3 +72,30 @@ def test_json_rows_follow_the_criterion(quick_result):
     s3 = [r for r in rows if r["input"] == "harmonic front-roadwheel longitudinal" and r["span"] == 3
           and r["reference"] == "converged continuum"]
     assert s3[0]["suffices"]
+
+
+def test_subset_model_keeps_all_or_drops_quasi_statically():
+    """All modes kept: the model itself; a dropped mode leaves its quasi-static part (the response
+    at 0 Hz is unchanged, and far below the dropped mode the change is small)."""
+    from comparisons.studies.modecount import subset_model
+    from continuum import forcing
+    m = forcing.model_for(params.load_circuit(), 6, 0.05)
+    f = np.array([0.0, 1.0, 3.7, 9.0])
+    assert np.array_equal(subset_model(m, range(6)).frequency_response(f), m.frequency_response(f))
+    sub = subset_model(m, [0, 1, 2, 3, 4])
+    h, hs = m.frequency_response(f), sub.frequency_response(f)
+    assert np.allclose(hs[0], h[0], rtol=1e-12, atol=1e-15)
+    assert sub.mode_count == 5 and sub.acceleration_output.shape == m.acceleration_output.shape
+
+
+def test_modes_needed_picks_the_modes_that_carry_each_span():
+    """Synthetic evaluate: span 0 is carried by mode 2 alone, span 1 by modes 0 and 3 equally."""
+    from comparisons.studies.modecount import modes_needed
+    weights = np.array([[0.01, 1.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])   # (mode, span)
+
+    def evaluate(sel):
+        a = 1.0 + weights[list(sel)].sum(axis=0)
+        return a, a
+    need = modes_needed(evaluate, [0, 1, 2, 3])
+    assert need[0][0] == (2,)
+    assert need[1][0] == (0, 3)
