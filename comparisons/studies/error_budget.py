@@ -576,12 +576,40 @@ def run(ctx):
     budget = pd.concat(frames, ignore_index=True, sort=False) if frames else pd.DataFrame()
     results = {"error_budget": {
         "order": list(CUMULATIVE_ORDER), "circuit_corrections": list(CIRCUIT_CORRECTIONS), "goal": GOAL,
-        "summary": summ, "notes": notes,
+        "summary": summ, "validity": validity_text(summ), "notes": notes,
         "bump_damping": None if mb_damping is None else "continuum given the multibody's zeta(omega) per mode "
                                                           "(nearest running-track mode); row 'paper, 5 %' scalar",
         "fig8": _records(df8), "fig9": _records(df9), "bump": _records(dfb), "circuit": _records(dfc)}}
     tables = {"budget": budget}
     return StudyResult(KEY, TITLE, findings=findings, tables=tables, results=results)
+
+
+def validity_text(summ) -> dict:
+    """One cell per validity row of the report's summary (``comparisons.summary``): the fully
+    corrected continuum's worst error against the multibody, in words."""
+    o = summ.get("outputs", {})
+
+    def worst(name):
+        v = o.get(name, {}).get("corrected_max_abs_error")
+        return None if v is None or v != v else float(v)
+
+    def pct(v):
+        return "n/a" if v is None else f"{100 * v:.1f} %"
+
+    out = {}
+    if "circuit_frequency" in o:
+        out["circuit"] = f"worst |e| {pct(worst('circuit_frequency'))} ({o['circuit_frequency'].get('corrected')})"
+    if "fig8_peak_frequency" in o:
+        out["fig8"] = (f"peak frequency |e| <= {pct(worst('fig8_peak_frequency'))}, amplitude "
+                       f"<= {pct(worst('fig8_peak_amplitude'))}, dynamic tension <= {pct(worst('fig8_tension_peak'))}")
+    if "fig9_peak_amplitude" in o:
+        out["fig9"] = (f"peak amplitude |e| <= {pct(worst('fig9_peak_amplitude'))}, resonance speed "
+                       f"<= {pct(worst('fig9_resonance_speed'))}")
+    if "bump_peak" in o:
+        b = o["bump_peak"]
+        out["bump"] = (f"{b.get('corrected_spans_inside_band', 0)} of 5 span peaks inside the multibody band "
+                       f"(paper: {b.get('paper_spans_inside_band', 0)}); worst |e| {pct(worst('bump_peak'))}")
+    return out
 
 
 def _records(df):
