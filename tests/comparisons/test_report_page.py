@@ -29,8 +29,13 @@ def test_summary_comes_first_with_the_validity_table(quick_report):
     for row in ("test-span frequencies", "circuit natural frequencies", "Fig 8 harmonic", "Fig 9 polygonal",
                 "bump course"):
         assert row in first, row
-    assert "corrected continuum" in first and "not yet computed" in first
     res = json.loads((out / "results.json").read_text())
+    # the corrected-continuum column carries the error budget's worst errors where it ran (circuit, Fig 8
+    # in the quick report; the running-track rows need the multibody running track of the full report)
+    validity = {r["key"]: r["corrected_continuum"] for r in res["summary"]["validity"]}
+    for key in ("circuit", "fig8"):
+        assert validity[key] == res["error_budget"]["validity"][key], key
+    assert "worst |e|" in validity["circuit"] and "peak frequency" in validity["fig8"]
     assert 5 <= len(res["summary"]["headlines"]) <= 8
     assert all(isinstance(h["value"], (int, float)) for h in res["summary"]["headlines"])
     md = (out / "report.md").read_text()
