@@ -79,7 +79,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from continuum.shared.errors import TrackvibError, check_int, check_nonnegative, check_positive, check_range
+from continuum.shared.errors import TrackvibError, check_choice, check_int, check_nonnegative, check_positive, check_range
 from continuum.shared.layout import LAYOUT
 from continuum.shared.params import MPH, CircuitParameters, load_circuit, load_track
 from continuum.shared.tables import table
@@ -87,11 +87,13 @@ from continuum.shared.tables import table
 from . import tensioner as tn
 from .chain import Bushing, add_chain, bushing_from_track
 from .chain import hidden as _hidden
-from .engagement import SeatState, belt_path, link_contacts, polygon_pins, update_seats
+from .engagement import TWO_PI, SeatState, belt_path, link_contacts, polygon_pins, update_seats
 from .linear import linear_modes, linearized_system, quiet_exudyn, quiet_settings, solve_statics
 from .wheels import add_wheel, ground_coordinate_markers
 
 _FILE = "running.toml"
+#: engagement models (RunningParameters.engagement)
+ENGAGEMENTS = ("seats", "contact")
 #: free spans 1..n (data/layout.toml)
 SPANS = LAYOUT.spans
 #: loop wheels (data/layout.toml order = data/geometry.toml order); line i of the belt runs from
@@ -133,6 +135,21 @@ class RunningParameters:
     window_min_s: float
     sample_rate_hz: float
     pin_path_band_m: float
+    engagement: str = "seats"
+    pin_contact_radius_m: float = 0.025
+    rim_contact_stiffness_n_per_m: float = 2.0e6
+    rim_contact_damping_n_s_per_m: float = 4.0e3
+    tooth_contact_stiffness_n_per_m: float = 2.0e7
+    tooth_contact_damping_n_s_per_m: float = 2.0e3
+    friction_coefficient: float = 0.5
+    friction_regularisation_m_s: float = 0.1
+    sprocket_teeth: int = 11
+    tooth_seat_half_width_rad: float = 0.13
+    tooth_flank_width_rad: float = 0.06
+    tooth_height_m: float = 0.04
+    rim_segments: int = 120
+    sprocket_profile: str = "teeth"
+    ground_segment_half_length_m: float = 100.0
 
     def __post_init__(self):
         for name in ("roadwheel_inertia_kg_m2", "wheel_translational_mass_kg", "seat_stiffness_factor",
@@ -147,6 +164,17 @@ class RunningParameters:
                      "tensioner_lock_time_s"):
             check_nonnegative(name, getattr(self, name))
         check_int("tensioner_max_iterations", self.tensioner_max_iterations, 1)
+        check_choice("engagement", self.engagement, ENGAGEMENTS)
+        check_choice("sprocket_profile", self.sprocket_profile, ("teeth", "rim"))
+        for name in ("pin_contact_radius_m", "rim_contact_stiffness_n_per_m", "tooth_contact_stiffness_n_per_m",
+                     "friction_regularisation_m_s", "tooth_flank_width_rad", "tooth_height_m",
+                     "ground_segment_half_length_m"):
+            check_positive(name, getattr(self, name))
+        for name in ("rim_contact_damping_n_s_per_m", "tooth_contact_damping_n_s_per_m", "friction_coefficient",
+                     "tooth_seat_half_width_rad"):
+            check_nonnegative(name, getattr(self, name))
+        check_int("sprocket_teeth", self.sprocket_teeth, 3)
+        check_int("rim_segments", self.rim_segments, 8)
         check_range("damping_ratio", self.damping_ratio, 0.0, 0.5)
         check_range("spectral_radius", self.spectral_radius, 0.0, 1.0)
         d = np.asarray(self.tensioner_direction, float)
@@ -172,6 +200,8 @@ def load_running_parameters() -> RunningParameters:
     tab = table(_FILE, "running").require(*names)
     values = {n: tab[n] for n in names}
     values["tensioner_direction"] = tuple(float(v) for v in values["tensioner_direction"])
+    for n in ("sprocket_teeth", "rim_segments"):
+        values[n] = int(values[n])
     return RunningParameters(**values)
 
 
@@ -242,6 +272,7 @@ class RunningTrack:
     link_connectors: np.ndarray = None   # (n_pitches, 2) distance spring roller k -> pitch i
     link_active: np.ndarray = None       # (n_pitches, 2) 1 = in contact
     roadarm: dict = field(default_factory=dict)
+    contact: dict = None                 # engagement = "contact": exudyn contact objects (_add_physical_contacts)
     circuit: CircuitParameters = None    # the case (P0, track, wheel inertias) the track was built from
     _idx: dict = field(default_factory=dict)
     _running_pitch: float = None
@@ -384,13 +415,122 @@ def build_running_track(circuit: CircuitParameters | None = None, params: Runnin
     chain = add_chain(mbs, pins, track, bushing, closed=True, pitch_length_m=pitch)
     track_rw = _add_wheels(mbs, p, centres, _wheel_inertias(c, p))
     tr = _add_contacts(mbs, p, chain, track_rw, path, pins, s_pins, radii, centres, geo)
+    if p.engagement == "contact":
+        tr.contact = _add_physical_contacts(mbs, p, chain, track_rw, pins, radii, centres, tr.state)
     tr.system_container = SC
     tr.circuit = c
     tr.idler_offset_m = float(offset)
     mbs.Assemble()
     _static_tensioner(tr, p0, track.ea_n)
     _calibrate_damping(tr)
+    if p.engagement == "contact":
+        _activate_physical_contacts(tr)
     return tr
+
+
+def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> dict:
+    """The physical contacts of ``engagement = "contact"`` (inactive until
+    :func:`_activate_physical_contacts`): ``ObjectContactCurveCircles`` of
+
+    * the sprocket tooth profile (:func:`multibody.engagement.sprocket_segments`, ``sprocket_teeth`` gaps,
+      the first gap on the static pin nearest the middle of the sprocket wrap) with every pin,
+    * the rim polygon (radius R - r_pin) of the idler and both roadwheels with every pin,
+    * each pitch's link (its pin-to-pin segment, inner side) with both support rollers (radius R),
+    * a ground line (pin-centre line y = 0) on a prescribed ground body (x moves at -V with the
+      terrain in the hull frame, y and slope follow the roadwheel centres) with every pin,
+
+    all with regularised Coulomb friction (``friction_coefficient``).  exudyn's (contactModel 0)
+    normal force is l_seg (k_c p + d_c dp/dt) for a circle penetrating a segment of length l_seg by p
+    (checked: a circle on a 2 m segment deflects by F / (2 k_c)), so every curve has segments of one
+    length and gets k_c = k / l_seg, d_c = d / l_seg for the stated point stiffness k and damping d.
+    """
+    import exudyn as exu
+    import exudyn.itemInterface as ei
+    from .engagement import rim_segments, sprocket_segments
+    n = chain.n_pitches
+    half = 0.5 * chain.pitch_length_m
+    rp = p.pin_contact_radius_m
+    mu, vreg = p.friction_coefficient, p.friction_regularisation_m_s
+    pin_m = [mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=chain.bodies[j], localPosition=[-half, 0.0, 0.0]))
+             for j in range(n)]
+    objects = {}
+
+    def contact(curve_marker, circles, radii_c, segs, k, d):
+        segs = np.ascontiguousarray(segs, dtype=float)
+        ell = np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1])
+        if np.ptp(ell) > 0.15 * ell.mean():
+            raise TrackvibError("contact curve: segments of unequal length (the stiffness is per unit length)")
+        ell = np.array([ell.mean()])
+        gd = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[-1.0, 0.0, 0.0] * len(segs),
+                                            numberOfDataCoordinates=3 * len(segs)))
+        return mbs.AddObject(ei.ObjectContactCurveCircles(
+            markerNumbers=[curve_marker] + list(circles), nodeNumber=gd, circlesRadii=list(radii_c),
+            segmentsData=exu.MatrixContainer(segs), contactStiffness=k / ell[0], contactDamping=d / ell[0],
+            dynamicFriction=mu, frictionProportionalZone=vreg, activeConnector=False,
+            visualization={"show": False, "color": [-1.0, -1.0, -1.0, -1.0]}))
+
+    for w in (FRONT_RW, IDLER, REAR_RW):
+        mw = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=wh["bodies"][w], localPosition=[0.0, 0.0, 0.0]))
+        objects[w] = contact(mw, pin_m, [rp] * n, rim_segments(radii[w] - rp, p.rim_segments),
+                             p.rim_contact_stiffness_n_per_m, p.rim_contact_damping_n_s_per_m)
+    rel = pins - centres[SPROCKET]
+    rel = rel[np.hypot(rel[:, 0], rel[:, 1]) < radii[SPROCKET] + 0.01]      # pins in the wrap
+    ang = np.unwrap(np.arctan2(rel[:, 1], rel[:, 0]))
+    tooth = 2.0 * math.pi / p.sprocket_teeth
+    phase = float(np.mean(ang - np.round((ang - ang.min()) / tooth) * tooth))   # gaps on the seated pins
+    ms = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=wh["bodies"][SPROCKET], localPosition=[0.0, 0.0, 0.0]))
+    if p.sprocket_profile == "rim":
+        objects[SPROCKET] = contact(ms, pin_m, [rp] * n, rim_segments(radii[SPROCKET] - rp, p.rim_segments),
+                                    p.tooth_contact_stiffness_n_per_m, p.tooth_contact_damping_n_s_per_m)
+    else:
+        objects[SPROCKET] = contact(ms, pin_m, [rp] * n, sprocket_segments(
+            radii[SPROCKET], rp, p.sprocket_teeth, p.tooth_seat_half_width_rad, p.tooth_flank_width_rad,
+            p.tooth_height_m, phase_rad=phase), p.tooth_contact_stiffness_n_per_m, p.tooth_contact_damping_n_s_per_m)
+    roller_m = [mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=wh["bodies"][w], localPosition=[0.0, 0.0, 0.0]))
+                for w in ROLLERS]
+    link_seg = np.array([[half, 0.0, -half, 0.0]])     # rollers lie on the left (inside) of the pitch
+    links = []
+    for i in range(n):
+        ml = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=chain.bodies[i], localPosition=[0.0, 0.0, 0.0]))
+        links.append(contact(ml, roller_m, [float(radii[w]) for w in ROLLERS], link_seg,
+                             p.rim_contact_stiffness_n_per_m, p.rim_contact_damping_n_s_per_m))
+    # terrain: two ground bodies leapfrog under the lower run (exudyn's contact needs segments of
+    # moderate length: a 4 km segment failed the Newton iteration, +-250 m ran); each body's x, y and
+    # rotation are held by coordinate constraints (offsets prescribed per step, :func:`_ground_pose`)
+    gm = ground_coordinate_markers(mbs)
+    big = p.ground_segment_half_length_m
+    bodies = []
+    for _ in range(2):
+        gnode = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[0.0, 0.0, 0.0], visualization=_hidden()))
+        gbody = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=gnode, mass=1.0, inertia=1.0,
+                                                   visualization={"show": False, "graphicsDataUserFunction": 0,
+                                                                  "graphicsData": []}))
+        gcons = []
+        for cc in range(3):
+            mk = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=cc))
+            gcons.append(mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[cc], mk], offset=0.0,
+                                                                    visualization=_hidden())))
+        mg = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=gbody, localPosition=[0.0, 0.0, 0.0]))
+        # one object per pin (a segment may carry only one circle at a time)
+        objs = [contact(mg, [pin_m[j]], [rp], np.array([[big, -rp, -big, -rp]]),
+                        p.rim_contact_stiffness_n_per_m, p.rim_contact_damping_n_s_per_m) for j in range(n)]
+        bodies.append(dict(constraints=gcons, objects=objs))
+    ground = bodies[0]["objects"]
+    return dict(objects=objects, links=links + ground, ground_bodies=bodies, ground_active=0, pin_markers=pin_m)
+
+
+def _activate_physical_contacts(tr):
+    """Switch from the static seat springs to the physical contacts (after statics and damping
+    calibration): seat, ground and roller-link springs off, contacts on; the state (static
+    equilibrium of the seated chain) is unchanged, the pins then settle into the contacts."""
+    mbs = tr.mbs
+    for con in np.concatenate([tr.seat_connectors[tr.seat_connectors >= 0].ravel(), tr.ground_connectors,
+                               tr.link_connectors.ravel()]):
+        mbs.SetObjectParameter(int(con), "activeConnector", False)
+    for obj in list(tr.contact["objects"].values()) + tr.contact["links"]:
+        mbs.SetObjectParameter(int(obj), "activeConnector", True)
+    tr.link_active[...] = 0
+    _update_dampers(tr, tr.pin_positions(), force=True)
 
 
 def _add_wheels(mbs, p, centres, inertias):
@@ -744,7 +884,7 @@ def _update_dampers(tr, pins, force=False):
     for j in changed:
         s = int(reg[j])
         con = int(tr.long_connectors[j])
-        if s == 0:
+        if s == 0 or (s == 6 and tr.contact is not None):   # contact: ground friction holds the lower run
             mbs.SetObjectParameter(con, "activeConnector", False)
         else:
             c, t = tr.region_origin[s - 1], tr.region_tangent[s - 1]
@@ -755,6 +895,44 @@ def _update_dampers(tr, pins, force=False):
             mbs.SetObjectParameter(con, "velocityOffset", float(-tr.transport_speed_m_s))
             mbs.SetObjectParameter(con, "activeConnector", True)
         tr.long_region[j] = s
+
+
+def _ground_pose(travel_m: float, body: int, half_length_m: float):
+    """x offset (m) of ground body ``body`` (0, 1) after a track travel of ``travel_m`` and whether it
+    carries the lower run.  Body 0 carries it for travel in [-H/2, H/2) mod 2H (x = -travel: the
+    terrain moves rearward at the track speed), body 1 for [H/2, 3H/2) (x = H - travel); while not
+    carrying, a body returns by 2H with zero relative velocity at both ends (smooth, C1 in travel), so
+    the hand-over happens between two coincident moving lines."""
+    h = half_length_m
+    s = travel_m - body * h + 0.5 * h                   # 0 .. h: carrying, h .. 2h: returning
+    k, r = divmod(s, 2.0 * h)
+    x = -(travel_m - body * h) + 2.0 * h * k
+    if r >= h:
+        tau = (r - h) / h
+        x += 2.0 * h * (tau - math.sin(2.0 * math.pi * tau) / (2.0 * math.pi))
+    return float(x), bool(r < h)
+
+
+def _contact_regions(tr, q, pins, band_m: float = 0.02):
+    """``engagement = "contact"``: classify the pins (``state.wheel`` / ``state.ground``) from the
+    geometry, for the region dampers and ``seated_count`` only (the contact forces are exudyn's): on a
+    wheel (not a roller) when within ``band_m`` of its pitch circle inside its sector, on the ground
+    when between the roadwheels within ``band_m`` of the line through their centre heights."""
+    idx_w = tr.indices()["wheel"]
+    centres = tr.wheel_centres_m + q[idx_w[:, :2]]
+    rel = pins[:, None, :] - centres[None, :, :]
+    d = np.hypot(rel[..., 0], rel[..., 1])
+    ang = np.arctan2(rel[..., 1], rel[..., 0])
+    inside = ((ang - tr.sectors[None, :, 0]) % TWO_PI) <= (tr.sectors[None, :, 1] - tr.sectors[None, :, 0])
+    on = (d < tr.wheel_radii_m[None, :] + band_m) & inside
+    on[:, list(ROLLERS)] = False
+    wheel = np.where(on.any(axis=1), np.argmin(np.where(on, d, np.inf), axis=1), -1)
+    x_lo, x_hi = centres[REAR_RW, 0], centres[FRONT_RW, 0]
+    dy_r, dy_f = q[idx_w[REAR_RW, 1]], q[idx_w[FRONT_RW, 1]]
+    gh = dy_r + np.clip((pins[:, 0] - x_lo) / (x_hi - x_lo), 0.0, 1.0) * (dy_f - dy_r)
+    ground = (wheel < 0) & (pins[:, 0] >= x_lo) & (pins[:, 0] <= x_hi) & (pins[:, 1] - gh < band_m)
+    tr.state.wheel[:] = wheel
+    tr.state.ground[:] = ground
 
 
 def _set_transport_speed(tr, speed_m_s):
@@ -1038,6 +1216,10 @@ class _RunningStep:
         self.ell = track.running_pitch_m
         r_s = track.wheel_radii_m[SPROCKET]
         phi_s = 2.0 * math.asin(self.ell / (2.0 * r_s))
+        self.contact = track.contact is not None
+        self.ground_switches = 0
+        if self.contact:
+            phi_s = 2.0 * math.pi / p.sprocket_teeth   # one pitch per tooth
         self.omega = -v * phi_s / self.ell      # clockwise: upper run forward, lower run rearward
         self.p0 = float(np.sum(track.static_tension_n * track.span_lengths_m) / np.sum(track.span_lengths_m))
         self.gain = 1.0 / (p.running_tensioner_time_constant_s * track.tension_stiffness_n_per_m)
@@ -1063,11 +1245,20 @@ class _RunningStep:
                           f"try a smaller time step (now {self.dt:g} s) or a softer seat (seat_stiffness_factor)")
             return False
         self._drive(mbs_, t, k)
-        pins, centres, switched = self._seats(mbs_, q, qd)
-        self._rollers(mbs_, q, centres)
-        if switched or k % 8 == 0:
-            _update_dampers(self.track, pins)
+        if self.contact:
+            pins = None
+            if k % 8 == 0:
+                pins = _pin_points(self.track, q)
+                _contact_regions(self.track, q, pins)
+                _update_dampers(self.track, pins)
+        else:
+            pins, centres, switched = self._seats(mbs_, q, qd)
+            self._rollers(mbs_, q, centres)
+            if switched or k % 8 == 0:
+                _update_dampers(self.track, pins)
         sample = k % self.sample_every == 0
+        if pins is None and (sample or (t < self.t_lock and k % 4 == 0)):
+            pins = _pin_points(self.track, q)
         t_mean = self._tensioner(mbs_, t, k, q, pins, sample)
         if sample and not self._sample(t, q, qd, pins, t_mean):
             return False
@@ -1082,12 +1273,39 @@ class _RunningStep:
         mbs_.SetObjectParameter(track.sprocket_constraint, "offset", float(_ramp_angle(t_drive, self.omega, self.t_ramp)))
         if t <= self.t_ramp + self.t_sp + self.dt and k % 4 == 0:
             _set_transport_speed(track, self.v * _ramp_rate(t_drive, self.t_ramp))
+        disp = {}
         if self.moving_arms:
             for which, fn in ((0, self.ra_f), (1, self.ra_r)):
                 d = _roadwheel_centre(track, which, float(fn(t_next)))
                 w = FRONT_RW if which == 0 else REAR_RW
+                disp[w] = d
                 mbs_.SetObjectParameter(track.axle_constraints[w][0], "offset", float(d[0]))
                 mbs_.SetObjectParameter(track.axle_constraints[w][1], "offset", float(d[1]))
+        if self.contact:
+            # the terrain under the lower run, in the hull frame: moves rearward by the track travel,
+            # its pin-centre line through the end-of-step roadwheel-centre heights (no lag)
+            travel = float(_ramp_angle(t_drive, self.v, self.t_ramp))
+            slope, h_r, x_r = 0.0, 0.0, 0.0
+            if self.moving_arms:
+                c = track.wheel_centres_m
+                x_r, x_f = c[REAR_RW, 0] + disp[REAR_RW][0], c[FRONT_RW, 0] + disp[FRONT_RW][0]
+                h_r, h_f = disp[REAR_RW][1], disp[FRONT_RW][1]
+                slope = (h_f - h_r) / (x_f - x_r)
+            cont = track.contact
+            for i, body in enumerate(cont["ground_bodies"]):
+                x_b, active = _ground_pose(travel, i, track.params.ground_segment_half_length_m)
+                gx, gy, gr = body["constraints"]
+                mbs_.SetObjectParameter(gx, "offset", x_b)
+                if self.moving_arms:
+                    mbs_.SetObjectParameter(gy, "offset", float(h_r + (x_b - x_r) * slope))
+                    mbs_.SetObjectParameter(gr, "offset", float(math.atan(slope)))
+                if active and cont["ground_active"] != i:
+                    for j, obj in enumerate(body["objects"]):
+                        mbs_.SetObjectParameter(int(obj), "activeConnector", True)
+                        mbs_.SetObjectParameter(int(cont["ground_bodies"][1 - i]["objects"][j]), "activeConnector",
+                                                False)
+                    cont["ground_active"] = i
+                    self.ground_switches += 1
 
     def _seats(self, mbs_, q, qd):
         """Seat and ground engagement switched from the start-of-step state; returns (pins,
