@@ -6,8 +6,11 @@ rise and fall of the free spans then follows from the polygon geometry of the se
 
 Seat model (the no-slip / traction mechanism)
 ---------------------------------------------
-ObjectContactCurveCircles has no friction, so traction is given by **seat springs that engage
-and release as pitches wrap** (an equivalent of sprocket teeth / no-slip wrap):
+Traction is given by **seat springs that engage and release as pitches wrap** (an equivalent of
+sprocket teeth / no-slip wrap).  (``ObjectContactCurveCircles`` does have Coulomb friction,
+``dynamicFriction`` with ``frictionProportionalZone``, in exudyn 1.13.6: the experimental
+``engagement = "contact"`` of :mod:`multibody.running` uses it, with the curves of
+:func:`rim_segments` / :func:`sprocket_segments`.)  The seat model:
 
 * **Engage** (contact): a free pin whose distance to a wheel centre drops to the pitch radius R
   while approaching (radial velocity <= 0) is seated: an isotropic spring-damper (stiffness
@@ -35,7 +38,8 @@ Public API
 ----------
 ``BeltPath`` (``point(s)``, ``length_m``, ``arcs``, ``lines``, ``distance_to_path(points)``),
 ``belt_path(centres, radii) -> BeltPath``, ``polygon_pins(path, chord_m, n_pins, s0_m=0.0)``,
-``SeatState`` and ``update_seats(...)`` (the per-step decision, pure numpy).
+``SeatState`` and ``update_seats(...)`` (the per-step decision, pure numpy);
+``rim_segments(radius, n)``, ``sprocket_segments(...)`` (contact curves for ``ObjectContactCurveCircles``).
 Units: SI (m, rad, N).
 """
 from __future__ import annotations

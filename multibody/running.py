@@ -41,6 +41,23 @@ Model
   zeta omega_i / omega.
 * Integration: exudyn generalized-alpha, fixed step, spectral radius 0.8.
 
+Physical contact (``engagement = "contact"``, default off, EXPERIMENTAL)
+-----------------------------------------------------------------------
+Instead of the seat springs, exudyn ``ObjectContactCurveCircles`` (C++) carry the engagement
+(:func:`_add_physical_contacts`): every pin is a circle (``pin_contact_radius_m``) against the
+sprocket's tooth profile (``sprocket_teeth`` gaps, :func:`multibody.engagement.sprocket_segments`),
+the rim polygons of idler and roadwheels, and a terrain line on two ground bodies that move
+rearward at the track speed (:func:`_ground_pose`, ground height and slope from the end-of-step
+roadwheel centres, no lag); each pitch's link segment is a curve against the two rollers; all with
+regularised Coulomb friction.  The statics are the seat statics (so the static tension and sag are
+the circuit's); the contacts replace the seats after the damping calibration.  The Python pre-step
+keeps only the drive, the terrain poses, the region dampers (every 8th step), the running
+tensioner and the sampling.  Status (exudyn 1.13.6, dt = 5e-4 s): frictionless and undamped
+contact runs (full Newton, ~4 iterations per step, tooth stiffness 2e6 N/m); with friction
+(mu = 0.5, regularisation 0.1 or 1 m/s) or with contact damping the Newton iteration fails within
+the first 5-40 steps, so this option is not usable for results yet (see the findings in
+benchmarks/README.md, running track).
+
 Measurements
 ------------
 Mid-span transverse displacement of each span at a point **fixed in space** (the midpoint of
@@ -1161,6 +1178,9 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     mbs = track.mbs
     mbs.SetPreStepUserFunction(stepper)
     s = _simulation_settings(exu, p, n_steps, dt, newton_tolerance)
+    if track.contact is not None:
+        # exudyn's contact: full Newton converges in ~4 iterations per step, modified Newton needs ~12
+        s.timeIntegration.newton.useModifiedNewton = False
     t0 = time.perf_counter()
     try:
         with quiet_exudyn():
