@@ -72,12 +72,14 @@ class single_threaded:
 
     def __enter__(self):
         apply_thread_policy()
-        try:
-            from threadpoolctl import threadpool_limits
-        except ImportError:          # the environment alone (numpy loaded after it) still holds
-            self._limits = None
-        else:
-            self._limits = threadpool_limits(limits=BLAS_THREADS)
+        # load every BLAS/LAPACK the models use (numpy's and scipy's own OpenBLAS, which scipy loads
+        # lazily) BEFORE limiting, so that threadpool_limits sees them all: a library loaded later
+        # inside the case would otherwise keep its default thread count in this process
+        import numpy  # noqa: F401
+        import scipy.linalg  # noqa: F401
+        import scipy.sparse.linalg  # noqa: F401
+        from threadpoolctl import threadpool_limits   # a dependency: without it serial != workers
+        self._limits = threadpool_limits(limits=BLAS_THREADS)
         return self
 
     def __exit__(self, *exc):
