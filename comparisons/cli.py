@@ -106,11 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--modes", type=int, default=modes, metavar="N", help=f"continuum: retained modes (default {modes})")
     p.add_argument("--damping", type=float, default=damping, metavar="ZETA",
                    help=f"modal damping ratio, fraction (default {damping:g})")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="multibody: Dask workers, 0 = serial in this process (default: one per CPU when dask is "
-                        "installed, else serial)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="multibody: address of an existing Dask scheduler (default: none, local)")
+    _execution_args(p)
     _corrections_arg(p)
     _common(p, plot=True)
 
@@ -124,11 +120,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"output sampling, Hz (default {cases.bump_sample_rate_hz():g})")
     p.add_argument("--ensemble", type=int, default=None, metavar="N",
                    help="multibody: ensemble members, >= 3 usable (default: none, one deterministic run)")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="multibody: Dask workers, 0 = serial in this process (default: one per CPU when dask is "
-                        "installed, else serial)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="multibody: address of an existing Dask scheduler (default: none, local)")
+    _execution_args(p)
     _corrections_arg(p)
     _common(p, plot=True)
 
@@ -164,6 +156,15 @@ def build_parser() -> argparse.ArgumentParser:
     from comparisons.commands import check
     check.add_parser(sub)
     return parser
+
+
+def _execution_args(p):
+    """``--workers`` / ``--scheduler``: where the multibody running-track cases run."""
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="multibody: Dask workers, 0 = serial in this process (default: one per CPU when dask is "
+                        "installed, else serial)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="multibody: address of an existing Dask scheduler (default: none, local)")
 
 
 def _corrections_arg(p):
