@@ -22,7 +22,9 @@ Nothing here is fitted to the multibody: every correction comes from geometry or
 ``geometry``           the realised static geometry of a :class:`RealisedCircuit` (span lengths,
                        inclinations, tension: the length-weighted mean of the per-span tensions)
 ``boundary``           the realised roadwheel kinematics k_u, k_v of a :class:`RealisedCircuit`, its
-                       sprocket condition and (circuit modes) its wheel-contact compliance
+                       sprocket condition (``driven``: rotation held in the modes, the liftings and
+                       the direct solve, :func:`continuum.inputs.held_wheels_for`) and (circuit
+                       modes only) its wheel-contact compliance
 ``measured-input``     the model driven by given boundary motion at every site
                        (:func:`continuum.forcing.measured_input_response`) instead of eqs (19)-(23)
 =====================  =========================================================================
@@ -38,6 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .inputs import SPROCKET_CONDITIONS, held_wheels_for
 from .shared.errors import TrackvibError, check_finite, check_int, check_positive
 from .shared.layout import LAYOUT
 
@@ -88,7 +91,7 @@ def ordered(corrections) -> tuple:
 
 
 # ----------------------------------------------------------------------------- realised circuit
-SPROCKET_CONDITIONS = ("free", "driven")
+# SPROCKET_CONDITIONS: imported from continuum.inputs (one definition).
 
 
 @dataclass(frozen=True)
@@ -226,13 +229,34 @@ def corrected_parameters(params, corrections, geometry=None, realised: RealisedC
         else:
             added = wrapped_track_inertias(out, geometry)
         out = with_wheel_inertias(out, added)
-    if "boundary" in corrections and realised.sprocket == "driven":
-        raise TrackvibError("--corrections boundary: a driven sprocket is available in the circuit modes only "
-                            "(continuum.circuit held_wheels); the forced response keeps it free")
     if "boundary" in corrections and realised.contact_lengths_m is not None:
         raise TrackvibError("--corrections boundary: compliant wheel contacts (realised contact_lengths_m) are "
-                            "available in the circuit modes only (continuum.circuit SpanChain.contact_lengths_m)")
+                            "available in the circuit modes only (continuum.circuit SpanChain.contact_lengths_m; "
+                            "the forced response's static liftings and residual terms assume a rigid hold): "
+                            "pass a realised circuit with contact_lengths_m=None")
     return out
+
+
+def sprocket_condition(corrections, realised: RealisedCircuit | None = None, sprocket: str | None = None) -> str:
+    """The sprocket condition of a forced model: ``realised.sprocket`` under ``boundary``, else
+    ``sprocket`` (default ``"free"``, the paper).
+
+    Raises
+    ------
+    TrackvibError
+        If ``sprocket`` is not one of :data:`SPROCKET_CONDITIONS`, or contradicts the realised
+        circuit's condition under ``boundary``.
+    """
+    corrections = parse_corrections(corrections)
+    if sprocket is not None and sprocket not in SPROCKET_CONDITIONS:
+        raise TrackvibError(f"sprocket must be one of {', '.join(SPROCKET_CONDITIONS)}, got {sprocket!r}")
+    if "boundary" in corrections:
+        realised = require_realised(corrections, realised)
+        if sprocket is not None and sprocket != realised.sprocket:
+            raise TrackvibError(f"sprocket {sprocket!r} contradicts --corrections boundary, whose realised circuit "
+                                f"has sprocket {realised.sprocket!r} (pass one of them)")
+        return realised.sprocket
+    return "free" if sprocket is None else sprocket
 
 
 # ----------------------------------------------------------------------------- the corrected model
@@ -290,11 +314,12 @@ class CorrectedModel:
 
 def corrected_model(params, corrections, modes: int = 8, damping: float | None = None,
                     track_speed_m_s: float | None = None, geometry=None, realised: RealisedCircuit | None = None,
-                    bending_stiffness_nm_per_rad: float | None = None) -> CorrectedModel:
+                    bending_stiffness_nm_per_rad: float | None = None, sprocket: str | None = None) -> CorrectedModel:
     """The N-mode forced model of ``params`` with ``corrections`` applied (see the module docstring).
 
     Under ``transport`` the model has ``TRANSPORT_BASIS_FACTOR * modes`` modes (the moving spans'
-    modes are combinations of stationary ones beyond the first N).
+    modes are combinations of stationary ones beyond the first N).  The sprocket condition is
+    :func:`sprocket_condition` (``boundary``: the realised one; else ``sprocket``, default free).
     """
     from .inputs import roller_sites_from_geometry
     from .lifting import concatenate_liftings, static_lifting, wheel_transverse_lifting
@@ -312,16 +337,19 @@ def corrected_model(params, corrections, modes: int = 8, damping: float | None =
         # 0.1 %, against -5.2 ... +1.6 % with 8); at exactly zero speed the paper's basis is kept
         modes = TRANSPORT_BASIS_FACTOR * check_int("modes", modes, 1)
     requested = modes // TRANSPORT_BASIS_FACTOR if moving else modes
-    basis = circuit_basis(p, modes, stretching)
+    condition = sprocket_condition(corrections, realised, sprocket)
+    held = held_wheels_for(condition)
+    basis = circuit_basis(p, modes, stretching, condition)
     rollers = extra = None
     if "roller-sites" in corrections:
         kinks = None if realised is None else realised.roller_kinks_rad
         rollers = roller_sites_from_geometry(geometry, kinks, p)
-        extra = (wheel_transverse_lifting(p, LAYOUT.rollers), rollers.names)
+        extra = (wheel_transverse_lifting(p, LAYOUT.rollers, held), rollers.names)
     model = build_forced_model(basis, p, zeta, extra_inputs=extra)
     parts = None
     if "transport" in corrections or "bending" in corrections:
-        lifting = static_lifting(p) if extra is None else concatenate_liftings(static_lifting(p), extra[0])
+        lifting = static_lifting(p, held) if extra is None else concatenate_liftings(static_lifting(p, held),
+                                                                                     extra[0])
         ei = 0.0
         if "bending" in corrections:
             kt = IDENTIFIED_BENDING_STIFFNESS_NM_PER_RAD if bending_stiffness_nm_per_rad is None \
@@ -350,7 +378,8 @@ def corrected_circuit_modes(params, fmax_hz: float = 20.0, corrections=None, rea
 
     ``dynamic-stretching`` sets the stretching; ``boundary`` with ``realised.sprocket == "driven"``
     holds the sprocket (a rotation-fixed wheel of :class:`continuum.circuit.SpanChain`; not
-    Ritz-certified).  Forced-response corrections are refused with a one-line error.
+    Ritz-certified), as the forced response does (:func:`corrected_model`).  Forced-response
+    corrections are refused with a one-line error.
     """
     from .modes import circuit_modes
     cs = parse_corrections(corrections)
@@ -360,9 +389,8 @@ def corrected_circuit_modes(params, fmax_hz: float = 20.0, corrections=None, rea
                             f"(the others act on the forced response: frf, polygonal, bump)")
     realised = require_realised(cs, realised)
     held, contact = (), ()
-    if "boundary" in cs and realised.sprocket == "driven":
-        held = (LAYOUT.upper_wheels.index(LAYOUT.sprocket) + 1,)
-        realised = dataclasses.replace(realised, sprocket="free")   # held in the circuit itself
+    if "boundary" in cs:
+        held = held_wheels_for(realised.sprocket)
     if "boundary" in cs and realised.contact_lengths_m is not None:
         contact = tuple(realised.contact_lengths_m)
         realised = dataclasses.replace(realised, contact_lengths_m=None)   # in the circuit itself

@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .circuit import ROW_FRONT_U, ROW_FRONT_V, SpanChain, circuit_matrix, rear_rows, span_fields, wheel_rows
-from .inputs import N_INPUTS, N_SPANS, default_amplitude, harmonic_input_index, prescribed_span_ends
+from .circuit import ROW_FRONT_U, ROW_FRONT_V, SpanChain, chain_matrix, rear_rows, span_fields, wheel_rows
+from .inputs import N_INPUTS, N_SPANS, default_amplitude, harmonic_input_index, held_wheels_for, prescribed_span_ends
 from .lifting import static_lifting
 from .responses import HarmonicResponse, split_outputs
 from .shared.errors import TrackvibError, check_range
@@ -89,6 +89,10 @@ def complex_circuit_matrix(chain: SpanChain, omega) -> np.ndarray:
         ci, cj = slice(4 * i, 4 * i + 4), slice(4 * i + 4, 4 * i + 8)
         r[wr["V_end"], ci] = end_i[_V]
         r[wr["V_start"], cj] = start_j[_V]
+        if i + 1 in chain.held_wheels:   # rotation prescribed: U_i(L_i) = 0, U_{i+1}(0) = 0 (as chain_matrix)
+            r[wr["U_continuity"], ci] = end_i[_U]
+            r[wr["moment"], cj] = start_j[_U]
+            continue
         r[wr["U_continuity"], ci] = end_i[_U]
         r[wr["U_continuity"], cj] = -start_j[_U]
         r[wr["moment"], cj] = start_j[_N] + (w * w * masses[i] / chain.ea_n) * start_j[_U]
@@ -112,7 +116,7 @@ def _midspan_and_strain(chain: SpanChain, w, coeffs):
 
 
 def direct_frequency_response(params, frequency_hz, loss_factor: float = 0.0,
-                              stretching: str = "quasi-static") -> np.ndarray:
+                              stretching: str = "quasi-static", sprocket: str = "free") -> np.ndarray:
     """Complex FRF ``H[f, output, input]`` of the full BVP (outputs/inputs as in
     :class:`continuum.modal.ModalForcedModel`: mid-span V of every span, then ``EA eps``).
 
@@ -127,6 +131,9 @@ def direct_frequency_response(params, frequency_hz, loss_factor: float = 0.0,
         resonance).  0: undamped (singular exactly at a natural frequency).
     stretching : {"quasi-static", "dynamic"}
         ``dynamic`` is available undamped only (through :func:`circuit_matrix`).
+    sprocket : {"free", "driven"}
+        ``driven``: sprocket rotation held (``U = 0`` at the sprocket on spans 4 and 5, the rows of
+        :func:`continuum.circuit.chain_matrix` for a held wheel); its transverse input is kept.
     """
     eta = check_range("loss factor", loss_factor, 0.0, 2.0)
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
@@ -134,11 +141,12 @@ def direct_frequency_response(params, frequency_hz, loss_factor: float = 0.0,
         raise TrackvibError("frequency_hz must be finite and >= 0 (in Hz)")
     if stretching != "quasi-static" and eta > 0:
         raise TrackvibError("the direct solve with dynamic stretching is available undamped only (loss factor 0)")
-    chain = SpanChain.from_circuit(params)
+    held = held_wheels_for(sprocket)
+    chain = SpanChain.from_circuit(params, held)
     ea = params.track.ea_n
     rhs = right_hand_sides()
     out = np.zeros((len(f), 2 * N_SPANS, N_INPUTS), dtype=complex)
-    lift = static_lifting(params)
+    lift = static_lifting(params, held)
     static = np.vstack([lift.midspan_transverse().T, ea * lift.strain.T])
     for k, fk in enumerate(f):
         if fk == 0:
@@ -150,7 +158,7 @@ def direct_frequency_response(params, frequency_hz, loss_factor: float = 0.0,
             coeffs = np.linalg.solve(complex_circuit_matrix(chain, wt), rhs)
             v_mid, strain = _midspan_and_strain(chain, wt, coeffs)
         else:
-            coeffs = np.linalg.solve(circuit_matrix(params, w, stretching), rhs)
+            coeffs = np.linalg.solve(chain_matrix(chain, w, stretching), rhs)
             v_mid = np.array([span_fields(chain, w, coeffs, i + 1, params.span_lengths_m[i] / 2, stretching)[1]
                               for i in range(N_SPANS)])
             strain = np.array([span_fields(chain, w, coeffs, i + 1, params.span_lengths_m[i] / 2, stretching)[2]
@@ -162,13 +170,14 @@ def direct_frequency_response(params, frequency_hz, loss_factor: float = 0.0,
 
 def direct_harmonic_response(params, frequency_hz, input: str = "front-roadwheel",
                              direction: str = "longitudinal", amplitude_m: float | None = None,
-                             loss_factor: float | None = None) -> HarmonicResponse:
+                             loss_factor: float | None = None, sprocket: str = "free") -> HarmonicResponse:
     """Harmonic roadwheel input through the direct solve (hysteretic damping ``loss_factor``,
-    default ``2 * params.modal_damping_ratio``, equal to modal damping at resonance)."""
+    default ``2 * params.modal_damping_ratio``, equal to modal damping at resonance);
+    ``sprocket`` as :func:`direct_frequency_response`."""
     b = harmonic_input_index(input, direction)
     amp = default_amplitude(amplitude_m)
     eta = 2 * params.modal_damping_ratio if loss_factor is None else loss_factor
-    h = direct_frequency_response(params, frequency_hz, eta)[:, :, b] * amp
+    h = direct_frequency_response(params, frequency_hz, eta, sprocket=sprocket)[:, :, b] * amp
     v_mid, tension = split_outputs(h)
     return HarmonicResponse(np.atleast_1d(np.asarray(frequency_hz, float)), v_mid, tension,
                             method="direct", modes=None, input=input, direction=direction, amplitude_m=amp)

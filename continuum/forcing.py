@@ -39,7 +39,7 @@ from .shared.errors import TrackvibError, check_int, check_positive, check_range
 from .shared.geometry import load_geometry
 from .shared.layout import LAYOUT
 from .timeresponse import second_derivative, simulate
-from .corrections import CorrectedModel, corrected_model, parse_corrections, roadarm_matrix
+from .corrections import CorrectedModel, corrected_model, parse_corrections, roadarm_matrix, sprocket_condition
 from .modalcoupling import CoupledForcedModel, simulate_coupled
 
 __all__ = [
@@ -67,7 +67,8 @@ def harmonic_response(params, frequency_hz, input: str = "front-roadwheel", dire
                       amplitude_m: float | None = None, modes: int = 8, damping: float | None = None,
                       damping_model: str = "viscous", static_correction: bool = True,
                       residual_inertia: bool = True, corrections=None, track_speed_m_s: float | None = None,
-                      realised=None, bending_stiffness_nm_per_rad: float | None = None) -> HarmonicResponse:
+                      realised=None, bending_stiffness_nm_per_rad: float | None = None,
+                      sprocket: str | None = None) -> HarmonicResponse:
     """Steady-state response to a harmonic roadwheel displacement (paper sec 4.4.1, Fig 8).
 
     Parameters
@@ -95,6 +96,11 @@ def harmonic_response(params, frequency_hz, input: str = "front-roadwheel", dire
         For ``geometry`` and ``boundary``.
     bending_stiffness_nm_per_rad : float, optional
         k_t for ``bending`` (default the identified value).
+    sprocket : {"free", "driven"}, optional
+        Sprocket condition: ``free`` (default, the paper: it turns with its inertia, eqs 13-16)
+        or ``driven`` (rotation held, ``U = 0`` at the sprocket on spans 4 and 5; its polygonal
+        input keeps its transverse displacement).  Under ``boundary`` the realised circuit's
+        condition rules (:func:`continuum.corrections.sprocket_condition`).
     """
     b = harmonic_input_index(input, direction)
     amp = default_amplitude(amplitude_m)
@@ -103,9 +109,10 @@ def harmonic_response(params, frequency_hz, input: str = "front-roadwheel", dire
         if track_speed_m_s is None:
             track_speed_m_s = 0.0   # at rest: transport has no effect (the paper's basis, exactly)
         model = corrected_model(params, cs, modes, damping, track_speed_m_s, realised=realised,
-                                bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad).model
+                                bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad, sprocket=sprocket).model
     else:
-        model = model_for(params, modes, damping, static_correction, residual_inertia)
+        model = model_for(params, modes, damping, static_correction, residual_inertia,
+                          sprocket=sprocket_condition(cs, None, sprocket))
     h = model.frequency_response(frequency_hz, damping_model)[:, :, b] * amp
     v_mid, tension = split_outputs(h)
     return HarmonicResponse(np.atleast_1d(np.asarray(frequency_hz, float)), v_mid, tension,
@@ -154,14 +161,16 @@ def mode_count_convergence(params, frequency_hz, mode_counts=(1, 2, 3, 4, 5, 6, 
 def polygonal_response(params, speed_m_s, modes: int = 8, damping: float | None = None,
                        sites: PolygonalSites | None = None, pitch_band_fraction: float = 0.02,
                        band_samples: int = 21, corrections=None, realised=None,
-                       bending_stiffness_nm_per_rad: float | None = None) -> PolygonalResponse:
+                       bending_stiffness_nm_per_rad: float | None = None,
+                       sprocket: str | None = None) -> PolygonalResponse:
     """Mid-span amplitude of every span under polygonal action at each vehicle speed.
 
     The polygonal sites are driven at ``Omega = 2 pi V / L_pitch`` with (A11) amplitudes and the
     fractional-pitch phases; the pitch-length band recomputes all three for
     ``band_samples`` pitch lengths in ``(1 +- pitch_band_fraction) L_pitch``.
     ``corrections`` (:mod:`continuum.corrections`): ``transport`` uses each speed as the track
-    speed; ``roller-sites`` adds the support-roller inputs.
+    speed; ``roller-sites`` adds the support-roller inputs.  ``sprocket``: as
+    :func:`harmonic_response` (``driven``: the sprocket's polygonal input stays transverse).
     """
     v = np.atleast_1d(np.asarray(speed_m_s, dtype=float))
     if np.any(~np.isfinite(v)) or np.any(v <= 0):
@@ -173,8 +182,8 @@ def polygonal_response(params, speed_m_s, modes: int = 8, damping: float | None 
     cs = parse_corrections(corrections)
     if cs:
         return _corrected_polygonal(params, v, modes, damping, sites, band, n_band, cs, realised,
-                                    bending_stiffness_nm_per_rad)
-    model = model_for(params, modes, damping)
+                                    bending_stiffness_nm_per_rad, sprocket)
+    model = model_for(params, modes, damping, sprocket=sprocket_condition(cs, None, sprocket))
 
     def amplitudes(pitch):
         f = v / pitch
@@ -186,9 +195,10 @@ def polygonal_response(params, speed_m_s, modes: int = 8, damping: float | None 
     return PolygonalResponse(v, v / p0, nominal, env.min(axis=0), env.max(axis=0), p0, band, model.mode_count)
 
 
-def _corrected_polygonal(params, v, modes, damping, sites, band, n_band, cs, realised, kt):
+def _corrected_polygonal(params, v, modes, damping, sites, band, n_band, cs, realised, kt, sprocket=None):
     """:func:`polygonal_response` with corrections (one model per speed under ``transport``)."""
-    cm = corrected_model(params, cs, modes, damping, None, realised=realised, bending_stiffness_nm_per_rad=kt)
+    cm = corrected_model(params, cs, modes, damping, None, realised=realised, bending_stiffness_nm_per_rad=kt,
+                         sprocket=sprocket)
     p0 = sites.pitch_length_m
     pitches = np.concatenate([[p0], np.linspace((1 - band) * p0, (1 + band) * p0, n_band)])   # nominal, band
     q = np.stack([cm.polygonal_phasors(sites, p) for p in pitches])                             # (P, n_inputs)
@@ -210,7 +220,8 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
                           alpha_front_accel_rad_s2=None, alpha_rear_accel_rad_s2=None, modes: int = 8,
                           damping: float | None = None, geometry=None, model: ModalForcedModel | None = None,
                           sites: PolygonalSites | None = None, corrections=None, realised=None,
-                          bending_stiffness_nm_per_rad: float | None = None) -> RoadarmResponse:
+                          bending_stiffness_nm_per_rad: float | None = None,
+                          sprocket: str | None = None) -> RoadarmResponse:
     """Response of the N-mode model to roadarm histories alpha_1(t), alpha_5(t) (eqs 17-18) with
     the polygonal action of the vehicle speed superposed (eqs 19-23).
 
@@ -240,6 +251,8 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
         a CorrectedModel carries its own.
     corrections, realised, bending_stiffness_nm_per_rad
         As :func:`harmonic_response`; ``transport`` takes ``speed_m_s`` as the track speed.
+    sprocket : {"free", "driven"}, optional
+        As :func:`harmonic_response`, for a model built here (a prebuilt ``model`` carries its own).
     """
     t = np.asarray(time_s, dtype=float)
     if t.ndim != 1 or t.size < 2:
@@ -260,9 +273,14 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
         if model is not None:
             raise TrackvibError("roadarm_time_response: pass either a prebuilt ModalForcedModel or corrections, "
                                 "not both (a prebuilt CorrectedModel carries its corrections)")
-        cm = corrected_model(params, cs, modes, damping, speed_m_s, geometry, realised, bending_stiffness_nm_per_rad)
+        cm = corrected_model(params, cs, modes, damping, speed_m_s, geometry, realised, bending_stiffness_nm_per_rad,
+                             sprocket)
         model = cm.model
-    model = model_for(params, modes, damping) if model is None else model
+    if model is not None and cm is None and sprocket is not None:
+        raise TrackvibError("roadarm_time_response: a prebuilt model carries its own sprocket condition; "
+                            "pass sprocket= only when the model is built here")
+    model = model_for(params, modes, damping, sprocket=sprocket_condition(cs, None, sprocket)) \
+        if model is None else model
     geometry = load_geometry() if geometry is None else geometry
     g = roadarm_matrix_from_geometry(geometry) if cm is None else cm.pad_inputs(roadarm_matrix(cs, geometry,
                                                                                                realised))
@@ -299,8 +317,8 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
 
 def measured_input_response(params, time_s, boundary_m, modes: int = 8, damping: float | None = None,
                             corrections=None, track_speed_m_s: float | None = None, realised=None,
-                            boundary_accel_m_s2=None, bending_stiffness_nm_per_rad: float | None = None
-                            ) -> RoadarmResponse:
+                            boundary_accel_m_s2=None, bending_stiffness_nm_per_rad: float | None = None,
+                            sprocket: str | None = None) -> RoadarmResponse:
     """Response to given boundary motion at every site (the ``measured-input`` correction).
 
     Instead of the kinematic input model of eqs (17)-(23), the six boundary inputs of
@@ -318,6 +336,8 @@ def measured_input_response(params, time_s, boundary_m, modes: int = 8, damping:
         q''(t) for the mode-acceleration term (default: differentiated).
     corrections, track_speed_m_s, realised, bending_stiffness_nm_per_rad
         Further corrections of the response model (``measured-input`` itself is implied).
+    sprocket : {"free", "driven"}, optional
+        As :func:`harmonic_response`.
 
     Returns
     -------
@@ -332,8 +352,8 @@ def measured_input_response(params, time_s, boundary_m, modes: int = 8, damping:
         raise TrackvibError("time_s must be uniformly increasing (in s)")
     cs = parse_corrections(corrections) - {"measured-input"}
     model = corrected_model(params, cs, modes, damping, track_speed_m_s, realised=realised,
-                            bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad).model if cs else \
-        model_for(params, modes, damping)
+                            bending_stiffness_nm_per_rad=bending_stiffness_nm_per_rad, sprocket=sprocket).model if cs \
+        else model_for(params, modes, damping, sprocket=sprocket_condition(cs, None, sprocket))
     q = np.asarray(boundary_m, dtype=float)
     if q.shape != (len(model.input_names), t.size) or not np.isfinite(q.sum()):
         raise TrackvibError(f"measured boundary motion must be finite with shape ({len(model.input_names)}, "

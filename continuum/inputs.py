@@ -86,6 +86,26 @@ INPUTS = _input_names()
 N_INPUTS = len(INPUTS)
 
 
+#: Sprocket conditions of the forced response and the circuit modes: ``free`` (the paper, eqs 13-16:
+#: the sprocket turns with its inertia) or ``driven`` (rotation prescribed, as the running multibody's
+#: speed-driven sprocket: ``U = 0`` at the sprocket on both adjacent spans).
+SPROCKET_CONDITIONS = ("free", "driven")
+
+
+def held_wheels_for(sprocket: str = "free") -> tuple:
+    """Wheel numbers (1-based, :class:`continuum.circuit.SpanChain`) whose rotation is held.
+
+    ``sprocket``: ``"free"`` -> ``()`` (the paper); ``"driven"`` -> the sprocket's wheel number.
+
+    Raises
+    ------
+    TrackvibError
+        One line naming ``sprocket`` and its valid values.
+    """
+    check_choice("sprocket", sprocket, SPROCKET_CONDITIONS)
+    return () if sprocket == "free" else (LAYOUT.upper_wheels.index(LAYOUT.sprocket) + 1,)
+
+
 def input_index(wheel: str, direction: str) -> int:
     """Index in :data:`INPUTS` of the ``direction`` motion of loop wheel ``wheel``."""
     return INPUTS.index(f"{wheel}_{direction}_m")

@@ -134,7 +134,7 @@ def _end_values():
 
 
 def static_solution(params, v_start, v_end, u_first, u_last, load_poly=None, wheel_force=None,
-                    kind: str = "static") -> Lifting:
+                    kind: str = "static", held_wheels: tuple = ()) -> Lifting:
     """Exact static solution of the circuit (quasi-static stretching), n cases at once.
 
     Solves ``P0 V_i'' + EA K_i eps_i = -p_i(S)`` with V_i linear-plus-polynomial between the
@@ -152,6 +152,11 @@ def static_solution(params, v_start, v_end, u_first, u_last, load_poly=None, whe
         Transverse load p_i(S) per unit length (+V direction), ascending coefficients, N/m.
     wheel_force : ndarray (n, n_spans - 1), optional
         Tangential force on wheel k at its pitch line, +S direction, N.
+    held_wheels : tuple of int
+        Wheels (1-based, :class:`continuum.circuit.SpanChain`) whose rotation is held (a driven
+        sprocket): ``U = 0`` at both adjacent span ends, so the stretch compatibility holds on each
+        segment between held wheels and fixed ends separately (one strain per segment), and a
+        force on a held wheel is carried by its drive.  Default none (the paper).
     """
     L = np.asarray(params.span_lengths_m, dtype=float)
     K = span_curvatures(params)
@@ -176,23 +181,69 @@ def static_solution(params, v_start, v_end, u_first, u_last, load_poly=None, whe
     d = L * (1 + irvine / 12)                                   # eps_i * d_i = eps L + K int(parabola)
     partial = Lifting(kind, L, K, poly, np.zeros((n, N_SPANS)), np.zeros((n, N_SPANS)), np.zeros((n, N_SPANS)))
     int_fixed = partial.integral_transverse()                  # the eps-independent part of int V
-    eps1 = (u_last - u_first - (K * int_fixed).sum(axis=1) - (jumps * d).sum(axis=1)) / d.sum()
-    strain = eps1[:, None] + jumps
+    if held_wheels:
+        strain = _segment_strains(held_wheels, d, K * int_fixed, jumps, u_first, u_last)
+    else:
+        eps1 = (u_last - u_first - (K * int_fixed).sum(axis=1) - (jumps * d).sum(axis=1)) / d.sum()
+        strain = eps1[:, None] + jumps
     bulge = ea * K * strain / (2 * p0)                          # + bulge S (L - S)
     poly[:, :, 1] += bulge * L
     poly[:, :, 2] -= bulge
     full = Lifting(kind, L, K, poly, np.zeros((n, N_SPANS)), np.zeros((n, N_SPANS)), strain)
     elongation = strain * L + K * full.integral_transverse()   # U_i(L) - U_i(0)
+    if held_wheels:
+        u_start, u_end = _segment_displacements(held_wheels, elongation, u_first)
+        return Lifting(kind, L, K, poly, u_start, u_end, strain)
     u_end = u_first[:, None] + np.cumsum(elongation, axis=1)
     u_start = np.concatenate([u_first[:, None], u_end[:, :-1]], axis=1)
     return Lifting(kind, L, K, poly, u_start, u_end, strain)
 
 
-def static_lifting(params) -> Lifting:
+def _segments(held_wheels) -> list:
+    """Spans (0-based) of each segment between the fixed ends and the held wheels (wheel k joins
+    span k and span k + 1, 1-based)."""
+    cuts = sorted(set(int(h) for h in held_wheels))
+    edges = [0, *cuts, N_SPANS]
+    return [list(range(a, b)) for a, b in zip(edges[:-1], edges[1:])]
+
+
+def _segment_strains(held_wheels, d, k_int_fixed, jumps, u_first, u_last) -> np.ndarray:
+    """Dynamic strain of every span with held wheels: on each segment
+    ``sum (eps_i d_i + K_i int V_i^fixed) = U(segment end) - U(segment start)`` with U = 0 at a held
+    wheel, ``u_first`` / ``u_last`` at the roadwheels; the wheel-force jumps act within a segment."""
+    segs = _segments(held_wheels)
+    strain = np.zeros_like(jumps)
+    for m, spans in enumerate(segs):
+        du = (u_last if m == len(segs) - 1 else 0.0) - (u_first if m == 0 else 0.0)
+        eps = (du - k_int_fixed[:, spans].sum(axis=1) - (jumps[:, spans] * d[spans]).sum(axis=1)) / d[spans].sum()
+        strain[:, spans] = eps[:, None] + jumps[:, spans]
+    return strain
+
+
+def _segment_displacements(held_wheels, elongation, u_first):
+    """U at the start and end of every span with held wheels (U = 0 exactly at a held wheel)."""
+    n = elongation.shape[0]
+    u_start = np.zeros((n, N_SPANS))
+    u_end = np.zeros((n, N_SPANS))
+    for m, spans in enumerate(_segments(held_wheels)):
+        u = np.array(u_first, dtype=float) if m == 0 else np.zeros(n)
+        for i in spans:
+            u_start[:, i] = u
+            u = u + elongation[:, i]
+            u_end[:, i] = u
+        if m < len(_segments(held_wheels)) - 1:
+            u_end[:, spans[-1]] = 0.0          # the held wheel (compatibility holds to round-off)
+    return u_start, u_end
+
+
+def static_lifting(params, held_wheels: tuple = ()) -> Lifting:
     """Exact static response of the (massless) circuit to unit boundary displacements.
 
-    Closed form (module docstring): uniform dynamic strain ``eps`` in all spans, parabolic V.
+    Closed form (module docstring): uniform dynamic strain ``eps`` in all spans, parabolic V;
+    with ``held_wheels`` (a driven sprocket) one uniform strain per segment between them.
     """
+    if held_wheels:
+        return static_solution(params, *_end_values(), held_wheels=tuple(held_wheels))
     return static_solution(params, *_end_values())
 
 
@@ -213,7 +264,7 @@ def interpolation_lifting(params) -> Lifting:
     return Lifting("interpolation", L, K, poly, u_start, u_end, strain)
 
 
-def inertia_residual_lifting(params, lifting: Lifting) -> Lifting:
+def inertia_residual_lifting(params, lifting: Lifting, held_wheels: tuple = ()) -> Lifting:
     """Static response ``K^-1 M Phi`` to the inertia load of a lifting (homogeneous boundaries).
 
     Load: ``p_i = rho V_i^Phi(S)`` on the spans and ``F_k = (I_k / r_k^2) u_k^Phi`` on the wheels
@@ -221,14 +272,16 @@ def inertia_residual_lifting(params, lifting: Lifting) -> Lifting:
     accelerations, ``-K^-1 M Phi q''`` is the quasi-static response to the inertia of the
     quasi-static motion -- the second term of the mode-acceleration (residual-flexibility)
     correction: the wheel inertia under a longitudinal input drives modes near 400 Hz, whose
-    effect on the tensions is quasi-static in the band of interest.
+    effect on the tensions is quasi-static in the band of interest.  ``held_wheels``: as
+    :func:`static_solution` (a held wheel does not move: no inertia load).
     """
     n = lifting.v_poly.shape[0]
     rho = params.track.density_kg_per_m
     wheel_mass = np.asarray(params.wheel_inertias_kg_m2) / np.asarray(params.wheel_radii_m) ** 2
     zeros = np.zeros((n, N_SPANS))
+    extra = {"held_wheels": tuple(held_wheels)} if held_wheels else {}
     return static_solution(params, zeros, zeros, np.zeros(n), np.zeros(n), load_poly=rho * lifting.v_poly,
-                           wheel_force=wheel_mass * lifting.wheel_displacement, kind="inertia-residual")
+                           wheel_force=wheel_mass * lifting.wheel_displacement, kind="inertia-residual", **extra)
 
 
 def concatenate_liftings(first: Lifting, second: Lifting) -> Lifting:
@@ -243,11 +296,12 @@ def concatenate_liftings(first: Lifting, second: Lifting) -> Lifting:
                    np.concatenate([first.strain, second.strain]))
 
 
-def wheel_transverse_lifting(params, wheels) -> Lifting:
+def wheel_transverse_lifting(params, wheels, held_wheels: tuple = ()) -> Lifting:
     """Static response to a unit transverse displacement at each of ``wheels`` (loop-wheel names).
 
     A wheel between span i and span i+1 prescribes ``V_i(L_i) = V_{i+1}(0)`` (as the idler and
     sprocket inputs do); used for the support-roller sites of the ``roller-sites`` correction.
+    ``held_wheels``: as :func:`static_solution`.
     """
     from .shared.layout import LAYOUT
     n = len(wheels)
@@ -257,4 +311,5 @@ def wheel_transverse_lifting(params, wheels) -> Lifting:
         arriving, leaving = LAYOUT.spans_over(wheel)
         v_end[b, arriving - 1] = 1.0
         v_start[b, leaving - 1] = 1.0
-    return static_solution(params, v_start, v_end, np.zeros(n), np.zeros(n))
+    extra = {"held_wheels": tuple(held_wheels)} if held_wheels else {}
+    return static_solution(params, v_start, v_end, np.zeros(n), np.zeros(n), **extra)

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .inputs import INPUTS, N_SPANS, output_names
+from .inputs import INPUTS, N_SPANS, held_wheels_for, output_names
 from .lifting import Lifting, concatenate_liftings, inertia_residual_lifting, interpolation_lifting, static_lifting
 from .modes import circuit_modes
 from .shared.errors import TrackvibError, check_choice, check_int, check_range
@@ -52,6 +52,9 @@ class ModalBasis:
         U_i(S) at the nodes; only for dynamic stretching (quasi-static stretching is massless
         longitudinally, eq 4), else None.
     stretching : str
+    held_wheels : tuple of int
+        Wheels whose rotation is held in these modes (a driven sprocket,
+        :func:`continuum.inputs.held_wheels_for`); the liftings of the forced model hold them too.
     """
 
     frequencies_rad_s: np.ndarray
@@ -68,6 +71,7 @@ class ModalBasis:
     span_lengths_m: np.ndarray
     longitudinal_at_nodes: np.ndarray | None = None
     stretching: str = "quasi-static"
+    held_wheels: tuple = ()
 
     @property
     def count(self) -> int:
@@ -80,7 +84,8 @@ class ModalBasis:
         return ModalBasis(self.frequencies_rad_s[:n], self.quadrature_s_m, self.quadrature_w_m,
                           self.transverse_at_nodes[:n], self.midspan_transverse[:n], self.strain[:n],
                           self.wheel_displacement[:n], self.density_kg_per_m, self.wheel_inertias_kg_m2,
-                          self.wheel_radii_m, self.ea_n, self.span_lengths_m, lon, self.stretching)
+                          self.wheel_radii_m, self.ea_n, self.span_lengths_m, lon, self.stretching,
+                          self.held_wheels)
 
     def mass_products(self, lifting: Lifting) -> np.ndarray:
         """Kinetic-energy inner products ``M(psi_j, Phi_b)``, shape (N, n_inputs) (kg per unit amplitude)."""
@@ -175,26 +180,28 @@ def modal_basis(modes, n_modes: int | None = None, n_gauss: int | None = None) -
     wheel_disp = (np.asarray(modes.wheel_rotations_rad)[:, :n] * radii[:, None]).T * scale[:, None]
     return ModalBasis(omegas, nodes, weights, v_nodes, v_mid, strain, wheel_disp,
                       chain.spans[0].density_kg_per_m, np.asarray(chain.wheel_inertias_kg_m2, dtype=float),
-                      radii, ea, lengths, u_nodes, modes.stretching)
+                      radii, ea, lengths, u_nodes, modes.stretching, tuple(chain.held_wheels))
 
 
 _BASIS_CACHE: dict = {}
 
 
-def circuit_basis(params, n_modes: int, stretching: str = "quasi-static") -> ModalBasis:
+def circuit_basis(params, n_modes: int, stretching: str = "quasi-static", sprocket: str = "free") -> ModalBasis:
     """The first ``n_modes`` mass-normalised circuit modes (cached per parameters).
 
     Modes are computed with :func:`continuum.modes.circuit_modes` on a band widened until it
-    holds ``n_modes`` modes; at most :data:`MODE_SEARCH_FMAX_HZ`.
+    holds ``n_modes`` modes; at most :data:`MODE_SEARCH_FMAX_HZ`.  ``sprocket``: ``"free"``
+    (the paper) or ``"driven"`` (rotation held, :func:`continuum.inputs.held_wheels_for`).
     """
     n_req = check_int("modes", n_modes, 1)
-    key = (params, stretching)
+    held = held_wheels_for(sprocket)
+    key = (params, stretching) if not held else (params, stretching, held)
     cached = _BASIS_CACHE.get(key)
     if cached is not None and cached.count >= n_req:
         return cached.truncate(n_req)
     fmax = 20.0
     while True:
-        modes = circuit_modes(params, fmax, stretching, certify=False)
+        modes = circuit_modes(params, fmax, stretching, certify=False, held_wheels=held)
         if modes.n_modes >= n_req or fmax >= MODE_SEARCH_FMAX_HZ:
             break
         fmax = min(MODE_SEARCH_FMAX_HZ, fmax * 2.0)
@@ -238,6 +245,8 @@ class ModalForcedModel:
     static_correction : bool
     acceleration_output : ndarray (n_outputs, n_inputs)    (R, output per m/s^2 of input acceleration)
     input_names, output_names : tuple of str
+    held_wheels : tuple of int
+        Wheels held in the basis and liftings (a driven sprocket; ``()``: the paper's free wheels).
     """
 
     frequencies_rad_s: np.ndarray
@@ -250,6 +259,12 @@ class ModalForcedModel:
     acceleration_output: np.ndarray | None = None
     input_names: tuple = INPUTS
     output_names: tuple = field(default_factory=output_names)
+    held_wheels: tuple = ()
+
+    @property
+    def sprocket(self) -> str:
+        """``"driven"`` when the sprocket's rotation is held in this model, else ``"free"``."""
+        return "driven" if held_wheels_for("driven")[0] in self.held_wheels else "free"
 
     @property
     def mode_count(self) -> int:
@@ -316,12 +331,17 @@ def build_forced_model(basis: ModalBasis, params, damping_ratio: float | None = 
     extra_inputs : (Lifting, tuple of str), optional
         Static lifting of further boundary inputs and their names, appended after :data:`INPUTS`
         (e.g. the support-roller transverse inputs of :func:`continuum.lifting.roller_lifting`);
-        static correction only.
+        static correction only; built with the basis's ``held_wheels``.
+
+    The wheels held in ``basis`` (:attr:`ModalBasis.held_wheels`, a driven sprocket) are held in
+    the liftings too.
     """
     zeta = check_damping(params.modal_damping_ratio if damping_ratio is None else damping_ratio)
     if not static_correction and basis.stretching != "quasi-static":
         raise TrackvibError("the uncorrected App. A form (static_correction=False) needs quasi-static stretching")
-    lifting = static_lifting(params) if static_correction else interpolation_lifting(params)
+    held = tuple(basis.held_wheels)
+    # App. A (A1-A10) leaves every wheel unmoved: it satisfies a held wheel as it stands
+    lifting = static_lifting(params, held) if static_correction else interpolation_lifting(params)
     names = INPUTS
     if extra_inputs is not None:
         if not static_correction:
@@ -335,11 +355,11 @@ def build_forced_model(basis: ModalBasis, params, damping_ratio: float | None = 
     c_modal = np.vstack([basis.midspan_transverse.T, ea * basis.strain.T])             # (n_outputs, N)
     acc = None
     if static_correction and residual_inertia and basis.stretching == "quasi-static":
-        res = inertia_residual_lifting(params, lifting)
+        res = inertia_residual_lifting(params, lifting, held)
         c_res = np.vstack([res.midspan_transverse().T, ea * res.strain.T])             # (n_outputs, n_inputs)
         acc = -(c_res - c_modal @ (g / basis.frequencies_rad_s[:, None] ** 2))
     return ModalForcedModel(np.asarray(basis.frequencies_rad_s, float), zeta, g, p, c_static, c_modal,
-                            bool(static_correction), acc, names)
+                            bool(static_correction), acc, names, held_wheels=held)
 
 
 def check_damping(value) -> float:
@@ -367,9 +387,12 @@ def with_mode_damping(model, damping_ratios):
 
 
 def model_for(params, modes: int = 8, damping: float | None = None, static_correction: bool = True,
-              residual_inertia: bool = True, stretching: str = "quasi-static") -> ModalForcedModel:
+              residual_inertia: bool = True, stretching: str = "quasi-static",
+              sprocket: str = "free") -> ModalForcedModel:
     """The N-mode forced-response model of a circuit (modes from :func:`circuit_basis`);
-    ``damping`` defaults to ``params.modal_damping_ratio``."""
+    ``damping`` defaults to ``params.modal_damping_ratio``; ``sprocket``: ``"free"`` (the paper,
+    eqs 13-16) or ``"driven"`` (rotation held: ``U = 0`` at the sprocket on spans 4 and 5; the
+    polygonal input there keeps its transverse displacement)."""
     zeta = check_damping(params.modal_damping_ratio if damping is None else damping)
-    basis = circuit_basis(params, modes, stretching)
+    basis = circuit_basis(params, modes, stretching, sprocket)
     return build_forced_model(basis, params, zeta, static_correction, residual_inertia)
