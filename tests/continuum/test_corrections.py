@@ -299,9 +299,11 @@ def test_realised_corrections_need_data():
         forcing.harmonic_response(P, F, corrections="geometry")
 
 
-def test_driven_sprocket_refused_in_forced_response():
-    realised = dataclasses.replace(RealisedCircuit.from_paper(P), sprocket="driven")
-    with pytest.raises(TrackvibError, match="driven"):
+def test_compliant_contacts_refused_in_forced_response():
+    """The driven sprocket is in the forced response (tests/continuum/test_driven_sprocket.py); the
+    compliant wheel contacts stay modes-only, refused with a one-line error."""
+    realised = dataclasses.replace(RealisedCircuit.from_paper(P), contact_lengths_m=(0.01,) * 10)
+    with pytest.raises(TrackvibError, match="circuit modes only"):
         forcing.harmonic_response(P, F, corrections="boundary", realised=realised)
 
 
