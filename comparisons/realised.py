@@ -7,6 +7,13 @@ equilibrium (tensioner iteration, ~2 s), and its realised chords, inclinations, 
 static tensions, wrapped-pitch inertias and the static kinks over the support rollers are read
 from it.  The circuit's sprocket is free (it is held only in the running track).
 
+Two sets of boundary conditions, one path (:func:`realised_circuit` with ``roadwheels=``,
+``sprocket=``): the multibody *circuit*'s (roadwheels held, sprocket free: the ``--like
+multibody`` modes and the Fig 8 comparison) and the *running track*'s
+(:func:`running_realised_circuit`: roadwheels rolling, sprocket driven; every ``boundary``
+comparison with the running track).  Under ``boundary`` the continuum's forced response takes
+the realised sprocket (held in the modal basis, the liftings and the direct solve) and k_u, k_v.
+
 Roadwheel kinematics (issue 15, "boundary conditions like the continuum's", item 1)
 -------------------------------------------------------------------------------------
 k_u, k_v of eqs (17)-(18) are the derivatives, per radian of roadarm angle, of the material
@@ -105,6 +112,19 @@ def realised_circuit(circuit=None, options=None, roadwheels: str = "held", sproc
                            **roadwheel_kinematics(model.geometry, roadwheels))
 
 
+#: The running track's boundary conditions (:mod:`multibody.running`): roadwheels rolling on the held
+#: lower run, sprocket driven at prescribed speed.
+RUNNING_CONDITIONS = {"roadwheels": "rolling", "sprocket": "driven"}
+
+
+def running_realised_circuit(circuit=None, options=None) -> RealisedCircuit:
+    """:func:`realised_circuit` with the running track's boundary conditions (:data:`RUNNING_CONDITIONS`):
+    the static geometry, wrapped inertias and roller kinks of the multibody circuit, the rolling
+    roadwheel kinematics (k_u1 0.313, k_u5 -0.218 m/rad) and the driven sprocket.  The realised
+    circuit of every ``boundary`` comparison with the running track (Fig 9, bump course)."""
+    return realised_circuit(circuit, options, **RUNNING_CONDITIONS)
+
+
 #: The corrections that make the continuum "like" the multibody circuit (``--like multibody``).
 LIKE_MULTIBODY = ("geometry", "wrap-inertia", "boundary")
 
@@ -136,7 +156,7 @@ def corrections_flag(args):
 
 
 __all__ = ["realised_circuit", "roller_kinks_rad", "corrections_flag", "roadwheel_kinematics", "like_multibody",
-           "LIKE_MULTIBODY", "ROADWHEEL_KINEMATICS"]
+           "LIKE_MULTIBODY", "ROADWHEEL_KINEMATICS", "RUNNING_CONDITIONS", "running_realised_circuit"]
 
 
 # ----------------------------------------------------------------------------- wheel-contact compliance

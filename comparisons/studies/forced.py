@@ -39,6 +39,16 @@ Both models on the same axes at matched damping (5 % modal damping, ``data/track
   running mean).  Smallest clearance to the hull: ``hull_clearance_m`` of data/excitations.toml
   minus the largest upward mid-span displacement.
 
+**Same condition in both models beside the running track** (issue 15): the running track drives
+its sprocket at prescribed speed, so every continuum compared with it (Fig 9 same-speed column,
+resonance peaks and speed sweep; the bump-course window) has the sprocket driven
+(``RUNNING_SPROCKET``, rotation held: :func:`continuum.inputs.held_wheels_for`) and the running
+track's damping zeta(omega) mode by mode (:func:`matched_damping`, 5 % if its damping check is
+unavailable).  The paper's continuum (free sprocket, 5 %) stays in its own columns:
+``continuum_at`` / ``continuum_peak`` (Fig 9, the paper's figure), ``paper_*`` (its errors
+against the running track), and the whole-course bump ``continuum_peak_m`` / ``continuum_rms_m``.
+Fig 8 compares with the multibody *circuit*, whose sprocket is free like the paper's.
+
 Shared, cached computations (the multibody FRFs, the running cases, the vehicle histories) are
 also used by the ``modecount`` and ``sensitivity`` studies: each is computed once per process.
 """
@@ -62,6 +72,8 @@ MASSLESS_TOLERANCE = cases.massless_tolerance()
 PAPER_MASSLESS_BANDWIDTH_HZ = cases.massless_paper_bandwidth_hz()
 #: Retained continuum modes of this study (the paper's 8 modes up to ~12 Hz; the CLI default).
 CONTINUUM_MODES = cases.continuum_modes()
+#: Sprocket condition of the continuum beside the running track (its sprocket speed is prescribed).
+RUNNING_SPROCKET = "driven"
 #: Modal damping ratio of both models (the paper's 5 %).
 MODAL_DAMPING = cases.modal_damping_ratio()
 FIG8_POINTS = {True: cases.fig8_points(quick=True), False: cases.fig8_points(quick=False)}
@@ -472,16 +484,24 @@ def continuum_polygonal_amplitudes(model, sites, speed_mph) -> np.ndarray:
     return np.abs(model.harmonic_amplitudes(f_pp, forcing.polygonal_phasors(sites))[0])
 
 
-def _polygonal_model(circuit, zeta, mb_damping=None):
-    """Continuum polygonal model; with ``mb_damping`` (:func:`running_damping`) each continuum mode
+def _polygonal_model(circuit, zeta, mb_damping=None, sprocket=RUNNING_SPROCKET):
+    """Continuum polygonal model beside the running track: sprocket ``sprocket`` (default driven,
+    as the running track's); with ``mb_damping`` (:func:`running_damping`) each continuum mode
     gets the damping ratio of the multibody running-track mode nearest in frequency (damping like
     for like: the running track's physical dashpots cannot give 5 % on every mode)."""
-    import dataclasses
     from continuum import forcing
-    model = forcing.model_for(circuit, CONTINUUM_MODES, zeta)
+    return running_like_model(circuit, zeta, mb_damping, sprocket), forcing.polygonal_sites_from_geometry()
+
+
+def running_like_model(circuit, zeta, mb_damping=None, sprocket=RUNNING_SPROCKET, modes=None):
+    """The continuum's forced model under the running track's conditions: sprocket ``sprocket``
+    (driven) and, with ``mb_damping``, the running track's zeta(omega) per mode (else ``zeta``)."""
+    from continuum import forcing
+    from continuum.modal import with_mode_damping
+    model = forcing.model_for(circuit, CONTINUUM_MODES if modes is None else modes, zeta, sprocket=sprocket)
     if mb_damping is not None:
-        model = dataclasses.replace(model, damping_ratio=matched_damping(model.frequencies_rad_s, mb_damping))
-    return model, forcing.polygonal_sites_from_geometry()
+        model = with_mode_damping(model, matched_damping(model.frequencies_rad_s, mb_damping))
+    return model
 
 
 def matched_damping(frequencies_rad_s, mb_damping) -> np.ndarray:
@@ -529,9 +549,11 @@ def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None):
     if not pts:
         return []
     model, sites = _polygonal_model(circuit, zeta, mb_damping)
+    free_model, _ = _polygonal_model(circuit, zeta, mb_damping, sprocket="free")
     rows = []
     for r in sorted(pts, key=lambda r: r["speed_mph"]):
         ac = continuum_polygonal_amplitudes(model, sites, r["speed_mph"])
+        a_free = continuum_polygonal_amplitudes(free_model, sites, r["speed_mph"])
         bands = fig9_band(r["amplitude_m"])
         for i, s in enumerate(SPANS):
             am = float(r["amplitude_m"][i])
@@ -540,31 +562,46 @@ def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None):
                          "span": s, "multibody_amplitude_m": am, "continuum_amplitude_m": float(ac[i]),
                          "error": relative_error(float(ac[i]), am), "multibody_p05_m": vd["multibody_p05"],
                          "multibody_p95_m": vd["multibody_p95"], "verdict": vd["verdict"],
-                         "distance_m": vd["distance"]})
+                         "distance_m": vd["distance"], "free_sprocket_amplitude_m": float(a_free[i])})
     return rows
 
 
 def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None):
+    """Per-span Fig 9 rows.  ``continuum_at`` / ``continuum_peak``: the paper's continuum (free
+    sprocket, ``pr``); ``driven_continuum_at`` / ``driven_continuum_peak``: the same sweep with the
+    running track's driven sprocket (same damping ``zeta``), which ``at_error`` / ``peak_error``
+    compare with the running track (``paper_at_error`` / ``paper_peak_error``: the paper's); the
+    same-speed column has the driven sprocket and the running track's zeta(omega)
+    (``free_sprocket_at_multibody_speed``: the same with the paper's free sprocket)."""
     from comparisons.studies.running import verdict
+    from continuum import forcing
     rows = []
     by_span = {r["span"]: r for r in running if r.get("span") is not None and "error" not in r}
     model, sites = _polygonal_model(circuit, zeta, mb_damping)
+    free_model, _ = _polygonal_model(circuit, zeta, mb_damping, sprocket="free")
+    driven = forcing.polygonal_response(circuit, np.asarray(v_mph) * params.MPH, CONTINUUM_MODES, zeta,
+                                        band_samples=2, sprocket=RUNNING_SPROCKET)
     for i, s in enumerate(SPANS):
         vc, ac = refined_peak(v_mph, np.abs(pr.midspan_transverse_m[:, i]))
+        vd_, ad = refined_peak(v_mph, np.abs(driven.midspan_transverse_m[:, i]))
         row = {"case": "fig9", "span": s, "quantity": "midspan_transverse_m", "continuum_at": vc, "at_unit": "mph",
                "continuum_peak": ac, "multibody_at": float("nan"), "multibody_peak": float("nan"),
                "at_error": float("nan"), "peak_error": float("nan"), "continuum_at_multibody_speed": float("nan"),
-               "same_speed_error": float("nan")}
+               "same_speed_error": float("nan"), "driven_continuum_at": vd_, "driven_continuum_peak": ad,
+               "continuum_sprocket": RUNNING_SPROCKET}
         r = by_span.get(s)
         if r is not None:
             am = float(r["amplitude_m"][i])
             ac_same = float(continuum_polygonal_amplitudes(model, sites, r["speed_mph"])[i])
             vd = verdict(ac_same, fig9_band(r["amplitude_m"])[i])
-            row.update(multibody_at=r["speed_mph"], multibody_peak=am, at_error=relative_error(vc, r["speed_mph"]),
-                       peak_error=relative_error(ac, am), continuum_at_multibody_speed=ac_same,
+            row.update(multibody_at=r["speed_mph"], multibody_peak=am, at_error=relative_error(vd_, r["speed_mph"]),
+                       peak_error=relative_error(ad, am), paper_at_error=relative_error(vc, r["speed_mph"]),
+                       paper_peak_error=relative_error(ac, am), continuum_at_multibody_speed=ac_same,
                        same_speed_error=relative_error(ac_same, am), multibody_p05=vd["multibody_p05"],
                        multibody_p95=vd["multibody_p95"], same_speed_verdict=vd["verdict"],
-                       same_speed_distance=vd["distance"])
+                       same_speed_distance=vd["distance"],
+                       free_sprocket_at_multibody_speed=float(
+                           continuum_polygonal_amplitudes(free_model, sites, r["speed_mph"])[i]))
         rows.append(row)
     return rows
 
@@ -575,13 +612,21 @@ def _bump(ctx, circuit, zeta):
     return hist, cont
 
 
-def _bump_rows(hist, cont, mb_bump, ensemble=None):
+def _bump_rows(hist, cont, mb_bump, ensemble=None, like=None, like_label=None):
     """Per-span bump-course rows; clearance = data ``hull_clearance_m`` minus the largest upward
     mid-span displacement (V > 0 towards the hull in both models).  ``multibody_window_*`` are
     those of one member (the first usable); with ``ensemble`` the continuum's window peak and RMS
     are judged against the ensemble band (``*_median``, ``*_p05``, ``*_p95``, ``*_verdict``
-    ``inside band`` / ``outside band``, ``*_distance`` to the nearer band edge, ``*_error_vs_median``)."""
+    ``inside band`` / ``outside band``, ``*_distance`` to the nearer band edge, ``*_error_vs_median``).
+
+    ``cont`` is the paper's continuum (free sprocket, scalar damping: the whole-course
+    ``continuum_peak_m`` / ``continuum_rms_m`` / clearance); ``like`` (optional) the continuum under the
+    running track's conditions (:func:`running_like_model`), which then gives every ``continuum_window_*``
+    value compared with the multibody; the paper's window values stay as ``paper_window_*``;
+    ``like_label`` (column ``window_continuum``) says which continuum that is."""
     rows = []
+    if like is None:
+        like, like_label = cont, "paper: free sprocket, scalar damping"
     clearance = float(params.load_bump_course().hull_clearance_m)
     window = None
     if mb_bump is not None:
@@ -594,7 +639,9 @@ def _bump_rows(hist, cont, mb_bump, ensemble=None):
                "continuum_tension_peak_n": float(np.abs(tn).max()),
                "continuum_min_clearance_m": float(clearance - v.max())}
         if mb_bump is not None:
-            vw, tw = v[window], tn[window]
+            vw, tw = like.midspan_transverse_m[i][window], like.dynamic_tension_n[i][window]
+            row.update(paper_window_peak_m=float(np.abs(v[window]).max()), paper_window_rms_m=metrics.rms(v[window]),
+                       window_continuum=like_label)
             mv, mt = np.asarray(mb_bump["midspan_transverse_m"][i]), np.asarray(mb_bump["tension_n"][i])
             row.update(window_s=float(mb_bump["time_s"][-1]),
                        continuum_window_peak_m=float(np.abs(vw).max()),
@@ -616,6 +663,8 @@ def _bump_rows(hist, cont, mb_bump, ensemble=None):
                 for name, key, value in (("peak", "peak_m", row["continuum_window_peak_m"]),
                                          ("rms", "rms_m", row["continuum_window_rms_m"])):
                     vd = verdict(value, ensemble[str(s)][key])
+                    paper = verdict(row[f"paper_window_{key}"], ensemble[str(s)][key])
+                    row[f"paper_{name}_error_vs_median"] = paper["error_vs_median"]
                     row.update({f"multibody_{name}_median_m": vd["multibody_median"],
                                 f"multibody_{name}_p05_m": vd["multibody_p05"],
                                 f"multibody_{name}_p95_m": vd["multibody_p95"],
@@ -724,7 +773,14 @@ def run(ctx):
         except TrackvibError as exc:
             notes.append(f"Running-track damping check: {exc}.")
     rows9 = _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping)
-    rows_b = _bump_rows(hist, cont_b, mb_bump, ensemble) if cont_b is not None else []
+    cont_like = None
+    if cont_b is not None and mb_bump is not None:
+        # beside the running track: its driven sprocket and its zeta(omega) mode by mode
+        cont_like = continuum_bump(circuit, hist, model=running_like_model(circuit, zeta, mb_damping))
+    like_label = (f"sprocket {RUNNING_SPROCKET}, the running track's zeta(omega) mode by mode" if mb_damping is not None
+                  else f"sprocket {RUNNING_SPROCKET}, {100 * zeta:g} % scalar damping (running-track damping check "
+                       f"unavailable)")
+    rows_b = _bump_rows(hist, cont_b, mb_bump, ensemble, cont_like, like_label) if cont_b is not None else []
 
     df8 = pd.DataFrame(rows8)
     df9 = pd.DataFrame(rows9)
@@ -744,8 +800,8 @@ def run(ctx):
                      f"{ds['speed_mph'].min():g}-{ds['speed_mph'].max():g} mph, table fig9_multibody_sweep; one run "
                      f"per speed, dt {_running_time_step():g} s, {params_running_settle():g} s of settling discarded, "
                      f"steady window >= {_running_window():g} s; not chaotic on flat ground, band +-"
-                     f"{100 * FIG9_RELATIVE_BAND:g} % of the largest span amplitude; continuum with the multibody's "
-                     f"zeta(omega) mode by mode): continuum inside the band at {inside} of {len(ds)} (speed, span) points; "
+                     f"{100 * FIG9_RELATIVE_BAND:g} % of the largest span amplitude; continuum with the running track's "
+                     f"driven sprocket and its zeta(omega) mode by mode): continuum inside the band at {inside} of {len(ds)} (speed, span) points; "
                      f"median |e| of the continuum at the same speed {100 * ds['error'].abs().median():.0f} %, "
                      f"largest {100 * worst['error']:+.0f} % (span {int(worst['span'])} at {worst['speed_mph']:.2f} mph, "
                      f"{worst['verdict']} by {100 * worst['distance_m']:.2f} cm).")
@@ -780,10 +836,15 @@ def run(ctx):
             "bump_duration_s": None if hist is None else float(hist.time_s[-1]),
             "bump_multibody_window_s": None if mb_bump is None else float(mb_bump["time_s"][-1]),
             "bump_ensemble": ensemble,
+            "running_sprocket": {"continuum_beside_running_track": RUNNING_SPROCKET, "paper_continuum": "free",
+                                 "fig8_continuum": "free (the multibody circuit's sprocket is free)"},
+            "bump_continuum_damping": None if cont_like is None else (
+                "multibody zeta(omega) per mode (nearest running-track mode), sprocket driven" if mb_damping is not None
+                else f"{100 * zeta:g} % scalar (running-track damping check unavailable), sprocket driven"),
             "running_damping": None if mb_damping is None else {
                 "choice": "continuum given the multibody's zeta(omega): each continuum mode gets the damping ratio "
-                          "of the running-track mode nearest in frequency (Fig 9); physical dashpots cannot give "
-                          "5 % on every running-track mode",
+                          "of the running-track mode nearest in frequency (Fig 9 same speed and sweep, bump-course "
+                          "window); physical dashpots cannot give 5 % on every running-track mode",
                 "multibody_frequency_hz": mb_damping["frequency_hz"],
                 "multibody_damping_ratio": mb_damping["damping_ratio"]},
             "running_threads": _thread_policy(ctx),
@@ -933,6 +994,10 @@ def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, ze
         f"multibody Fig 9 / Fig 11: the running track (pitch-wheel engagement, same k_t and pitch), steady "
         "first-harmonic amplitude after the settling time of data/running.toml; bump course driven by the "
         "roadarm angles of trackvib's pitch-plane vehicle (multibody.vehicle), not the paper's TACOM histories",
+        f"continuum beside the running track (Fig 9 errors, same-speed and sweep columns, bump-course window): "
+        f"sprocket {RUNNING_SPROCKET} (rotation held, as the running track's prescribed sprocket speed) and, at equal "
+        f"speed and on the bump course, the running track's zeta(omega) mode by mode; the paper's free-sprocket "
+        f"{100 * zeta:g} % continuum keeps its own columns (continuum_peak, paper_*)",
         "e = continuum / multibody − 1 (fractions in the tables)",
     ]
     captions = {
@@ -1047,7 +1112,11 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
           f"{100 * f9.resonant_amplitude_min_m:.1f}-{100 * f9.resonant_amplitude_max_m:.1f} cm, span 5 largest, span 3 small)")
     ok = [r for r in running if "error" not in r]
     if ok:
-        p9 += ("; multibody running track at each span's resonance speed: "
+        p9 += ("; multibody running track at each span's resonance speed, against the continuum with the running "
+               "track's driven sprocket (resonant peak at 5 %: driven "
+               + ", ".join(f"{100 * d9.loc[s, 'driven_continuum_peak']:.1f}" for s in SPANS)
+               + " cm against the paper's free sprocket above; same-speed column also with the running track's "
+               "zeta(omega) mode by mode): "
                + ", ".join(f"span {s} {100 * d9.loc[s, 'multibody_peak']:.1f} cm at {d9.loc[s, 'multibody_at']:.2f} mph "
                            f"(e {100 * d9.loc[s, 'peak_error']:+.0f} %, same-speed e {100 * d9.loc[s, 'same_speed_error']:+.0f} %: "
                            f"continuum {100 * d9.loc[s, 'continuum_at_multibody_speed']:.2f} cm vs band "
@@ -1077,7 +1146,11 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
             dt_run = _running_time_step()
             pb += (f"; over {db.loc[3, 'window_s']:.0f} s of the course (after {params_running_settle():g} s of steady "
                    f"running, discarded; dt {dt_run:g} s) the multibody running track is chaotic, so it is an "
-                   f"ensemble of {int(db.loc[3, 'ensemble_members'])} members (comparisons.studies.running.PERTURBATION): "
+                   f"ensemble of {int(db.loc[3, 'ensemble_members'])} members (comparisons.studies.running.PERTURBATION); "
+                   f"the continuum beside it: "
+                   + f"{db.loc[3, 'window_continuum']}"
+                   + " (the paper's free-sprocket 5 % continuum: peaks "
+                   + ", ".join(f"{100 * db.loc[s_, 'paper_window_peak_m']:.1f}" for s_ in SPANS) + " cm): "
                    + "; ".join(f"span {s_} peak continuum {100 * db.loc[s_, 'continuum_window_peak_m']:.1f} cm vs multibody "
                                f"median {100 * db.loc[s_, 'multibody_peak_median_m']:.1f} cm "
                                f"[5-95 % {100 * db.loc[s_, 'multibody_peak_p05_m']:.1f}, "
