@@ -29,9 +29,14 @@ The circuit part: frequencies and MAC of the circuit modes below 20 Hz (pairing 
 ``dynamic-stretching`` and ``bending`` (the last one projected on the corrected modes below
 40 Hz: ``K = W^2 + EI int psi'' psi''``).
 
-``measured-input`` has no extractor of the multibody's measured boundary motion yet, and the
-realised k_u, k_v of ``boundary`` are not extracted (with a free sprocket ``boundary`` is then
-the paper's model): both are named as open in the findings, not left out silently.
+``boundary`` takes the boundary conditions of the multibody it is compared with: for Fig 8 and
+the circuit part the multibody *circuit*'s (roadwheels held = the paper's eqs 17-18, sprocket
+free: ``boundary`` changes nothing there), for Fig 9 and the bump course the *running track*'s
+(:func:`comparisons.realised.running_realised_circuit`: sprocket driven, i.e. its rotation held
+in the continuum's modes, liftings and forced response, and the rolling roadwheels' k_u1 = 0.313,
+k_u5 = -0.218 m/rad against the paper's 0.088 / -0.443).  The ``paper`` rows stay the paper's
+free-sprocket continuum.  ``measured-input`` has no extractor of the multibody's measured
+boundary motion yet: named as open in the findings, not left out silently.
 """
 from __future__ import annotations
 
@@ -81,9 +86,13 @@ class Evaluator:
     """Continuum outputs per correction set, computed once per set (a cumulative row with one
     correction is the same computation as that correction's alone row)."""
 
-    def __init__(self, circuit, realised, zeta, quick, mb_damping=None, hist=None, window_s=None):
+    def __init__(self, circuit, realised, zeta, quick, mb_damping=None, hist=None, window_s=None,
+                 running_realised=None):
+        """``realised``: the multibody circuit's realised circuit (Fig 8); ``running_realised``: the
+        running track's (Fig 9, bump; default ``realised``)."""
         self.circuit, self.realised, self.zeta, self.quick = circuit, realised, zeta, quick
         self.mb_damping, self.hist, self.window_s = mb_damping, hist, window_s
+        self.running_realised = realised if running_realised is None else running_realised
         self._memo = {}
 
     def __call__(self, what, cs, *args):
@@ -109,7 +118,7 @@ class Evaluator:
         from comparisons.studies import forced
         return forcing.polygonal_response(self.circuit, np.asarray(v_mph) * params.MPH, forced.CONTINUUM_MODES,
                                           self.zeta, band_samples=2, corrections=cs or None,
-                                          realised=self.realised if cs else None)
+                                          realised=self.running_realised if cs else None)
 
     def polygonal_at(self, cs, speed_mph):
         """Continuum mid-span amplitudes (5,) at one speed with the multibody's zeta(omega)."""
@@ -123,9 +132,9 @@ class Evaluator:
         sites = forcing.polygonal_sites_from_geometry()
         v = speed_mph * params.MPH
         if not cs:
-            model, _ = forced._polygonal_model(self.circuit, self.zeta, self.mb_damping)
+            model, _ = forced._polygonal_model(self.circuit, self.zeta, self.mb_damping, sprocket="free")   # the paper's
             return forced.continuum_polygonal_amplitudes(model, sites, speed_mph)
-        cm = corrected_model(self.circuit, cs, forced.CONTINUUM_MODES, self.zeta, v, realised=self.realised)
+        cm = corrected_model(self.circuit, cs, forced.CONTINUUM_MODES, self.zeta, v, realised=self.running_realised)
         model = cm.model_at(v)
         if self.mb_damping is not None:
             model = with_mode_damping(model, forced.matched_damping(model.frequencies_rad_s, self.mb_damping))
@@ -142,9 +151,9 @@ class Evaluator:
         hist = self.hist
         v = hist.speed_m_s
         if cs:
-            cm = corrected_model(self.circuit, cs, forced.CONTINUUM_MODES, self.zeta, v, realised=self.realised)
+            cm = corrected_model(self.circuit, cs, forced.CONTINUUM_MODES, self.zeta, v, realised=self.running_realised)
             model = cm.model
-            p0 = corrected_parameters(self.circuit, cs, realised=self.realised).static_tension_n
+            p0 = corrected_parameters(self.circuit, cs, realised=self.running_realised).static_tension_n
         else:
             cm = None
             model = forcing.model_for(self.circuit, forced.CONTINUUM_MODES, self.zeta)
@@ -157,7 +166,8 @@ class Evaluator:
         r = forcing.roadarm_time_response(
             self.circuit, hist.time_s, hist.alpha_front_rad, hist.alpha_rear_rad, speed_m_s=v,
             alpha_front_accel_rad_s2=hist.alpha_front_accel_rad_s2, alpha_rear_accel_rad_s2=hist.alpha_rear_accel_rad_s2,
-            modes=forced.CONTINUUM_MODES, damping=self.zeta, model=model, realised=self.realised if cs else None)
+            modes=forced.CONTINUUM_MODES, damping=self.zeta, model=model,
+            realised=self.running_realised if cs else None)
         w = hist.time_s <= (self.window_s if self.window_s is not None else hist.time_s[-1]) + 1e-9
         vm, tn = r.midspan_transverse_m[:, w], r.dynamic_tension_n[:, w]
         return {"peak_m": np.abs(vm).max(axis=1), "rms_m": metrics.rms(vm, axis=1),
@@ -333,10 +343,20 @@ _REALISED: dict = {}
 
 
 def realised():
+    """The multibody circuit's realised circuit (roadwheels held, sprocket free; cached)."""
     if "r" not in _REALISED:
         from comparisons.realised import realised_circuit
         _REALISED["r"] = realised_circuit()
     return _REALISED["r"]
+
+
+def running_realised():
+    """The running track's realised circuit (rolling roadwheels, driven sprocket; cached):
+    :func:`comparisons.realised.running_realised_circuit`, the same statics as :func:`realised`."""
+    if "running" not in _REALISED:
+        from comparisons.realised import running_realised_circuit
+        _REALISED["running"] = running_realised_circuit()
+    return _REALISED["running"]
 
 
 # ============================================================================= summary
@@ -454,6 +474,27 @@ def _lead(df8, df9, dfb, order) -> str:
             + "; ".join(items) + ".")
 
 
+def _boundary_text(df9, dfb) -> str:
+    """Plain words: what ``boundary`` alone (the running track's driven sprocket; on the bump course
+    also its rolling roadwheels' k_u, k_v) changes against the paper's continuum, per span."""
+    parts = []
+
+    def pair(df, col, scale=100.0, unit="cm"):
+        d = df.set_index(["configuration", "span"])[col]
+        spans = sorted({s for c, s in d.index if c == PAPER} & {s for c, s in d.index if c == "boundary"})
+        return ", ".join(f"span {s} {scale * d[(PAPER, s)]:.2f} → {scale * d[('boundary', s)]:.2f} {unit}" for s in spans)
+    if df9 is not None and len(df9) and "boundary" in set(df9["configuration"]):
+        parts.append("Fig 9 resonant peak (5 %) " + pair(df9, "continuum_peak_m") + "; at the multibody's speed "
+                     "(its zeta(omega)) " + pair(df9, "continuum_same_speed_m"))
+    if dfb is not None and len(dfb) and "boundary" in set(dfb["configuration"]):
+        parts.append("bump-course window peak " + pair(dfb, "continuum_peak"))
+    if not parts:
+        return ""
+    return ("boundary alone beside the running track (its driven sprocket: rotation held in the continuum; on the "
+            "bump course also its rolling roadwheels' k_u1 = 0.313, k_u5 = -0.218 m/rad against the paper's "
+            "0.088 / -0.443), paper → boundary: " + "; ".join(parts) + ".")
+
+
 def _findings(df8, df9, dfb, dfc, summ, order, notes) -> str:
     full = summ["fully_corrected"]
     parts = [_lead(df8, df9, dfb, order), f"Corrections added cumulatively in the order {', '.join(order)} (rows '+name'), and each alone; "
@@ -489,6 +530,9 @@ def _findings(df8, df9, dfb, dfc, summ, order, notes) -> str:
                      + _share(dfb, "rms_error", order, "RMS vs ensemble median") + ".")
     else:
         parts.append("Bump course: no multibody ensemble in this report (full report only): no budget rows.")
+    bt = _boundary_text(df9, dfb)
+    if bt:
+        parts.append(bt[0].upper() + bt[1:])
     if dfc is not None:
         o = summ["outputs"]["circuit_frequency"]
         parts.append(f"Circuit modes (corrections {', '.join(CIRCUIT_CORRECTIONS)}): largest |frequency error| of a "
@@ -523,9 +567,8 @@ def run(ctx):
     zeta = circuit.modal_damping_ratio
     notes = ["measured-input: no extractor of the multibody's measured boundary motion (the API exists), so the "
              "split input model vs response model is not measured;",
-             "boundary: the running track's effective k_u, k_v are not extracted and the forced response refuses a "
-             "driven sprocket, so 'boundary' equals the paper's roadwheel kinematics and free sprocket here (the "
-             "review measured dL/dalpha = -0.30 / -0.23 m/rad against the continuum's k_u1 = 0.088, k_u5 = -0.44);",
+             "boundary: the compliant wheel contacts of the multibody circuit (contact_lengths_m) stay in the circuit "
+             "modes only (the forced response's liftings assume a rigid hold);",
              "bending: the multibody itself has k_t = 0 (data/bushing.toml); the identified k_t = 2791 N m/rad "
              "stands for the exudyn chain's pitch discreteness, and as a beam-string EI it raises the circuit "
              "frequencies above the multibody's (circuit rows), so discreteness is not explained by it;",
@@ -540,8 +583,14 @@ def run(ctx):
     hist = None
     if ensemble is not None:
         hist = forced.bump_histories(forced.BUMP_DURATION_S[bool(ctx.quick)])
+    run_real = real
+    if running or ensemble is not None:
+        try:
+            run_real = running_realised()
+        except TrackvibError as exc:
+            notes.append(f"boundary beside the running track: {exc} (the circuit's conditions used);")
     ev = Evaluator(circuit, real, zeta, ctx.quick, mb_damping, hist,
-                   None if mb_bump is None else float(mb_bump["time_s"][-1]))
+                   None if mb_bump is None else float(mb_bump["time_s"][-1]), run_real)
     # Fig 8: the forced study's (cached) multibody FRF
     f = forced.fig8_frequencies(ctx.quick)
     mb = forced.multibody_frfs([forced.multibody_frf_case_spec(f, damping=zeta)], ctx.sweeper)[0]

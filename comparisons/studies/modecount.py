@@ -18,7 +18,12 @@ References (the ``reference`` column says which one a row uses):
   polygonal inputs; for the bump course the modal model with every mode below
   ``continuum.forcing.MODE_SEARCH_FMAX_HZ`` (76 modes).  It isolates the truncation error; the
   multibody rows add the modelling error (``all_modes_*`` columns: the error of the converged /
-  all-below-20-Hz continuum against the same reference).
+  all-below-20-Hz continuum against the same reference).  Beside the running track (polygonal and
+  bump ``multibody`` rows) the N-mode continuum has the running track's driven sprocket
+  (:data:`comparisons.studies.forced.RUNNING_SPROCKET`, rotation held); the ``converged continuum``
+  rows and the Fig 8 circuit rows keep the paper's free sprocket.  In the "which modes" map the
+  corrected continuum's ``boundary`` takes the running track's conditions beside it
+  (:func:`comparisons.studies.error_budget.running_realised`), the paper's continuum stays free.
 
 Inputs: harmonic front-roadwheel longitudinal (Fig 8) and transverse, 0-14 Hz (peak and RMS over
 the frequency grid of the amplitude curve); polygonal action in speed bands (peak and RMS over the
@@ -110,9 +115,11 @@ def polygonal_rows(circuit, zeta, quick, counts, running):
     ref = direct.direct_frequency_response(circuit, f, 2 * zeta)[:, :5, :] @ q
     rows = []
     mb = [r for r in running if "error" not in r]
+    from comparisons.studies.forced import RUNNING_SPROCKET
     for n in counts:
         model = forcing.model_for(circuit, n, zeta)
         a_h = model.harmonic_amplitudes(f, q, "hysteretic")[:, :5]
+        model_run = forcing.model_for(circuit, n, zeta, sprocket=RUNNING_SPROCKET) if mb else None
         for band in POLYGONAL_BANDS_MPH:
             m = (v_mph >= band[0] - 1e-9) & (v_mph <= band[1] + 1e-9)
             pr_n, rr_n = peak_rms(a_h[m])
@@ -123,7 +130,7 @@ def polygonal_rows(circuit, zeta, quick, counts, running):
                              "reference": "converged continuum", "peak_error": pe, "rms_error": re})
         for r in mb:
             v = r["speed_mph"] * params.MPH
-            a_v = np.abs(model.harmonic_amplitudes(v / sites.pitch_length_m, q, "viscous")[0, :5])
+            a_v = np.abs(model_run.harmonic_amplitudes(v / sites.pitch_length_m, q, "viscous")[0, :5])
             for i, s in enumerate(SPANS):
                 e = float(a_v[i] / r["amplitude_m"][i] - 1.0) if r["amplitude_m"][i] > 0 else float("nan")
                 rows.append({"input": "polygonal", "speed_mph": round(float(r["speed_mph"]), 3), "span": s, "modes": n,
@@ -134,7 +141,7 @@ def polygonal_rows(circuit, zeta, quick, counts, running):
 # ----------------------------------------------------------------------------- bump
 def bump_rows(circuit, zeta, hist, counts, mb_bump):
     """Rows for the bump course at the histories' speed; ``mb_bump`` the running-track window or None."""
-    from comparisons.studies.forced import continuum_bump
+    from comparisons.studies.forced import RUNNING_SPROCKET, continuum_bump
     from continuum import forcing
 
     from continuum.modes import circuit_modes
@@ -155,8 +162,10 @@ def bump_rows(circuit, zeta, hist, counts, mb_bump):
             pe, re = _errors(pn[i], rn[i], ref_c[0][i], ref_c[1][i])
             rows.append({"input": "bump roadarm", "speed_mph": speed_mph, "span": s, "modes": n,
                          "reference": "converged continuum", "peak_error": pe, "rms_error": re})
-        if window is not None:
-            pw, rw = peak_rms(v[:, window], axis=1)
+        if window is not None:      # beside the running track: its driven sprocket
+            v_run = continuum_bump(circuit, hist, n, zeta, model=forcing.model_for(circuit, n, zeta,
+                                                                                   sprocket=RUNNING_SPROCKET))
+            pw, rw = peak_rms(v_run.midspan_transverse_m[:, window], axis=1)
             for i, s in enumerate(SPANS):
                 pe, re = _errors(pw[i], rw[i], ref_m[0][i], ref_m[1][i])
                 rows.append({"input": "bump roadarm", "speed_mph": speed_mph, "span": s, "modes": n,
@@ -322,7 +331,8 @@ def _page_text(two, counts, n20, zeta):
     settings = [f"continuum: the paper's model with 1-{max(counts)} retained modes ({n20} below 20 Hz), "
                 f"{100 * zeta:g} % modal damping; reference 'converged continuum' = all modes kept",
                 "reference 'multibody': the Fig 8 linearised circuit (and the running track in the full report), with "
-                "the forced study's k_t, pitch and damping"]
+                "the forced study's k_t, pitch and damping; beside the running track the continuum's sprocket is "
+                "driven (rotation held), as the running track's"]
     captions = {"error_vs_modes": "Peak error of the mid-span displacement against the number of retained modes, per "
                                   "span and input. Look at how fast each curve reaches the ±10 % band: span 3 at "
                                   "once, the short spans only with many modes; against the multibody some never do."}
@@ -348,8 +358,14 @@ def _which_modes(ctx, circuit, zeta, f, mb, running, notes):
         window = None if mb_bump is None else float(mb_bump["time_s"][-1])
     except TrackvibError as exc:
         notes.append(f"which modes, bump: {exc}")
+    run_real = None
+    if running or ensemble is not None:
+        try:
+            run_real = error_budget.running_realised()
+        except TrackvibError as exc:
+            notes.append(f"which modes: the running track's realised circuit unavailable ({exc}), circuit's used")
     df = pd.DataFrame(which_modes_rows(circuit, zeta, ctx.quick, realised, f, mb8, running, hist, ensemble,
-                                       mb_damping, window))
+                                       mb_damping, window, run_real))
     return df, which_modes_change(df)
 
 
@@ -558,18 +574,22 @@ class _Variant:
         return ", ".join(f"{j + 1} ({self.frequencies_hz[j]:.2f} Hz)" for j in sel)
 
 
-def which_modes_rows(circuit, zeta, quick, realised, f, mb8, running, hist, ensemble, mb_damping, window_s):
+def which_modes_rows(circuit, zeta, quick, realised, f, mb8, running, hist, ensemble, mb_damping, window_s,
+                     running_realised=None):
     """The "which modes are needed" map (issue 16) for the paper's and the corrected continuum.
 
     Per input (harmonic front-roadwheel longitudinal 0-14 Hz; polygonal action at the running-track
     speeds; the bump course), speed and span: the modes needed against the same continuum with
     every mode below 20 Hz (:func:`modes_needed`), and that all-modes continuum against the
     multibody (linearised circuit FRF, running track, bump ensemble median and band).
+    ``realised``: the multibody circuit's realised circuit (harmonic rows); ``running_realised``: the
+    running track's (polygonal and bump rows; default ``realised``).
     """
     from comparisons.studies import forced
     from comparisons.studies.running import verdict
     from continuum import forcing
     sites = forcing.polygonal_sites_from_geometry()
+    run_real = realised if running_realised is None else running_realised
     rows = []
     variants = {"paper": frozenset(), "corrected": corrected_set()}
     for name, cs in variants.items():
@@ -594,7 +614,7 @@ def which_modes_rows(circuit, zeta, quick, realised, f, mb8, running, hist, ense
         # polygonal action at the running-track speeds (the multibody's zeta(omega) per mode)
         for r in sorted((r for r in running if "error" not in r), key=lambda r: r["speed_mph"]):
             v = r["speed_mph"] * params.MPH
-            var = _Variant(circuit, cs, realised, zeta, v, mb_damping)
+            var = _Variant(circuit, cs, run_real, zeta, v, mb_damping)
             model_v = var.model      # at this track speed, with the multibody's zeta(omega)
             q = var.phasors(sites)
 
@@ -613,7 +633,7 @@ def which_modes_rows(circuit, zeta, quick, realised, f, mb8, running, hist, ense
                 rows.append(row)
         # bump course
         if hist is not None:
-            var = _Variant(circuit, cs, realised, zeta, hist.speed_m_s, mb_damping)
+            var = _Variant(circuit, cs, run_real, zeta, hist.speed_m_s, mb_damping)
             w = hist.time_s <= (hist.time_s[-1] if window_s is None else window_s) + 1e-9
 
             def ev_b(sel, var=var):
@@ -621,7 +641,7 @@ def which_modes_rows(circuit, zeta, quick, realised, f, mb8, running, hist, ense
                     circuit, hist.time_s, hist.alpha_front_rad, hist.alpha_rear_rad, speed_m_s=hist.speed_m_s,
                     alpha_front_accel_rad_s2=hist.alpha_front_accel_rad_s2,
                     alpha_rear_accel_rad_s2=hist.alpha_rear_accel_rad_s2, model=var.wrap(sel),
-                    realised=realised if var.cs else None)
+                    realised=run_real if var.cs else None)
                 x = r.midspan_transverse_m[:, w]
                 return np.abs(x).max(axis=1), metrics.rms(x, axis=1)
             need = modes_needed(ev_b, var.candidates)

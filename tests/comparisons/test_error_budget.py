@@ -73,7 +73,7 @@ def test_fig9_rows_same_speed_is_the_forced_study_s_with_the_multibody_damping(s
     running = [{"span": s, "speed_mph": 1.0 + 0.7 * s, "amplitude_m": [0.01 * s] * 5} for s in (1, 3)]
     rows = eb.fig9_rows(ev, eb.configurations(ORDER[:1]), v, running)
     assert sorted({r["span"] for r in rows}) == [1, 3] and len(rows) == 2 * 3
-    model, sites = forced._polygonal_model(circuit, circuit.modal_damping_ratio, damping)
+    model, sites = forced._polygonal_model(circuit, circuit.modal_damping_ratio, damping, sprocket="free")  # paper
     for r in (r for r in rows if r["configuration"] == eb.PAPER):
         ac = forced.continuum_polygonal_amplitudes(model, sites, 1.0 + 0.7 * r["span"])[r["span"] - 1]
         assert r["continuum_same_speed_m"] == ac

@@ -99,11 +99,12 @@ def test_bump_rows_are_sane(quick_result):
 
 
 def test_fig9_sweep_rows_against_the_continuum_at_the_same_speed():
-    """A running-track sweep point whose amplitudes are the continuum's own at that speed gives
-    e = 0 in every span; resonance points (``span`` set) and failed runs are left out."""
+    """A running-track sweep point whose amplitudes are the continuum's own at that speed (with the
+    running track's driven sprocket) gives e = 0 in every span; resonance points (``span`` set) and
+    failed runs are left out."""
     circuit = params.load_circuit()
     zeta = circuit.modal_damping_ratio
-    model = forcing.model_for(circuit, forced.CONTINUUM_MODES, zeta)
+    model = forcing.model_for(circuit, forced.CONTINUUM_MODES, zeta, sprocket=forced.RUNNING_SPROCKET)
     sites = forcing.polygonal_sites_from_geometry()
     v = 3.0
     exact = np.abs(model.harmonic_amplitudes(v * params.MPH / sites.pitch_length_m, forcing.polygonal_phasors(sites))[0])
