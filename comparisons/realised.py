@@ -139,9 +139,17 @@ def like_multibody(circuit=None, corrections=None, options=None, contact: bool =
     return cs, realised_circuit(circuit, options, contact=contact)
 
 
+#: Commands whose multibody is the running track (``polygonal``, ``bump``): their ``boundary``
+#: takes the running track's conditions (:func:`running_realised_circuit`), the others the circuit's.
+RUNNING_COMMANDS = ("polygonal", "bump")
+
+
 def corrections_flag(args):
     """The parsed ``--corrections`` of a continuum command and the realised circuit it needs (or None).
 
+    The realised circuit has the boundary conditions of the multibody the command runs with
+    ``--model multibody``: the running track's for :data:`RUNNING_COMMANDS` (sprocket driven,
+    roadwheels rolling), the multibody circuit's otherwise (sprocket free, roadwheels held).
     ``measured-input`` needs measured boundary histories that no CLI source provides: one-line error.
     """
     from continuum.corrections import NEEDS_MEASURED, NEEDS_REALISED, ordered, parse_corrections
@@ -151,7 +159,10 @@ def corrections_flag(args):
     if measured:
         raise TrackvibError("--corrections measured-input needs measured boundary motion at every site, which the "
                             "command line has no source for (use continuum.forcing.measured_input_response)")
-    realised = realised_circuit() if any(c in NEEDS_REALISED for c in cs) else None
+    realised = None
+    if any(c in NEEDS_REALISED for c in cs):
+        running = getattr(args, "command", None) in RUNNING_COMMANDS
+        realised = running_realised_circuit() if running else realised_circuit()
     return cs, realised
 
 

@@ -209,3 +209,44 @@ def test_running_track_paths_of_the_full_study(monkeypatch):
     assert r.results["bump_span3_peak_m"]["members"] == forced_members()
     assert set(rows["peak_verdict"]) <= {"inside band", "outside band"}
     assert "outside band by" in r.findings and "median" in r.findings
+
+
+def test_running_track_comparisons_give_the_continuum_the_driven_sprocket():
+    """Beside the running track the continuum has its driven sprocket (issue 15): the Fig 9 errors
+    and same-speed column come from the driven model (its zeta(omega)), the paper's free-sprocket
+    sweep stays in ``continuum_peak`` and ``paper_*``; on the bump course the window values come
+    from the running-like response, the paper's stay as ``paper_window_*`` (exact bookkeeping)."""
+    circuit = params.load_circuit()
+    zeta = circuit.modal_damping_ratio
+    damping = {"frequency_hz": [3.7, 5.5, 7.6, 11.0], "damping_ratio": [0.05, 0.04, 0.03, 0.02]}
+    v = np.linspace(0.5, 7.0, 61)
+    pr = forcing.polygonal_response(circuit, v * params.MPH, forced.CONTINUUM_MODES, zeta, band_samples=2)
+    running = [{"kind": "polygonal", "span": 5, "speed_mph": 4.8, "amplitude_m": [0.02] * 5}]
+    rows = {r["span"]: r for r in forced._fig9_rows(circuit, zeta, v, pr, running, damping)}
+    r5 = rows[5]
+    driven = forcing.polygonal_response(circuit, v * params.MPH, forced.CONTINUUM_MODES, zeta, band_samples=2,
+                                        sprocket="driven")
+    assert (r5["continuum_at"], r5["continuum_peak"]) == forced.refined_peak(v, np.abs(pr.midspan_transverse_m[:, 4]))
+    assert (r5["driven_continuum_at"], r5["driven_continuum_peak"]) == forced.refined_peak(
+        v, np.abs(driven.midspan_transverse_m[:, 4]))
+    assert r5["peak_error"] == forced.relative_error(r5["driven_continuum_peak"], 0.02)
+    assert r5["paper_peak_error"] == forced.relative_error(r5["continuum_peak"], 0.02)
+    like = forced.running_like_model(circuit, zeta, damping)
+    assert like.sprocket == "driven"
+    sites = forcing.polygonal_sites_from_geometry()
+    assert r5["continuum_at_multibody_speed"] == forced.continuum_polygonal_amplitudes(like, sites, 4.8)[4]
+    free = forced.running_like_model(circuit, zeta, damping, sprocket="free")
+    assert r5["free_sprocket_at_multibody_speed"] == forced.continuum_polygonal_amplitudes(free, sites, 4.8)[4]
+    # bump-course window: the running-like continuum against the multibody, the paper's kept beside it
+    hist = forced.bump_histories(forced.BUMP_DURATION_S[True])
+    paper = forced.continuum_bump(circuit, hist)
+    cont_like = forced.continuum_bump(circuit, hist, model=like)
+    mb = {"time_s": hist.time_s[hist.time_s <= 4.0], "midspan_transverse_m": paper.midspan_transverse_m[:, hist.time_s <= 4.0],
+          "tension_n": paper.dynamic_tension_n[:, hist.time_s <= 4.0]}
+    rows_b = {r["span"]: r for r in forced._bump_rows(hist, paper, mb, None, cont_like, "sprocket driven")}
+    w = hist.time_s <= 4.0 + 1e-9
+    for i, s in enumerate(forced.SPANS):
+        assert rows_b[s]["continuum_window_peak_m"] == float(np.abs(cont_like.midspan_transverse_m[i, w]).max())
+        assert rows_b[s]["paper_window_peak_m"] == float(np.abs(paper.midspan_transverse_m[i, w]).max())
+        assert rows_b[s]["continuum_peak_m"] == float(np.abs(paper.midspan_transverse_m[i]).max())
+        assert rows_b[s]["window_continuum"] == "sprocket driven"
