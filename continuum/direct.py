@@ -18,6 +18,10 @@ elastic part ``EA eps``.
 quasi-static rows are evaluated here at complex ``w~`` with the same layout
 (:func:`complex_circuit_matrix`); the tests check it equals ``circuit_matrix`` at real ``w``.
 
+A driven sprocket (``sprocket="driven"``) replaces eqs (13)-(14) at the sprocket by
+``U_4(L_4) = 0`` and ``U_5(0) = 0`` (the rows of :func:`continuum.circuit.chain_matrix` for a held
+wheel), with the same right-hand sides; its transverse (polygonal) input is unchanged.
+
 The test-span accelerance (paper sec 3, Fig 5) is solved in closed form for the one fixed-fixed
 span with a longitudinal actuator displacement at ``S = L``: :func:`test_span_accelerance`.
 """

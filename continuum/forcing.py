@@ -9,6 +9,12 @@ The responses to the three excitations of the paper, each built from the N-mode 
 * :func:`roadarm_time_response` -- roadarm histories alpha_1(t), alpha_5(t) (eqs 17-18) with the
   polygonal action superposed (sec 4.4.3, Fig 11).
 
+Sprocket condition: every response takes ``sprocket="free"`` (default, the paper: the sprocket
+turns with its inertia, eqs 13-16) or ``"driven"`` (rotation held, as the running multibody's
+speed-driven sprocket: ``U = 0`` at the sprocket on spans 4 and 5 in the modes, the liftings and
+the direct solve; its polygonal input keeps its transverse displacement).  Under the
+``boundary`` correction the realised circuit's condition is used.
+
 The pieces live one concept per module, and this module re-exports their public names so that
 ``from continuum.forcing import ...`` keeps working:
 

@@ -37,6 +37,13 @@ dynamic strain ``eps``; ``P0 V'' = -EA K_i eps`` makes each span a parabola thro
 values, and the total stretch compatibility ``sum(eps L_i + K_i int V_i) = U_5(L_5) - U_1(0)``
 gives ``eps * sum L_i (1 + lambda_i^2 / 12) = U_5(L_5) - U_1(0) - sum K_i L_i (a_i + c_i) / 2``
 with ``lambda_i^2 = EA K_i^2 L_i^2 / P0`` Irvine's parameter and ``a_i, c_i`` the end values of V.
+
+Driven sprocket (held wheels): a wheel whose rotation is prescribed holds ``U = 0`` on both
+adjacent span ends and carries any torque through its drive, so the compatibility above holds on
+each segment between held wheels and the roadwheels separately -- one uniform strain per segment
+(``held_wheels=`` of :func:`static_solution`, :func:`static_lifting`,
+:func:`inertia_residual_lifting`, :func:`wheel_transverse_lifting`).  The App. A lifting leaves
+every wheel unmoved and satisfies a held wheel as it stands.
 """
 from __future__ import annotations
 

@@ -12,6 +12,12 @@ the outputs are ``y = C_static q + C_modal b + R q''`` (:class:`ModalForcedModel
 dynamic stretching the inner product also carries ``rho int U^x U^y`` (the static lifting's U
 field enters G); the inertia residual term ``R`` is quasi-static-stretching only.
 
+A driven sprocket (``sprocket="driven"``, :func:`continuum.inputs.held_wheels_for`) holds the
+sprocket's rotation in the modes (:func:`continuum.modes.circuit_modes` ``held_wheels``) and in
+the static and residual liftings (one uniform strain per segment between held wheels), so
+``K(psi_j, Phi_s) = 0`` and the static limit stay exact; :attr:`ModalBasis.held_wheels` carries
+the condition from the basis to the model.
+
 The frequency response is here (:meth:`ModalForcedModel.frequency_response`); the time stepping
 is :mod:`continuum.timeresponse`, the state-space export :mod:`continuum.statespace`.
 """
