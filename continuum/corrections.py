@@ -277,6 +277,9 @@ class CorrectedModel:
     dynamic_modes : int or None
         Complex mode pairs stepped dynamically in the time response (the requested N; the rest of
         the enlarged ``transport`` basis enters quasi-statically), None: all.
+    realised : RealisedCircuit or None
+        The realised circuit the model was built with (its k_u, k_v map the roadarm angles under
+        ``boundary`` when the prebuilt model is passed to the time response).
     """
 
     model: object
@@ -285,6 +288,7 @@ class CorrectedModel:
     params: object
     corrections: frozenset
     dynamic_modes: int | None = None
+    realised: RealisedCircuit | None = None
 
     def model_at(self, track_speed_m_s: float | None):
         """The model at a track speed (``transport``: material velocity -V along S), else ``model``."""
@@ -356,7 +360,7 @@ def corrected_model(params, corrections, modes: int = 8, damping: float | None =
                 else bending_stiffness_nm_per_rad
             ei = bending_stiffness_ei(kt, p.track.pitch_length_m)
         parts = coupling_parts(basis, lifting, ei)
-    out = CorrectedModel(model, parts, rollers, p, corrections, requested if moving else None)
+    out = CorrectedModel(model, parts, rollers, p, corrections, requested if moving else None, realised)
     if parts is not None:
         if "transport" in corrections and track_speed_m_s is None:
             track_speed_m_s = None   # harmonic response at rest: the caller passes the speed

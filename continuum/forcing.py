@@ -272,8 +272,9 @@ def roadarm_time_response(params, time_s, alpha_front_rad, alpha_rear_rad, speed
     a = np.vstack([af, ar])
     cs = parse_corrections(corrections)
     cm = None
-    if isinstance(model, CorrectedModel):   # prebuilt corrected model: its corrections rule
+    if isinstance(model, CorrectedModel):   # prebuilt corrected model: its corrections (and realised circuit) rule
         cm, cs = model, model.corrections
+        realised = cm.realised if realised is None else realised
         model = cm.model_at(speed_m_s)
     elif cs:
         if model is not None:

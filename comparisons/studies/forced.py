@@ -42,9 +42,11 @@ Both models on the same axes at matched damping (5 % modal damping, ``data/track
 **Same condition in both models beside the running track** (issue 15): the running track drives
 its sprocket at prescribed speed, so every continuum compared with it (Fig 9 same-speed column,
 resonance peaks and speed sweep; the bump-course window) has the sprocket driven
-(``RUNNING_SPROCKET``, rotation held: :func:`continuum.inputs.held_wheels_for`) and the running
-track's damping zeta(omega) mode by mode (:func:`matched_damping`, 5 % if its damping check is
-unavailable).  The paper's continuum (free sprocket, 5 %) stays in its own columns:
+(``RUNNING_SPROCKET``, rotation held: :func:`continuum.inputs.held_wheels_for`) and, at equal speed
+and on the bump course, the running track's damping zeta(omega) mode by mode
+(:func:`matched_damping`, 5 % if its damping check is unavailable); on the bump course also its
+rolling roadwheels' k_u, k_v (:func:`running_like_bump_model`: the ``boundary`` correction with
+:func:`running_realised_paper_circuit`).  The paper's continuum (free sprocket, 5 %) stays in its own columns:
 ``continuum_at`` / ``continuum_peak`` (Fig 9, the paper's figure), ``paper_*`` (its errors
 against the running track), and the whole-course bump ``continuum_peak_m`` / ``continuum_rms_m``.
 Fig 8 compares with the multibody *circuit*, whose sprocket is free like the paper's.
@@ -504,6 +506,33 @@ def running_like_model(circuit, zeta, mb_damping=None, sprocket=RUNNING_SPROCKET
     return model
 
 
+def running_realised_paper_circuit(circuit):
+    """The paper's circuit (nominal geometry of data/) with the running track's boundary conditions
+    (:data:`comparisons.realised.RUNNING_CONDITIONS`): sprocket driven, the rolling roadwheels'
+    k_u, k_v from the geometry (:func:`comparisons.realised.roadwheel_kinematics`; no multibody run)."""
+    import dataclasses
+    from comparisons.realised import RUNNING_CONDITIONS, roadwheel_kinematics
+    from continuum.corrections import RealisedCircuit
+    return dataclasses.replace(RealisedCircuit.from_paper(circuit), sprocket=RUNNING_CONDITIONS["sprocket"],
+                               **roadwheel_kinematics(None, RUNNING_CONDITIONS["roadwheels"]))
+
+
+def running_like_bump_model(circuit, zeta, mb_damping=None, modes=None):
+    """The continuum beside the running track on the bump course: the ``boundary`` correction with
+    :func:`running_realised_paper_circuit` (driven sprocket, rolling roadwheels' k_u, k_v) and, with
+    ``mb_damping``, the running track's zeta(omega) per mode; a prebuilt
+    :class:`continuum.corrections.CorrectedModel` for :func:`continuum_bump`."""
+    import dataclasses
+    from continuum.corrections import corrected_model
+    from continuum.modal import with_mode_damping
+    cm = corrected_model(circuit, "boundary", CONTINUUM_MODES if modes is None else modes, zeta,
+                         realised=running_realised_paper_circuit(circuit))
+    if mb_damping is not None:
+        cm = dataclasses.replace(cm, model=with_mode_damping(cm.model, matched_damping(cm.model.frequencies_rad_s,
+                                                                                         mb_damping)))
+    return cm
+
+
 def matched_damping(frequencies_rad_s, mb_damping) -> np.ndarray:
     """Per continuum mode: zeta of the multibody running-track mode nearest in frequency."""
     f_mb = np.asarray(mb_damping["frequency_hz"], float)
@@ -773,13 +802,19 @@ def run(ctx):
         except TrackvibError as exc:
             notes.append(f"Running-track damping check: {exc}.")
     rows9 = _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping)
+    from continuum.corrections import RealisedCircuit
     cont_like = None
     if cont_b is not None and mb_bump is not None:
-        # beside the running track: its driven sprocket and its zeta(omega) mode by mode
-        cont_like = continuum_bump(circuit, hist, model=running_like_model(circuit, zeta, mb_damping))
-    like_label = (f"sprocket {RUNNING_SPROCKET}, the running track's zeta(omega) mode by mode" if mb_damping is not None
-                  else f"sprocket {RUNNING_SPROCKET}, {100 * zeta:g} % scalar damping (running-track damping check "
-                       f"unavailable)")
+        # beside the running track: its boundary conditions (driven sprocket, rolling roadwheels)
+        # and its zeta(omega) mode by mode
+        like_cm = running_like_bump_model(circuit, zeta, mb_damping)
+        cont_like = continuum_bump(circuit, hist, model=like_cm)
+    ks, paper_ks = running_realised_paper_circuit(circuit), RealisedCircuit.from_paper(circuit)
+    like_label = (f"the running track's conditions: sprocket {RUNNING_SPROCKET}, roadwheels rolling (k_u1 "
+                  f"{ks.k_u1:.3f}, k_u5 {ks.k_u5:.3f} m/rad against the paper's eqs 17-18 {paper_ks.k_u1:.3f}, "
+                  f"{paper_ks.k_u5:.3f}), "
+                  + ("its zeta(omega) mode by mode" if mb_damping is not None
+                     else f"{100 * zeta:g} % scalar damping (running-track damping check unavailable)"))
     rows_b = _bump_rows(hist, cont_b, mb_bump, ensemble, cont_like, like_label) if cont_b is not None else []
 
     df8 = pd.DataFrame(rows8)
@@ -996,7 +1031,8 @@ def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, ze
         "roadarm angles of trackvib's pitch-plane vehicle (multibody.vehicle), not the paper's TACOM histories",
         f"continuum beside the running track (Fig 9 errors, same-speed and sweep columns, bump-course window): "
         f"sprocket {RUNNING_SPROCKET} (rotation held, as the running track's prescribed sprocket speed) and, at equal "
-        f"speed and on the bump course, the running track's zeta(omega) mode by mode; the paper's free-sprocket "
+        f"speed and on the bump course, the running track's zeta(omega) mode by mode, on the bump course also its "
+        f"rolling roadwheels' k_u, k_v (comparisons.realised.roadwheel_kinematics); the paper's free-sprocket "
         f"{100 * zeta:g} % continuum keeps its own columns (continuum_peak, paper_*)",
         "e = continuum / multibody − 1 (fractions in the tables)",
     ]

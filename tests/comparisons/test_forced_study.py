@@ -237,10 +237,26 @@ def test_running_track_comparisons_give_the_continuum_the_driven_sprocket():
     assert r5["continuum_at_multibody_speed"] == forced.continuum_polygonal_amplitudes(like, sites, 4.8)[4]
     free = forced.running_like_model(circuit, zeta, damping, sprocket="free")
     assert r5["free_sprocket_at_multibody_speed"] == forced.continuum_polygonal_amplitudes(free, sites, 4.8)[4]
-    # bump-course window: the running-like continuum against the multibody, the paper's kept beside it
+    # bump-course window: the running-like continuum against the multibody, the paper's kept beside it;
+    # the running-like bump model is the boundary correction with the running track's conditions
+    bump_cm = forced.running_like_bump_model(circuit, zeta, damping)
+    real = bump_cm.realised
+    assert bump_cm.model.sprocket == "driven" and real.sprocket == "driven"
+    assert (real.k_u1, real.k_u5) == pytest.approx((0.313, -0.218), abs=1e-3)      # rolling (comparisons.realised)
+    np.testing.assert_array_equal(bump_cm.model.damping_ratio, like.damping_ratio)
     hist = forced.bump_histories(forced.BUMP_DURATION_S[True])
     paper = forced.continuum_bump(circuit, hist)
-    cont_like = forced.continuum_bump(circuit, hist, model=like)
+    cont_like = forced.continuum_bump(circuit, hist, model=bump_cm)
+    ref = forcing.roadarm_time_response(circuit, hist.time_s, hist.alpha_front_rad, hist.alpha_rear_rad,
+                                        speed_m_s=hist.speed_m_s, alpha_front_accel_rad_s2=hist.alpha_front_accel_rad_s2,
+                                        alpha_rear_accel_rad_s2=hist.alpha_rear_accel_rad_s2, corrections="boundary",
+                                        realised=real, damping=zeta)
+    # without zeta(omega) the prebuilt model is the boundary correction itself (its realised k_u, k_v map
+    # the roadarm angles): equal to round-off
+    cont5 = forced.continuum_bump(circuit, hist, model=forced.running_like_bump_model(circuit, zeta))
+    scale = np.abs(ref.midspan_transverse_m).max()
+    assert np.abs(cont5.midspan_transverse_m - ref.midspan_transverse_m).max() <= 1e-12 * scale
+    assert not np.array_equal(ref.midspan_transverse_m, cont_like.midspan_transverse_m)
     mb = {"time_s": hist.time_s[hist.time_s <= 4.0], "midspan_transverse_m": paper.midspan_transverse_m[:, hist.time_s <= 4.0],
           "tension_n": paper.dynamic_tension_n[:, hist.time_s <= 4.0]}
     rows_b = {r["span"]: r for r in forced._bump_rows(hist, paper, mb, None, cont_like, "sprocket driven")}
