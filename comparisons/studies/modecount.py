@@ -20,7 +20,9 @@ References (the ``reference`` column says which one a row uses):
   multibody rows add the modelling error (``all_modes_*`` columns: the error of the converged /
   all-below-20-Hz continuum against the same reference).  Beside the running track (polygonal and
   bump ``multibody`` rows) the N-mode continuum has the running track's driven sprocket
-  (:data:`comparisons.studies.forced.RUNNING_SPROCKET`, rotation held); the ``converged continuum``
+  (:data:`comparisons.studies.forced.RUNNING_SPROCKET`, rotation held) and, on the bump course, its
+  rolling roadwheels' k_u, k_v (:func:`comparisons.studies.forced.running_like_bump_model`, 5 %
+  damping as the rest of the table); the ``converged continuum``
   rows and the Fig 8 circuit rows keep the paper's free sprocket.  In the "which modes" map the
   corrected continuum's ``boundary`` takes the running track's conditions beside it
   (:func:`comparisons.studies.error_budget.running_realised`), the paper's continuum stays free.
@@ -141,7 +143,7 @@ def polygonal_rows(circuit, zeta, quick, counts, running):
 # ----------------------------------------------------------------------------- bump
 def bump_rows(circuit, zeta, hist, counts, mb_bump):
     """Rows for the bump course at the histories' speed; ``mb_bump`` the running-track window or None."""
-    from comparisons.studies.forced import RUNNING_SPROCKET, continuum_bump
+    from comparisons.studies.forced import continuum_bump, running_like_bump_model
     from continuum import forcing
 
     from continuum.modes import circuit_modes
@@ -162,9 +164,8 @@ def bump_rows(circuit, zeta, hist, counts, mb_bump):
             pe, re = _errors(pn[i], rn[i], ref_c[0][i], ref_c[1][i])
             rows.append({"input": "bump roadarm", "speed_mph": speed_mph, "span": s, "modes": n,
                          "reference": "converged continuum", "peak_error": pe, "rms_error": re})
-        if window is not None:      # beside the running track: its driven sprocket
-            v_run = continuum_bump(circuit, hist, n, zeta, model=forcing.model_for(circuit, n, zeta,
-                                                                                   sprocket=RUNNING_SPROCKET))
+        if window is not None:      # beside the running track: its driven sprocket and rolling roadwheels
+            v_run = continuum_bump(circuit, hist, model=running_like_bump_model(circuit, zeta, modes=n))
             pw, rw = peak_rms(v_run.midspan_transverse_m[:, window], axis=1)
             for i, s in enumerate(SPANS):
                 pe, re = _errors(pw[i], rw[i], ref_m[0][i], ref_m[1][i])
@@ -332,7 +333,7 @@ def _page_text(two, counts, n20, zeta):
                 f"{100 * zeta:g} % modal damping; reference 'converged continuum' = all modes kept",
                 "reference 'multibody': the Fig 8 linearised circuit (and the running track in the full report), with "
                 "the forced study's k_t, pitch and damping; beside the running track the continuum's sprocket is "
-                "driven (rotation held), as the running track's"]
+                "driven (rotation held) and, on the bump course, its roadwheels roll, as the running track's"]
     captions = {"error_vs_modes": "Peak error of the mid-span displacement against the number of retained modes, per "
                                   "span and input. Look at how fast each curve reaches the ±10 % band: span 3 at "
                                   "once, the short spans only with many modes; against the multibody some never do."}
