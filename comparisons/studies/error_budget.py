@@ -495,6 +495,51 @@ def _boundary_text(df9, dfb) -> str:
             "0.088 / -0.443), paper → boundary: " + "; ".join(parts) + ".")
 
 
+def sprocket_effect(circuit, zeta, hist=None, fmax_hz=12.0) -> dict:
+    """What holding the sprocket (the running track's condition) alone changes in the paper's
+    continuum, no multibody involved: circuit frequencies below ``fmax_hz``, the Fig 9 resonant
+    peak per span (5 %), and with ``hist`` the bump-course peak per span (5 %, the paper's k_u, k_v)."""
+    from comparisons.studies import forced
+    from continuum import forcing
+    from continuum.inputs import held_wheels_for
+    from continuum.modes import circuit_modes
+    out = {"frequencies_hz": {}, "fig9_peak_m": {}, "bump_peak_m": {}, "bump_tension_peak_n": {}}
+    v = np.linspace(0.5, params.load_fig9().speed_max_mph, 261)
+    for spr in ("free", "driven"):
+        out["frequencies_hz"][spr] = circuit_modes(circuit, fmax_hz, certify=False,
+                                                   held_wheels=held_wheels_for(spr)).frequencies_hz.tolist()
+        pr = forcing.polygonal_response(circuit, v * params.MPH, forced.CONTINUUM_MODES, zeta, band_samples=2,
+                                        sprocket=spr)
+        out["fig9_peak_m"][spr] = [metrics.refined_peak(v, np.abs(pr.midspan_transverse_m[:, i]))[1]
+                                   for i in range(len(SPANS))]
+        if hist is not None:
+            r = forced.continuum_bump(circuit, hist, model=forcing.model_for(circuit, forced.CONTINUUM_MODES, zeta,
+                                                                           sprocket=spr))
+            out["bump_peak_m"][spr] = np.abs(r.midspan_transverse_m).max(axis=1).tolist()
+            out["bump_tension_peak_n"][spr] = np.abs(r.dynamic_tension_n).max(axis=1).tolist()
+    return out
+
+
+def _sprocket_text(eff) -> str:
+    f0, f1 = eff["frequencies_hz"]["free"], eff["frequencies_hz"]["driven"]
+    n = min(len(f0), len(f1), 8)
+    txt = ("Driven sprocket alone (the running track's condition; paper continuum, no multibody), free → driven: "
+           "circuit frequencies " + ", ".join(f"{a:.3f}→{b:.3f}" for a, b in zip(f0[:n], f1[:n])) + " Hz; Fig 9 "
+           "resonant peak (5 %) " + ", ".join(f"span {s} {100 * a:.2f}→{100 * b:.2f}" for s, a, b in
+                                            zip(SPANS, eff["fig9_peak_m"]["free"], eff["fig9_peak_m"]["driven"]))
+           + " cm")
+    if eff["bump_peak_m"]:
+        txt += ("; bump-course peak (5 %, the paper's k_u, k_v) " + ", ".join(
+            f"span {s} {100 * a:.1f}→{100 * b:.1f}" for s, a, b in
+            zip(SPANS, eff["bump_peak_m"]["free"], eff["bump_peak_m"]["driven"]))
+            + " cm, peak dynamic tension " + ", ".join(
+            f"{a / 1e3:.0f}→{b / 1e3:.0f}" for a, b in zip(eff["bump_tension_peak_n"]["free"],
+                                                         eff["bump_tension_peak_n"]["driven"]))
+            + " kN: the held sprocket cuts the loop in two, spans 1-4 no longer feel the rear roadarm and span 5 "
+              "alone takes the rear roadwheel's stretch")
+    return txt + "."
+
+
 def _findings(df8, df9, dfb, dfc, summ, order, notes) -> str:
     full = summ["fully_corrected"]
     parts = [_lead(df8, df9, dfb, order), f"Corrections added cumulatively in the order {', '.join(order)} (rows '+name'), and each alone; "
@@ -621,6 +666,12 @@ def run(ctx):
     full = "+" + CUMULATIVE_ORDER[-1]
     summ = summary(df8, df9, dfb, dfc, full)
     findings = _findings(df8, df9, dfb, dfc, summ, CUMULATIVE_ORDER, notes)
+    try:
+        eff_hist = hist if hist is not None else forced.bump_histories(forced.BUMP_DURATION_S[bool(ctx.quick)])
+    except TrackvibError:
+        eff_hist = None
+    effect = sprocket_effect(circuit, zeta, eff_hist)
+    findings += " " + _sprocket_text(effect)
     frames = [d for d in (df8, df9, dfb, dfc) if d is not None]
     budget = pd.concat(frames, ignore_index=True, sort=False) if frames else pd.DataFrame()
     results = {"error_budget": {
@@ -628,7 +679,8 @@ def run(ctx):
         "summary": summ, "validity": validity_text(summ), "notes": notes,
         "bump_damping": None if mb_damping is None else "continuum given the multibody's zeta(omega) per mode "
                                                           "(nearest running-track mode); row 'paper, 5 %' scalar",
-        "fig8": _records(df8), "fig9": _records(df9), "bump": _records(dfb), "circuit": _records(dfc)}}
+        "fig8": _records(df8), "fig9": _records(df9), "bump": _records(dfb), "circuit": _records(dfc),
+        "driven_sprocket_effect": metrics.json_clean(effect)}}
     tables = {"budget": budget}
     return StudyResult(KEY, TITLE, findings=findings, tables=tables, results=results)
 
