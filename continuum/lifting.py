@@ -232,13 +232,14 @@ def _segment_displacements(held_wheels, elongation, u_first):
     n = elongation.shape[0]
     u_start = np.zeros((n, N_SPANS))
     u_end = np.zeros((n, N_SPANS))
-    for m, spans in enumerate(_segments(held_wheels)):
+    segs = _segments(held_wheels)
+    for m, spans in enumerate(segs):
         u = np.array(u_first, dtype=float) if m == 0 else np.zeros(n)
         for i in spans:
             u_start[:, i] = u
             u = u + elongation[:, i]
             u_end[:, i] = u
-        if m < len(_segments(held_wheels)) - 1:
+        if m < len(segs) - 1:
             u_end[:, spans[-1]] = 0.0          # the held wheel (compatibility holds to round-off)
     return u_start, u_end
 
