@@ -145,6 +145,7 @@ class RunningParameters:
     damping_ratio: float
     damper_lever_m: float
     time_step_s: float
+    max_advance_per_step_m: float
     spectral_radius: float
     ramp_time_s: float
     tensioner_lock_time_s: float
@@ -173,7 +174,7 @@ class RunningParameters:
                      "ground_longitudinal_damping_n_s_per_m",
                      "tensioner_travel_m", "tension_relative_tolerance", "span_tension_spread",
                      "running_tensioner_time_constant_s",
-                     "damper_lever_m", "time_step_s", "ramp_time_s", "settle_time_s", "window_min_s",
+                     "damper_lever_m", "time_step_s", "max_advance_per_step_m", "ramp_time_s", "settle_time_s", "window_min_s",
                      "sample_rate_hz", "pin_path_band_m"):
             check_positive(name, getattr(self, name))
         for name in ("seat_damping_time_constant_s", "release_force_n", "ground_release_force_n",
@@ -1140,7 +1141,8 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
         tqdm bar on stderr.
     ramp_time_s, tensioner_lock_time_s, time_step_s, sample_rate_hz : float, optional
         Defaults from data/running.toml; ``tensioner_lock_time_s`` = 0 disables the running
-        tensioner.
+        tensioner; ``time_step_s`` defaults to :func:`production_time_step_s` at this speed (given
+        explicitly, it is used as is).
     sprocket_delay_s, roadarm_delay_s, roadarm_scale : float
         Ensemble-member perturbations (physically meaningless, see
         :mod:`comparisons.studies.running`): the sprocket ramp starts ``sprocket_delay_s`` later
@@ -1159,7 +1161,7 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     p = track.params
     v = check_positive("speed", speed_m_s, "m/s")
     t_end = check_positive("duration", duration_s, "s")
-    dt = p.time_step_s if time_step_s is None else check_positive("time_step_s", time_step_s, "s")
+    dt = production_time_step_s(p, v) if time_step_s is None else check_positive("time_step_s", time_step_s, "s")
     t_ramp = p.ramp_time_s if ramp_time_s is None else check_nonnegative("ramp_time_s", ramp_time_s, "s")
     t_lock = p.tensioner_lock_time_s if tensioner_lock_time_s is None else check_nonnegative(
         "tensioner_lock_time_s", tensioner_lock_time_s, "s")
@@ -1201,6 +1203,21 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
         raise TrackvibError(f"running track: exudyn time integration did not converge; try a smaller time step "
                             f"(now {dt:g} s)")
     return stepper.result(wall)
+
+
+def production_time_step_s(params: RunningParameters, speed_m_s: float) -> float:
+    """The integration step of a run at ``speed_m_s``, s: ``time_step_s / n`` with ``n`` the smallest
+    integer for which the track advances at most ``max_advance_per_step_m`` per step.
+
+    The seat engagement is decided once per step, so its error grows with the advance V dt per step
+    (data/running.toml ``max_advance_per_step_m``: measured converged at 1.12 mm per step, not at
+    2.46 mm): 5e-4 s up to 5.59 mph, 2.5e-4 s up to 11.2 mph.  An explicit ``time_step_s`` of
+    :func:`simulate` bypasses the rule (convergence studies).
+    """
+    v = check_positive("speed", speed_m_s, "m/s")
+    h = float(params.time_step_s)
+    n = max(1, math.ceil(v * h / float(params.max_advance_per_step_m) - 1e-9))
+    return h / n
 
 
 def _simulation_settings(exu, p, n_steps, dt, newton_tolerance):
@@ -1550,7 +1567,8 @@ def run_speed_case(case: dict) -> dict:
     tr = build_running_track(params=p, bending_stiffness_nm_per_rad=case.get("bending_stiffness_nm_per_rad"))
     duration, start = case_duration_s(speed, p, tr.running_pitch_m)
     delay = float(case.get("sprocket_delay_s", 0.0))
-    res = simulate(tr, speed, duration + delay, progress=bool(case.get("progress", False)), sprocket_delay_s=delay)
+    res = simulate(tr, speed, duration + delay, progress=bool(case.get("progress", False)), sprocket_delay_s=delay,
+                   time_step_s=case.get("time_step_s"))   # explicit: as given; else production_time_step_s
     start += delay
     st = steady_amplitudes(res, start)
     out = {"speed_mph": float(case["speed_mph"]), "speed_m_s": float(speed),

@@ -263,8 +263,9 @@ def running_case(case: dict) -> dict:
         speed = float(case["speed_mph"]) * params.MPH
         t_h = np.asarray(case["time_s"], float)
         lead = float(case["lead_in_s"])
-        front = rn.prescribed_roadarm(t_h, case["alpha_front_rad"], case["alpha_front_rate_rad_s"], lead, p.time_step_s)
-        rear = rn.prescribed_roadarm(t_h, case["alpha_rear_rad"], case["alpha_rear_rate_rad_s"], lead, p.time_step_s)
+        h = rn.production_time_step_s(p, speed)
+        front = rn.prescribed_roadarm(t_h, case["alpha_front_rad"], case["alpha_front_rate_rad_s"], lead, h)
+        rear = rn.prescribed_roadarm(t_h, case["alpha_rear_rad"], case["alpha_rear_rate_rad_s"], lead, h)
 
         res = rn.simulate(track, speed, lead + float(t_h[-1]), roadarm_front=front, roadarm_rear=rear)
         pre = (res.time_s >= lead - 1.0) & (res.time_s < lead)
@@ -833,7 +834,7 @@ def run(ctx):
         inside = int((ds["verdict"] == "inside band").sum())
         findings += (f" Multibody speed sweep ({len(ds) // len(SPANS)} speeds, "
                      f"{ds['speed_mph'].min():g}-{ds['speed_mph'].max():g} mph, table fig9_multibody_sweep; one run "
-                     f"per speed, dt {_running_time_step():g} s, {params_running_settle():g} s of settling discarded, "
+                     f"per speed, dt {_running_time_step()} s, {params_running_settle():g} s of settling discarded, "
                      f"steady window >= {_running_window():g} s; not chaotic on flat ground, band +-"
                      f"{100 * FIG9_RELATIVE_BAND:g} % of the largest span amplitude; continuum with the running track's "
                      f"driven sprocket and its zeta(omega) mode by mode): continuum inside the band at {inside} of {len(ds)} (speed, span) points; "
@@ -1084,9 +1085,16 @@ def _running_window() -> float:
     return float(rn.load_running_parameters().window_min_s)
 
 
-def _running_time_step() -> float:
+def _running_time_step(speed_mph=None) -> str:
+    """The running track's integration step as text, s: at ``speed_mph`` (the production step of
+    :func:`multibody.running.production_time_step_s`) or, without a speed, its speed rule."""
     from multibody import running as rn
-    return float(rn.load_running_parameters().time_step_s)
+    p = rn.load_running_parameters()
+    if speed_mph is not None:
+        return f"{rn.production_time_step_s(p, float(speed_mph) * params.MPH):g}"
+    v_max = p.max_advance_per_step_m / p.time_step_s / params.MPH
+    return (f"{p.time_step_s:g} (up to {v_max:.2f} mph; halved above, <= "
+            f"{1e3 * p.max_advance_per_step_m:g} mm of track advance per step)")
 
 
 def params_running_settle() -> float:
@@ -1179,9 +1187,9 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
                f"(span {int(db['continuum_min_clearance_m'].idxmin())}, of a static "
                f"{100 * params.load_bump_course().hull_clearance_m:.0f} cm)")
         if mb_bump is not None and "multibody_peak_median_m" in db:
-            dt_run = _running_time_step()
+            dt_run = _running_time_step(params.load_bump_course().speed_mph)
             pb += (f"; over {db.loc[3, 'window_s']:.0f} s of the course (after {params_running_settle():g} s of steady "
-                   f"running, discarded; dt {dt_run:g} s) the multibody running track is chaotic, so it is an "
+                   f"running, discarded; dt {dt_run} s) the multibody running track is chaotic, so it is an "
                    f"ensemble of {int(db.loc[3, 'ensemble_members'])} members (comparisons.studies.running.PERTURBATION); "
                    f"the continuum beside it: "
                    + f"{db.loc[3, 'window_continuum']}"

@@ -213,13 +213,13 @@ def bump_member(case: dict) -> dict:
         start = settle + pert["roadarm_delay_s"]
         duration = float(case["duration_s"])
         t_h = np.asarray(case["time_s"], float)
-        front = rn.prescribed_roadarm(t_h, case["alpha_front_rad"], case["alpha_front_rate_rad_s"], settle,
-                                      p.time_step_s)
-        rear = rn.prescribed_roadarm(t_h, case["alpha_rear_rad"], case["alpha_rear_rate_rad_s"], settle,
-                                     p.time_step_s)
+        dt = over.get("time_step_s")        # explicit override: as given; else the production step at this speed
+        h = rn.production_time_step_s(p, speed) if dt is None else float(dt)
+        front = rn.prescribed_roadarm(t_h, case["alpha_front_rad"], case["alpha_front_rate_rad_s"], settle, h)
+        rear = rn.prescribed_roadarm(t_h, case["alpha_rear_rad"], case["alpha_rear_rate_rad_s"], settle, h)
         rate = max(float(p.sample_rate_hz), float(case.get("series_rate_hz") or 0.0))
         res = rn.simulate(track, speed, start + duration, roadarm_front=front, roadarm_rear=rear,
-                          sample_rate_hz=rate, **pert)
+                          sample_rate_hz=rate, time_step_s=dt, **pert)
     except TrackvibError as exc:
         return {"member": k, "error": str(exc)}
     t_all = res.time_s - start
