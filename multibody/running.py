@@ -1136,8 +1136,10 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
         Simulated time, s.
     roadarm_front, roadarm_rear : callable t -> alpha (rad), optional
         Prescribed roadarm angles (alpha > 0 lifts the wheel); default 0 (flat ground).
-    progress : bool
-        tqdm bar on stderr.
+    progress : bool or callable
+        True: tqdm bar on stderr; a callable ``progress(done_steps, total_steps)``: called every
+        200 steps; False (default): the step-progress callback of the sweep case running this
+        simulation, if any (:func:`continuum.shared.sweep.step_progress`; it never changes numbers).
     ramp_time_s, tensioner_lock_time_s, time_step_s, sample_rate_hz : float, optional
         Defaults from data/running.toml; ``tensioner_lock_time_s`` = 0 disables the running
         tensioner.
@@ -1171,10 +1173,13 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     stepper = _RunningStep(track, v, dt, t_ramp, t_lock, t_sp, fs,
                            _perturbed_input(roadarm_front, t_ra, scale), _perturbed_input(roadarm_rear, t_ra, scale),
                            moving_arms=roadarm_front is not None or roadarm_rear is not None)
-    if progress:
+    if progress and not callable(progress):
         from tqdm import tqdm
         stepper.bar = tqdm(total=n_steps, desc=f"running track {v / MPH:.2f} mph", unit="step", leave=False,
                            mininterval=0.5)
+    else:
+        from continuum.shared.sweep import step_counter
+        stepper.bar = step_counter(n_steps, progress)
     mbs = track.mbs
     mbs.SetPreStepUserFunction(stepper)
     s = _simulation_settings(exu, p, n_steps, dt, newton_tolerance)

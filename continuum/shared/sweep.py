@@ -33,6 +33,17 @@ Measured: serial, 1 worker, 2 workers and a scheduler with two ``dask worker`` p
 with a different CPU may still differ (OpenBLAS picks kernels per CPU); that is outside this
 policy.  :func:`thread_policy` returns the policy for report metadata.
 
+Step-level progress (workers -> the client's bar)
+-------------------------------------------------
+A case that takes minutes (a 90 s running-track member) reports its own progress: inside a case
+:func:`step_progress` returns a callback ``progress(done_steps, total_steps)`` (the running
+track's :func:`multibody.running.simulate` picks it up through :func:`step_counter`).  It
+publishes only when the case has advanced by :data:`PROGRESS_STEP` (1 %) of its steps: serially it
+calls the sweeper directly; on a Dask worker it logs an event (``Worker.log_event``, batched,
+asynchronous) on a topic of this sweep, to which the client subscribed before submitting.  The bar
+then shows fractional cases done ("13.4/14").  Progress never touches the numbers (the callback
+reads a step count only).
+
 Workers: ``workers=0`` = serial in this process; ``workers=N >= 1`` = N worker processes (one is a
 real worker, never silently serial); ``workers=None`` = one per core; ``scheduler`` = an existing
 cluster (its workers).
@@ -40,6 +51,8 @@ cluster (its workers).
 from __future__ import annotations
 
 import os
+import threading
+import uuid
 from dataclasses import dataclass, field
 
 from continuum.shared.errors import TrackvibError
@@ -51,6 +64,11 @@ _THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "B
 POLICY = ("BLAS/OpenMP threads = 1 everywhere: OMP/OPENBLAS/MKL/BLIS/VECLIB/NUMEXPR thread variables = 1 "
           "(before numpy loads in the CLI; inherited by local workers) and threadpoolctl.threadpool_limits(1) "
           "around every case (serial and on every worker) and the running-track damping calibration")
+
+
+#: fraction of a case's steps between two step-progress publications
+PROGRESS_STEP = 0.01
+_STEP_REPORTER = None     # the running case's step-progress callback (set by _Policed)
 
 
 def dask_available() -> bool:
@@ -89,14 +107,85 @@ class single_threaded:
 
 
 class _Policed:
-    """Picklable wrapper: run ``fn(case)`` under :class:`single_threaded` (serial or in a worker)."""
+    """Picklable wrapper: run ``fn(case)`` under :class:`single_threaded` (serial or in a worker),
+    with the step-progress callback of case ``index`` installed (see :func:`step_progress`).
 
-    def __init__(self, fn):
-        self.fn = fn
+    ``topic``: the sweep's event topic (Dask); ``sink``: ``sink(index, fraction)`` in this process
+    (serial; not pickled to workers)."""
 
-    def __call__(self, case):
-        with single_threaded():
-            return self.fn(case)
+    def __init__(self, fn, topic=None, sink=None):
+        self.fn, self.topic, self.sink = fn, topic, sink
+
+    def __call__(self, case, index=None):
+        global _STEP_REPORTER
+        publish = None
+        if index is not None:
+            publish = self.sink if self.sink is not None else _worker_publisher(self.topic)
+        previous, _STEP_REPORTER = _STEP_REPORTER, (_StepReporter(publish, index) if publish else None)
+        try:
+            with single_threaded():
+                return self.fn(case)
+        finally:
+            _STEP_REPORTER = previous
+
+
+def _worker_publisher(topic):
+    """``publish(index, fraction)`` logging an event on ``topic`` from a Dask worker (None elsewhere)."""
+    if topic is None:
+        return None
+    try:
+        from distributed import get_worker
+        worker = get_worker()
+    except (ImportError, ValueError):
+        return None
+    return lambda index, fraction: worker.log_event(topic, [int(index), float(fraction)])
+
+
+class _StepReporter:
+    """``reporter(done_steps, total_steps)``: publishes the case's fraction done every
+    :data:`PROGRESS_STEP` of its steps (and once at the end)."""
+
+    def __init__(self, publish, index):
+        self.publish, self.index, self.last = publish, index, 0.0
+
+    def __call__(self, done_steps, total_steps):
+        if total_steps <= 0:
+            return
+        fraction = min(1.0, max(0.0, done_steps / total_steps))
+        if fraction - self.last >= PROGRESS_STEP or (fraction >= 1.0 > self.last):
+            self.last = fraction
+            try:
+                self.publish(self.index, fraction)
+            except Exception:   # progress is cosmetic: never let it fail a case
+                pass
+
+
+def step_progress():
+    """The step-progress callback ``progress(done_steps, total_steps)`` of the case running now in
+    this process (inside :meth:`Sweeper.map`), or None outside a sweep."""
+    return _STEP_REPORTER
+
+
+class _StepCounter:
+    """tqdm-like counter (``total``, ``n``, ``update``, ``close``) feeding ``callback(n, total)``."""
+
+    def __init__(self, callback, total):
+        self.callback, self.total, self.n = callback, int(total), 0
+
+    def update(self, k=1):
+        self.n = min(self.total, self.n + int(k))
+        self.callback(self.n, self.total)
+
+    def close(self):
+        self.n = self.total
+        self.callback(self.n, self.total)
+
+
+def step_counter(total_steps, callback=None):
+    """A tqdm-like step counter for a time integration of ``total_steps`` steps that reports to
+    ``callback(done, total)`` (default: :func:`step_progress`); None when there is nobody to tell."""
+    callback = callback if callable(callback) else step_progress()
+    return None if callback is None else _StepCounter(callback, total_steps)
 
 
 def thread_policy(sweeper: "Sweeper | None" = None) -> dict:
@@ -133,13 +222,18 @@ class Sweeper:
     scheduler : str, optional
         Address of an existing Dask scheduler (``tcp://host:8786``).
     progress : bool
-        Show a tqdm progress bar per sweep (stderr).
+        Show a tqdm progress bar per sweep (stderr), moved by step-level progress of long cases.
+    on_progress : callable, optional
+        ``on_progress(event)`` in this process for every progress event of :meth:`map`: a dict
+        ``case`` (index), ``fraction`` (0-1 of that case's steps), ``completed`` (True when the
+        case's result arrived).  Called from the Dask client's event thread for step events.
     """
 
     mode: str = "serial"
     workers: int | None = None
     scheduler: str | None = None
     progress: bool = False
+    on_progress: object = field(default=None, repr=False)
     _client: object = field(default=None, repr=False)
     _cluster: object = field(default=None, repr=False)
 
@@ -209,36 +303,79 @@ class Sweeper:
     def map(self, fn, cases, desc=None) -> list:
         """``[fn(c) for c in cases]``, in order, serially or on the cluster (one BLAS thread each).
 
-        A Dask sweeper sends even a single case to its worker (same path as many cases)."""
+        A Dask sweeper sends even a single case to its worker (same path as many cases).  Step-level
+        progress of the cases (:func:`step_progress`) moves the bar and reaches ``on_progress``."""
         cases = list(cases)
-        task = _Policed(fn)
-        bar = _bar(len(cases), desc) if self.progress else None
+        tracker = _Progress(len(cases), desc, self.progress, self.on_progress)
         try:
             if self.mode == "serial" or not cases:
+                task = _Policed(fn, sink=tracker.step if tracker.active else None)
                 out = []
-                for c in cases:
-                    out.append(task(c))
-                    if bar:
-                        bar.update()
+                for i, c in enumerate(cases):
+                    out.append(task(c, i))
+                    tracker.completed(i)
                 return out
             from distributed import as_completed
             client = self.client()
-            futures = client.map(task, cases, pure=False)
-            index = {f.key: i for i, f in enumerate(futures)}
-            out = [None] * len(cases)
-            for fut in as_completed(futures):
-                out[index[fut.key]] = fut.result()
-                if bar:
-                    bar.update()
-            return out
+            topic = f"trackvib-progress-{uuid.uuid4().hex}" if tracker.active else None
+            if topic:
+                client.subscribe_topic(topic, lambda event: tracker.step(*event[1]))
+            try:
+                futures = client.map(_Policed(fn, topic=topic), cases, range(len(cases)), pure=False)
+                index = {f.key: i for i, f in enumerate(futures)}
+                out = [None] * len(cases)
+                for fut in as_completed(futures):
+                    out[index[fut.key]] = fut.result()
+                    tracker.completed(index[fut.key])
+                return out
+            finally:
+                if topic:
+                    client.unsubscribe_topic(topic)
         finally:
-            if bar:
-                bar.close()
+            tracker.close()
+
+
+class _Progress:
+    """Per-case fractions done of one :meth:`Sweeper.map`, shown on a tqdm bar and/or passed to
+    ``on_progress`` (thread-safe: step events arrive on the Dask client's thread)."""
+
+    def __init__(self, n, desc, show_bar, on_progress):
+        self.fractions = [0.0] * n
+        self.done = [False] * n
+        self.on_progress = on_progress
+        self.bar = _bar(n, desc) if show_bar else None
+        self.active = self.bar is not None or on_progress is not None
+        self.lock = threading.Lock()
+
+    def step(self, index, fraction):
+        with self.lock:
+            if self.done[index]:
+                return
+            self.fractions[index] = max(self.fractions[index], float(fraction))
+            self._show({"case": int(index), "fraction": float(fraction), "completed": False})
+
+    def completed(self, index):
+        with self.lock:
+            self.done[index] = True
+            self.fractions[index] = 1.0
+            self._show({"case": int(index), "fraction": 1.0, "completed": True})
+
+    def _show(self, event):
+        if self.bar is not None:
+            self.bar.n = round(sum(self.fractions), 2)
+            self.bar.refresh()
+        if self.on_progress is not None:
+            self.on_progress(event)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
 
 
 def _bar(n, desc):
     from tqdm import tqdm
-    return tqdm(total=n, desc=desc, leave=False)
+    return tqdm(total=n, desc=desc, leave=False, unit="case",
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n}/{total} cases [{elapsed}<{remaining}]")
 
 
 def run_cases(fn, cases, sweeper: Sweeper | None = None, desc=None) -> list:
