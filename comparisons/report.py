@@ -145,12 +145,19 @@ def _execution(sweeper) -> dict:
     else:
         scheduler = info.get("scheduler") or getattr(sweeper, "scheduler", None) or "local Dask cluster"
         workers = info.get("workers", getattr(sweeper, "workers", None)) or (os.cpu_count() or 1)
-    if info.get("policy"):
-        threads = f"{info['policy']} (BLAS threads: {info.get('blas_threads')})"
-    else:
+    if not info:
         env = {v: os.environ.get(v) for v in getattr(sw, "_THREAD_VARS", ())}
-        threads = ", ".join(f"{k}={v or 'unset'}" for k, v in env.items()) or "default"
-    return {"scheduler": scheduler, "workers": workers, "threads": threads, "thread_policy": info or None}
+        info = {"name": "unknown", "env": env, "pools": [], "mode": mode}
+    info.update(workers=workers, scheduler=scheduler)
+    return {"scheduler": scheduler, "workers": workers, "threads": info}
+
+
+def _threads_sentence(threads) -> str:
+    """The rendered page's sentence for results.json ``threads`` (a dict; older reports: text)."""
+    if isinstance(threads, dict):
+        from continuum.shared.sweep import policy_sentence
+        return policy_sentence(threads)
+    return str(threads or "")
 
 
 def _takes_argument(fn) -> bool:
@@ -269,7 +276,7 @@ def _provenance_lines(meta) -> list:
             ("date (UTC)", meta.get("date", "")),
             ("elapsed", f"{meta.get('elapsed_s', 0):.1f} s"),
             ("scheduler", str(meta.get("scheduler", ""))), ("workers", str(meta.get("workers", ""))),
-            ("threads", str(meta.get("threads", ""))),
+            ("threads", _threads_sentence(meta.get("threads"))),
             ("git revision", meta.get("git_revision", "")),
             ("trackvib", meta.get("package_version", v.get("trackvib", ""))),
             ("python / numpy / scipy / exudyn", " / ".join(v.get(k, "-") for k in ("python", "numpy", "scipy", "exudyn"))),

@@ -31,7 +31,7 @@ every path:
 Measured: serial, 1 worker, 2 workers and a scheduler with two ``dask worker`` processes on
 127.0.0.1 give bit-identical running-track outputs (tests/comparisons/test_threads.py).  Machines
 with a different CPU may still differ (OpenBLAS picks kernels per CPU); that is outside this
-policy.  :func:`thread_policy` returns the policy for report metadata.
+policy.  :func:`thread_policy` returns the policy for report metadata (a dict: name, env, per-pool limits).
 
 Step-level progress (workers -> the client's bar)
 -------------------------------------------------
@@ -188,25 +188,61 @@ def step_counter(total_steps, callback=None):
     return None if callback is None else _StepCounter(callback, total_steps)
 
 
+#: short name of the thread policy (results.json ``threads.name``)
+POLICY_NAME = "one-blas-thread"
+
+
+def pool_limits() -> list:
+    """The BLAS/OpenMP pools loaded in this process and their thread limits under
+    :class:`single_threaded` (as every case runs): one dict per pool, ``library`` (file name),
+    ``user_api``, ``internal_api``, ``version``, ``num_threads``."""
+    from pathlib import Path
+    from threadpoolctl import threadpool_info
+    with single_threaded():
+        info = threadpool_info()
+    return [{"library": Path(i.get("filepath", "")).name, "user_api": i.get("user_api"),
+             "internal_api": i.get("internal_api"), "version": i.get("version"),
+             "num_threads": int(i.get("num_threads", 0))} for i in info]
+
+
 def thread_policy(sweeper: "Sweeper | None" = None) -> dict:
-    """The thread policy and where cases run, for report metadata.
+    """The thread policy and where cases run, for report metadata (a dict, not a sentence).
 
     Returns
     -------
     dict
-        ``blas_threads``, ``policy`` (text), ``mode`` (serial/dask), ``workers`` (0 = serial in
-        process, N local workers, or the remote count once connected, None if unknown),
-        ``scheduler`` (address or None).
+        ``name`` (:data:`POLICY_NAME`), ``blas_threads``, ``env`` (the thread variables and the
+        value the policy sets), ``pools`` (:func:`pool_limits` of this process), ``worker_pools``
+        (Dask: worker address -> its pools, when reachable), ``policy`` (one-sentence text),
+        ``mode`` (serial/dask), ``workers`` (0 = serial in process, N local workers, or the remote
+        count once connected, None if unknown), ``scheduler`` (address or None).
     """
     sw = sweeper or Sweeper("serial")
     workers = 0 if sw.mode == "serial" else sw.workers
+    worker_pools = None
     if sw.mode == "dask" and sw._client is not None:
         try:
             workers = len(sw._client.scheduler_info()["workers"])
+            worker_pools = sw._client.run(pool_limits)
         except Exception:  # metadata only
             pass
-    return {"blas_threads": BLAS_THREADS, "policy": POLICY, "mode": sw.mode, "workers": workers,
+    try:
+        pools = pool_limits()
+    except Exception:  # metadata only (threadpoolctl is a dependency; be safe anyway)
+        pools = []
+    return {"name": POLICY_NAME, "blas_threads": BLAS_THREADS,
+            "env": {var: str(BLAS_THREADS) for var in _THREAD_VARS}, "pools": pools,
+            "worker_pools": worker_pools, "policy": POLICY, "mode": sw.mode, "workers": workers,
             "scheduler": sw.scheduler}
+
+
+def policy_sentence(info: dict) -> str:
+    """One readable sentence of a :func:`thread_policy` dict (the rendered report keeps prose)."""
+    pools = info.get("pools") or []
+    libs = ", ".join(f"{p['internal_api']} {p['library']}: {p['num_threads']}" for p in pools) or "none loaded"
+    env = ", ".join(f"{k}={v}" for k, v in (info.get("env") or {}).items())
+    return (f"{info.get('name', POLICY_NAME)}: {info.get('blas_threads', BLAS_THREADS)} BLAS/OpenMP thread per case "
+            f"({env}; threadpoolctl limits per loaded pool — {libs})")
 
 
 @dataclass

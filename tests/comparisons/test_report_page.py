@@ -87,6 +87,10 @@ def test_metadata_and_provenance(quick_report):
     assert meta["quick"] is True and meta["command"].startswith("trackvib report")
     assert isinstance(meta["elapsed_s"], float) and meta["elapsed_s"] > 0
     assert meta["git_revision"] != "unknown"
+    threads = meta["threads"]       # a dict, not a sentence
+    assert threads["name"] == "one-blas-thread" and set(threads["env"].values()) == {"1"}
+    assert threads["pools"] and all(p["num_threads"] == 1 for p in threads["pools"])
+    assert threads["workers"] == meta["workers"] and threads["scheduler"] == meta["scheduler"]
     assert len(meta["code_sha256"]) == 64 and len(meta["inputs_sha256"]) == 64
     assert all(len(r["sha256"]) == 64 for r in meta["inputs"])
     page = (out / "index.html").read_text()

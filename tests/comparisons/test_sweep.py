@@ -43,3 +43,8 @@ def test_thread_policy_metadata():
     pol = thread_policy(Sweeper.default(workers=0))
     assert pol["blas_threads"] == 1 and pol["workers"] == 0 and pol["scheduler"] is None
     assert "threadpool_limits" in pol["policy"]
+    # a dict a script can read: the policy's name, the variables it sets, the limit of every loaded pool
+    assert pol["name"] == "one-blas-thread" and pol["mode"] == "serial"
+    assert set(pol["env"]) >= {"OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"}
+    assert set(pol["env"].values()) == {"1"}
+    assert pol["pools"] and all(p["num_threads"] == 1 and p["library"] for p in pol["pools"])
