@@ -370,8 +370,7 @@ def run(ctx):
                            "frequency error (bottom, percentage points) when one inferred input goes to the low (blue) "
                            "or high (red) end of its range. Look at the longest bars: those inputs decide the "
                            "number; labels read output | input (model)."}
-    return StudyResult(KEY, TITLE, summary=summary, findings=findings,
-                       tables={"tornado": df.drop(columns=["swing", "low", "high"])},
+    return StudyResult(KEY, TITLE, summary=summary, findings=findings, tables=unit_tables(df),
                        figures={"tornado": _figure(df)}, results=results, settings=settings, captions=captions)
 
 
@@ -398,6 +397,41 @@ def _numeric_inputs(df):
     df["output_unit"] = [m.group(1) if m and len(m.group(1)) <= 8 else ("fraction" if "error e" in str(o) else "")
                          for m, o in zip(units, df["output"])]
     return df
+
+
+#: column-name suffix of each unit of the tornado (inputs and outputs); "" = dimensionless ratio
+UNIT_SUFFIX = {"Hz": "hz", "m": "m", "deg": "deg", "N m/rad": "nm_per_rad", "fraction": "fraction", "": "ratio"}
+#: the tornado's tables, one per output unit: (table name, output unit)
+UNIT_TABLES = (("tornado_frequencies", "Hz"), ("tornado_peaks", "m"), ("tornado_errors", "fraction"),
+               ("tornado_wavelength", ""))
+
+
+def unit_tables(df) -> dict:
+    """The tornado as tables a script can read: one per output unit (:data:`UNIT_TABLES`), every
+    number column in one unit named by its suffix: ``value_low_hz`` .., the input ends
+    ``input_low_<unit>`` / ``input_high_<unit>`` (one column pair per input unit present; empty
+    where a row's input has another unit; ``_ratio`` = dimensionless), and the change from nominal
+    ``change_low_fraction`` / ``change_high_fraction`` (of nominal for quantities, absolute for errors)."""
+    import pandas as pd
+    out = {}
+    for name, unit in UNIT_TABLES:
+        sub = df[df["output_unit"] == unit]
+        if not len(sub):
+            continue
+        suffix = UNIT_SUFFIX[unit]
+        t = pd.DataFrame({"output": sub["output"], "model": sub["model"], "input": sub["input"]})
+        for u in dict.fromkeys(sub["input_unit"]):
+            mine = sub["input_unit"] == u
+            for end in ("low", "high"):
+                t[f"input_{end}_{UNIT_SUFFIX.get(u, 'ratio')}"] = sub[f"input_{end}"].where(mine)
+        for end in ("low", "nominal", "high"):
+            t[f"value_{end}_{suffix}"] = sub[f"value_{end}"]
+        for end in ("low", "high"):
+            t[f"change_{end}_fraction"] = (sub[f"value_{end}"] - sub["value_nominal"]) if unit == "fraction" else \
+                (sub[f"value_{end}"] / sub["value_nominal"] - 1.0)
+        t["note"] = sub["note"]
+        out[name] = t.reset_index(drop=True)
+    return out
 
 
 def _is_error_output(name: str) -> bool:

@@ -41,6 +41,33 @@ def _row(df, output, inp, model=None):
     return d.iloc[0]
 
 
+def _all_rows(result):
+    import pandas as pd
+    return pd.DataFrame(result.results["sensitivity"])
+
+
+def test_tables_one_unit_per_column(quick_result):
+    """The CSV tables: one per output unit, every row of the study in exactly one, value columns
+    named by their unit and numeric, the input ends split by input unit (NaN where another unit)."""
+    rows = _all_rows(quick_result)
+    tables = quick_result.tables
+    assert set(tables) <= {name for name, _ in sensitivity.UNIT_TABLES} and "tornado" not in tables
+    assert sum(len(t) for t in tables.values()) == len(rows)
+    suffix = {"tornado_frequencies": "hz", "tornado_peaks": "m", "tornado_errors": "fraction",
+              "tornado_wavelength": "ratio"}
+    for name, t in tables.items():
+        for end in ("low", "nominal", "high"):
+            assert t[f"value_{end}_{suffix[name]}"].dtype.kind == "f", name
+        assert not any(c in t.columns for c in ("value_low", "input_unit", "output_unit", "low", "high"))
+        inputs = [c for c in t.columns if c.startswith("input_low_")]
+        # every row has its input ends in exactly one unit column pair
+        assert (t[inputs].notna().sum(axis=1) == 1).all(), name
+    r = tables["tornado_peaks"].set_index(["output", "input", "model"]).loc[
+        ("Fig 8 span-3 peak (m)", "modal damping", "continuum")]
+    assert (r["input_low_ratio"], r["input_high_ratio"]) == sensitivity.DAMPING_RANGE
+    assert r["change_low_fraction"] == pytest.approx(r["value_low_m"] / r["value_nominal_m"] - 1, rel=1e-12)
+
+
 def test_json_rows(quick_result):
     res = json.loads(json.dumps(quick_result.results, allow_nan=False))
     rows = res["sensitivity"]
@@ -55,7 +82,7 @@ def test_json_rows(quick_result):
 
 
 def test_fundamental_ignores_damping_and_barely_moves_with_inclination(quick_result):
-    df = quick_result.tables["tornado"]
+    df = _all_rows(quick_result)
     f1 = forcing.circuit_basis(params.load_circuit(), 1).frequencies_rad_s[0] / (2 * np.pi)
     damp = _row(df, "circuit fundamental (Hz)", "modal damping", "continuum")
     assert damp["value_nominal"] == pytest.approx(f1, rel=1e-9)
@@ -68,7 +95,7 @@ def test_fundamental_ignores_damping_and_barely_moves_with_inclination(quick_res
 
 
 def test_fig8_peak_scales_as_one_over_damping(quick_result):
-    df = quick_result.tables["tornado"]
+    df = _all_rows(quick_result)
     r = _row(df, "Fig 8 span-3 peak (m)", "modal damping", "continuum")
     # SDOF resonance peak ~ 1 / (2 zeta sqrt(1 - zeta^2)): ratio 0.07/0.03 = 2.33 (+ small static part)
     assert r["value_low"] / r["value_high"] == pytest.approx(0.07 / 0.03, rel=0.1)
@@ -76,7 +103,7 @@ def test_fig8_peak_scales_as_one_over_damping(quick_result):
 
 
 def test_bending_stiffness_stiffens_the_multibody(quick_result):
-    df = quick_result.tables["tornado"]
+    df = _all_rows(quick_result)
     r = _row(df, "test-span f4 error e (continuum/multibody - 1)", "bushing bending k_t")
     # a stiffer chain raises f_multibody: e = f_c / f_mb - 1 falls
     assert r["value_high"] < r["value_low"] < 0
