@@ -124,7 +124,7 @@ def validity_table(ctx):
     zeta = fmeta.get("damping_ratio", cases.modal_damping_ratio())
     if f8 and _finite(r.get("peak_error") for r in f8):
         pe = _finite(r.get("peak_error") for r in f8)
-        fe = _finite(r.get("at_error") for r in f8)
+        fe = _finite(r.get("peak_frequency_error") for r in f8)
         te = _finite(r.get("peak_error") for r in f8t)
         s3 = next((r for r in f8 if int(r["span"]) == 3), None)
         add("fig8", "Fig 8 harmonic roadwheel input (mid-span peaks)",
@@ -223,16 +223,16 @@ def headline_table(ctx):
                and int(r["span"]) == 3), None)
     if s3:
         rng = _tornado(ctx, "Fig 8 span-3 peak (m)", "continuum")
-        mb = s3.get("multibody_peak")
-        add("Fig 8 span-3 mid-span peak (3.05 cm input), continuum", s3["continuum_peak"],
+        mb = s3.get("multibody_peak_m")
+        add("Fig 8 span-3 mid-span peak (3.05 cm input), continuum", s3["continuum_peak_m"],
             rng[0] if rng else math.nan, rng[1] if rng else math.nan, "m",
             "range: modal damping 3-7 % (tornado)" + (f"; multibody {mb:.3f} m" if mb is not None and np.isfinite(mb)
                                                       else ""))
     f9 = [r for r in peaks if r.get("case") == "fig9"]
     if f9:
-        r5 = max(f9, key=lambda r: r["continuum_peak"])
+        r5 = max(f9, key=lambda r: r["continuum_peak_m"])
         rng = _tornado(ctx, "Fig 9 span-5 resonant amplitude (m)", "continuum")
-        add(f"Fig 9 largest resonant amplitude (span {int(r5['span'])}), continuum", r5["continuum_peak"],
+        add(f"Fig 9 largest resonant amplitude (span {int(r5['span'])}), continuum", r5["continuum_peak_m"],
             rng[0] if rng else math.nan, rng[1] if rng else math.nan, "m",
             "range: modal damping 3-7 % and pitch +-2 % (tornado)")
     bump = forced.get("bump_span3_peak_m") or {}

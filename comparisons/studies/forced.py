@@ -729,11 +729,7 @@ def run(ctx):
     df8 = pd.DataFrame(rows8)
     df9 = pd.DataFrame(rows9)
     dfb = pd.DataFrame(rows_b)
-    peaks = [{k: v for k, v in r.items() if k != "at_unit"} for r in rows8 + rows9] + [{"case": "bump", "span": r["span"], "quantity": "midspan_transverse_m",
-                              "continuum_peak": r["continuum_peak_m"], "continuum_rms": r["continuum_rms_m"],
-                              "multibody_peak": r.get("multibody_window_peak_m", float("nan")),
-                              "peak_error": r.get("peak_error", float("nan")),
-                              "rms_error": r.get("rms_error", float("nan"))} for r in rows_b]
+    peaks = peak_records(rows8, rows9, rows_b)
     findings = _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, hist, notes, ctx)
     sweep = _fig9_sweep_rows(circuit, zeta, running, mb_damping)
     if sweep:
@@ -802,6 +798,41 @@ def run(ctx):
 # ============================================================================= report page
 #: Pitch-passing band of the Fig 11 ripple check, Hz (either side of the course's pitch passing).
 RIPPLE_HALF_BAND_HZ = 5.0
+
+
+def _renamed(row, names) -> dict:
+    return {names.get(k, k): v for k, v in row.items() if k != "at_unit"}
+
+
+def peak_records(rows8, rows9, rows_b) -> list:
+    """results.json ``forced_peaks``: one record per (case, span, quantity), every number key in one
+    unit named by its suffix (no key in m or N, Hz or mph depending on the row): Fig 8
+    ``continuum_peak_frequency_hz``, ``continuum_peak_m`` (mid-span) or ``continuum_peak_n``
+    (dynamic tension), ``multibody_*`` alike, ``*_at_fundamental_m|n``; Fig 9
+    ``continuum_peak_speed_mph``, ``continuum_peak_m``, ``continuum_at_multibody_speed_m``,
+    ``multibody_p05_m`` / ``multibody_p95_m``; bump ``continuum_peak_m``, ``continuum_rms_m``,
+    ``multibody_peak_m`` (one member's window).  Errors are fractions (no suffix)."""
+    out = []
+    for r in rows8:
+        u = "m" if r["quantity"] == "midspan_transverse_m" else "n"
+        out.append(_renamed(r, {"continuum_at": "continuum_peak_frequency_hz", "continuum_peak": f"continuum_peak_{u}",
+                                "multibody_at": "multibody_peak_frequency_hz", "multibody_peak": f"multibody_peak_{u}",
+                                "at_error": "peak_frequency_error",
+                                "continuum_at_fundamental": f"continuum_at_fundamental_{u}",
+                                "multibody_at_fundamental": f"multibody_at_fundamental_{u}"}))
+    for r in rows9:
+        out.append(_renamed(r, {"continuum_at": "continuum_peak_speed_mph", "continuum_peak": "continuum_peak_m",
+                                "multibody_at": "multibody_peak_speed_mph", "multibody_peak": "multibody_peak_m",
+                                "at_error": "peak_speed_error",
+                                "continuum_at_multibody_speed": "continuum_at_multibody_speed_m",
+                                "multibody_p05": "multibody_p05_m", "multibody_p95": "multibody_p95_m",
+                                "same_speed_distance": "same_speed_distance_m"}))
+    for r in rows_b:
+        out.append({"case": "bump", "span": r["span"], "quantity": "midspan_transverse_m",
+                    "continuum_peak_m": r["continuum_peak_m"], "continuum_rms_m": r["continuum_rms_m"],
+                    "multibody_peak_m": r.get("multibody_window_peak_m", float("nan")),
+                    "peak_error": r.get("peak_error", float("nan")), "rms_error": r.get("rms_error", float("nan"))})
+    return out
 
 
 def _unit_tables(df8, df9) -> dict:

@@ -225,11 +225,11 @@ def _fig8_claims(ctx, claims, circuit, cm):
                f"largest span-3 peak {100 * span3_a:.1f} cm for the {100 * params.load_fig8().amplitude_m:.3g} cm "
                f"input (linear); verdict: within 1 % of the continuum fundamental {cm.frequencies_hz[0]:.3f} Hz "
                "(resonances coincide with natural frequencies); multibody: its span-3 peak frequency",
-               multibody=_mb(mbr.get(3), "multibody_at"), unit="Hz")
+               multibody=_mb(mbr.get(3), "multibody_peak_frequency_hz"), unit="Hz")
     spans = range(LAYOUT.n_spans)
     order = sorted(spans, key=lambda s: -circuit.span_lengths_m[s])
     peak_f = [peaks[s][0] for s in order]
-    mb_f = {s: _mb(mbr.get(s + 1), "multibody_at") for s in spans}
+    mb_f = {s: _mb(mbr.get(s + 1), "multibody_peak_frequency_hz") for s in spans}
     mb_order = ([s + 1 for s in sorted(spans, key=lambda s: mb_f[s])]
                 if all(v is not None for v in mb_f.values()) else None)
     claims.add("Fig 8: resonances ordered by decreasing span length", "sec 4.4.1", [3, 4, 2, 1, 5],
@@ -246,7 +246,7 @@ def _fig9_claims(ctx, claims, circuit):
     amax, vmax = _fig9_maxima(circuit)
     big = [s for s in range(LAYOUT.n_spans) if s != 2]
     mbr = _forced_rows(ctx, "fig9")
-    mb_amp = [_mb(mbr.get(s + 1), "multibody_peak") for s in range(LAYOUT.n_spans)]
+    mb_amp = [_mb(mbr.get(s + 1), "multibody_peak_m") for s in range(LAYOUT.n_spans)]
     have_mb = all(v is not None for v in mb_amp)
     mb_arr = np.array(mb_amp, dtype=float) if have_mb else None
     run_note = "" if have_mb else ("; multibody running track not run in this report ("

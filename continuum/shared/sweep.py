@@ -411,7 +411,7 @@ class _Progress:
 def _bar(n, desc):
     from tqdm import tqdm
     return tqdm(total=n, desc=desc, leave=False, unit="case",
-                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n}/{total} cases [{elapsed}<{remaining}]")
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.4g}/{total} cases [{elapsed}<{remaining}]")
 
 
 def run_cases(fn, cases, sweeper: Sweeper | None = None, desc=None) -> list:

@@ -9,7 +9,8 @@ import pytest
 from comparisons import provenance, report
 
 #: Column-name endings that carry a unit: such a column must parse as numbers.
-UNIT_SUFFIXES = ("_m", "_n", "_hz", "_s", "_mph", "_rad", "_nm_per_rad", "_m_s2_per_n", "_kg", "_deg")
+UNIT_SUFFIXES = ("_m", "_n", "_hz", "_s", "_mph", "_rad", "_nm_per_rad", "_m_s2_per_n", "_kg", "_deg", "_fraction",
+                 "_ratio")
 
 
 @pytest.fixture(scope="module")
@@ -124,6 +125,19 @@ def test_tables_a_script_can_read(quick_report):
                     except ValueError:
                         bad.append((path.name, col, v))
     assert not bad, bad[:10]
+    # the sensitivity tornado: one table per output unit, value columns named by their unit
+    heads = {p.name: next(csv.reader(open(p))) for p in (out / "tables").glob("sensitivity_tornado_*.csv")}
+    assert {"sensitivity_tornado_frequencies.csv", "sensitivity_tornado_peaks.csv"} <= set(heads)
+    assert "value_low_hz" in heads["sensitivity_tornado_frequencies.csv"]
+    assert "value_nominal_m" in heads["sensitivity_tornado_peaks.csv"]
+    assert not any(c in ("value_low", "input_unit", "output_unit") for h in heads.values() for c in h)
+    # results.json forced_peaks: every number key in one unit (no key in m or N / Hz or mph by row)
+    peaks = json.loads((out / "results.json").read_text())["forced_peaks"]
+    keys = {k for r in peaks for k in r}
+    assert not keys & {"continuum_at", "continuum_peak", "multibody_at", "multibody_peak", "at_unit"}, keys
+    tension = [r for r in peaks if r["case"] == "fig8" and r["quantity"] == "dynamic_tension_n"]
+    assert tension and all("continuum_peak_n" in r and "continuum_peak_m" not in r for r in tension)
+    assert all(isinstance(r[k], (int, float)) for r in peaks for k in r if k.endswith(UNIT_SUFFIXES) and r[k] is not None)
     page = (out / "index.html").read_text()
     assert "overflow-x:auto" in page
     assert "modecount_error_vs_modes.csv" in page                 # the long table is linked ...
@@ -163,8 +177,8 @@ def test_fig9_and_bump_rows_take_the_multibody_running_track_when_present():
     from comparisons.studies import paper_reproduction as pr
 
     amp = {1: 0.075, 2: 0.049, 3: 0.02, 4: 0.046, 5: 0.2}       # span 5 far off, span 3 responds
-    rows = [{"case": "fig9", "span": s, "quantity": "midspan_transverse_m", "continuum_at": 1.0,
-             "continuum_peak": 0.05, "multibody_at": 1.0, "multibody_peak": a} for s, a in amp.items()]
+    rows = [{"case": "fig9", "span": s, "quantity": "midspan_transverse_m", "continuum_peak_speed_mph": 1.0,
+             "continuum_peak_m": 0.05, "multibody_peak_speed_mph": 1.0, "multibody_peak_m": a} for s, a in amp.items()]
     forced = {"forced_peaks": rows, "forced": {},
               "bump_span3_peak_m": {"continuum": 0.107, "continuum_same_window": 0.107, "multibody": 0.12,
                                     "multibody_band_m": [0.09, 0.12, 0.15], "members": 8, "verdict": "inside band"}}
