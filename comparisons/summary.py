@@ -151,7 +151,8 @@ def validity_table(ctx):
         add("fig9", "Fig 9 polygonal action (steady resonant amplitude)",
             f"resonant amplitude {_pct(min(e9), 0)} to {_pct(max(e9), 0)}"
             + (f"; at the same speed {_pct(min(same), 0)} to {_pct(max(same), 0)}" if same else ""),
-            max(abs(e) for e in e9), cond9 + "; multibody: running track (emergent polygonal action)")
+            max(abs(e) for e in e9), cond9 + "; multibody: running track (emergent polygonal action), "
+            + _fig9_conditions())
     else:
         add("fig9", "Fig 9 polygonal action (steady resonant amplitude)",
             f"multibody not run: {missing_run or 'forced study absent'}", math.nan, cond9)
@@ -168,11 +169,30 @@ def validity_table(ctx):
             txt += (f" against the ensemble median ({bump.get('members', '?')} members); "
                     f"{bump.get('verdict', '')} {band[0]:.3f}-{band[2]:.3f} m (5-95 %)")
         add("bump", "bump course (span-3 peak, Fig 11)", txt, abs(e),
-            condb + "; multibody: running track, prescribed roadarm angles")
+            condb + "; multibody: running track, prescribed roadarm angles"
+            + (f"; {_running_conditions(bump.get('conditions'))}" if bump.get("conditions") else ""))
     else:
         add("bump", "bump course (span-3 peak, Fig 11)",
             f"multibody not run: {missing_run or 'forced study absent'}", math.nan, condb)
     return pd.DataFrame(rows)
+
+
+def _running_conditions(cond) -> str:
+    from comparisons.studies.running import conditions_text
+    return conditions_text(cond)
+
+
+def _fig9_conditions() -> str:
+    from comparisons.studies.forced import fig9_conditions_text
+    return fig9_conditions_text()
+
+
+def _multibody_bump_note(bump) -> str:
+    band = bump.get("multibody_band_m")
+    if not band:
+        return f"; multibody {bump['multibody']:.3f} m (one run, no band)"
+    return (f"; multibody median {band[1]:.3f} m, 5-95 % band {band[0]:.3f}-{band[2]:.3f} m "
+            f"({_running_conditions(bump.get('conditions'))})")
 
 
 def _tornado(ctx, output, model):
@@ -240,7 +260,7 @@ def headline_table(ctx):
         rng = _tornado(ctx, "bump span-3 peak (m)", "continuum")
         add("bump-course span-3 peak, continuum", bump["continuum"], rng[0] if rng else math.nan,
             rng[1] if rng else math.nan, "m", "range: modal damping 3-7 % (tornado); paper about 0.127 m"
-            + (f"; multibody {bump['multibody']:.3f} m" if bump.get("multibody") is not None else ""))
+            + (_multibody_bump_note(bump) if bump.get("multibody") is not None else ""))
     mbw = forced.get("massless_bandwidth_hz")
     if mbw is not None:
         by = ((forced.get("forced") or {}).get("massless_bandwidth") or {}).get("lowest_by_comparison_hz", {})

@@ -687,14 +687,17 @@ def run(ctx):
     from comparisons.studies import running as running_study
     n_members = running_study.report_members(ctx.quick)
     ensemble = None
-    if run_missing is None and ctx.quick and running_study.REPORT_ENSEMBLE is None:
-        run_missing = ("multibody running track skipped in --quick (minutes of simulation per speed); "
-                       "run the full report (or --quick --ensemble N)")
+    fig9_missing = None
+    if run_missing is None and ctx.quick:
+        # --quick: the bump ensemble over a short window (running_study.REPORT_WINDOW_S); no Fig 9 sweep
+        fig9_missing = ("multibody Fig 9 running-track speed sweep skipped in --quick (minutes of simulation "
+                        "per speed); run the full report")
+    window_s = running_study.report_window_s(ctx.quick) if BUMP_MULTIBODY_WINDOW_S is None else BUMP_MULTIBODY_WINDOW_S
     if run_missing is None:
-        cases = [{"kind": "polygonal", "span": s} for s in SPANS]
-        cases += [{"kind": "polygonal", "speed_mph": v} for v in FIG9_MULTIBODY_SWEEP_MPH]
+        cases = [] if ctx.quick else [{"kind": "polygonal", "span": s} for s in SPANS]
+        cases += [] if ctx.quick else [{"kind": "polygonal", "speed_mph": v} for v in FIG9_MULTIBODY_SWEEP_MPH]
         if hist is not None:
-            short = hist if BUMP_MULTIBODY_WINDOW_S is None else truncated_histories(hist, BUMP_MULTIBODY_WINDOW_S)
+            short = hist if window_s is None else truncated_histories(hist, window_s)
             sub = SimpleHistories(short, 4)
             cases += [dict(c, kind="bump-member") for c in running_study.bump_cases(
                 sub, float(sub.time_s[-1]), n_members, series_rate_hz=BUMP_MEMBER_SERIES_HZ, about="running")]
@@ -715,6 +718,9 @@ def run(ctx):
             mb_bump = member_as_bump(members) if ensemble is not None else None
     else:
         notes.append(f"Fig 9 / Fig 11 multibody: {run_missing}.")
+    if fig9_missing:
+        notes.append(f"Fig 9 multibody: {fig9_missing}.")
+        run_missing = fig9_missing
     # ---------------------------------------------------------------- Fig 9
     v_mph, pr = _fig9(ctx, circuit, zeta)
     mb_damping = None
@@ -787,6 +793,13 @@ def run(ctx):
         },
     }
     extra = report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit)
+    if ensemble is not None:     # every multibody running number with its conditions (issue 14 item 6)
+        cond = running_study.conditions_text(ensemble.get("conditions"))
+        results["bump_span3_peak_m"]["conditions"] = ensemble.get("conditions")
+        extra["settings"].append(f"multibody bump-course ensemble (table bump_peaks, Fig 11): {cond}")
+        extra["summary"] += f" Multibody bump numbers: median and 5-95 % band of the ensemble ({cond})."
+    if running:
+        extra["settings"].append(f"multibody Fig 9 points: {fig9_conditions_text()}")
     tables = {**extra["tables"], **{k: v for k, v in tables.items() if k not in ("fig8_peaks", "fig9_peaks")}}
     figures.update(extra["figures"])
     results["forced"]["fig11_ripple"] = extra["ripple"]
@@ -1007,6 +1020,13 @@ class SimpleHistories:
 def _thread_policy(ctx) -> dict:
     from continuum.shared.sweep import thread_policy
     return thread_policy(getattr(ctx, "sweeper", None))
+
+
+def fig9_conditions_text() -> str:
+    """Conditions of the multibody Fig 9 numbers: one run per speed, dt, settling discarded, window, band."""
+    return (f"one run per speed (flat ground is not chaotic: 3 phases agree to ~1 %), dt = {_running_time_step():g} s, "
+            f"{params_running_settle():g} s settling discarded, steady window >= {_running_window():g} s "
+            f"(whole pitch periods), band = +-{100 * FIG9_RELATIVE_BAND:g} % of the largest span amplitude")
 
 
 def _running_window() -> float:

@@ -242,7 +242,8 @@ def bump_member(case: dict) -> dict:
     else:
         raise TrackvibError(f"bump member: 'about' must be 'static' or 'running', got {about!r}")
     out = {"member": k, **pert, "pitch_passing_hz": float(f_pp), "wall_time_s": float(res.wall_time_s),
-           "settle_time_s": settle, "time_step_s": float(res.time_step_s),
+           "settle_time_s": settle, "time_step_s": float(res.time_step_s), "duration_s": duration,
+           "simulated_s": float(start + duration),
            "peak_m": np.abs(v).max(axis=0).tolist(),
            "rms_m": np.sqrt(np.mean(v ** 2, axis=0)).tolist(),
            "tension_p01_n": np.percentile(ten, 1.0, axis=0).tolist(),
@@ -277,10 +278,39 @@ def ensemble_statistics(results, members: int) -> dict:
     if len(ok) < MIN_USABLE:
         causes = "; ".join(f"member {f['member']}: {f['cause']}" for f in failed) or "none failed"
         raise TrackvibError(f"ensemble: only {len(ok)} of {members} members usable (need >= {MIN_USABLE}): {causes}")
-    out = {"members": int(members), "perturbation": PERTURBATION, "usable_members": len(ok), "failed": failed}
+    out = {"members": int(members), "perturbation": PERTURBATION, "usable_members": len(ok), "failed": failed,
+           "conditions": ensemble_conditions(ok, members)}
     for i, s in enumerate(SPANS):
         out[str(s)] = {key: band([r[key][i] for r in ok]) for key in ENSEMBLE_KEYS}
     return out
+
+
+def ensemble_conditions(ok, members) -> dict:
+    """The conditions every ensemble number rests on (issue 14: N, dt, duration, transient, band):
+    ``members`` / ``usable_members``, ``time_step_s``, ``lead_in_s`` (steady-running lead-in
+    discarded: sprocket ramp, tensioner lock and settling, ``settle_time_s``), ``window_s``
+    (reported course), ``simulated_s`` (longest member: lead-in + its course delay + window) and
+    ``band`` (percentiles of the members)."""
+    def one(key):
+        vals = sorted({float(r[key]) for r in ok if key in r})
+        return vals[0] if len(vals) == 1 else (vals or [None])[-1]
+    return {"members": int(members), "usable_members": len(ok), "time_step_s": one("time_step_s"),
+            "lead_in_s": one("settle_time_s"), "window_s": one("duration_s"),
+            "simulated_s": max((float(r["simulated_s"]) for r in ok if "simulated_s" in r), default=None),
+            "band": "5-95 % of the members (linear-interpolated percentiles)"}
+
+
+def conditions_text(cond: dict | None) -> str:
+    """One phrase for a number of the multibody running track: N, dt, simulated duration, transient
+    discarded and the band (from :func:`ensemble_conditions`); empty without conditions."""
+    if not cond:
+        return ""
+    def s(x, fmt):
+        return "?" if x is None else format(x, fmt)
+    n, ok = cond.get("members"), cond.get("usable_members")
+    return (f"N = {ok if ok == n else f'{ok} usable of {n}'} members, dt = {s(cond.get('time_step_s'), 'g')} s, "
+            f"{s(cond.get('simulated_s'), '.2f')} s simulated ({s(cond.get('lead_in_s'), 'g')} s lead-in discarded, "
+            f"{s(cond.get('window_s'), 'g')} s of course reported), band = 5-95 % of the members")
 
 
 def bump_cases(hist, duration_s, members, overrides=None, series_rate_hz=None, about="static") -> list:
@@ -306,14 +336,26 @@ def bump_ensemble(hist, duration_s, members, sweeper=None, overrides=None, serie
 
 
 #: ensemble members of the report's bump-course case (full / --quick); ``trackvib report --ensemble N``
-#: sets :data:`REPORT_ENSEMBLE`.  (--quick skips the running track unless --ensemble is given.)
+#: sets :data:`REPORT_ENSEMBLE`.  Tests may shorten the quick case (e.g. 3 members, 1.5 s window).
 REPORT_MEMBERS = {False: 8, True: 4}
 REPORT_ENSEMBLE: int | None = None
+#: reported window of the report's multibody bump ensemble, s of the course after the steady lead-in
+#: (None = the whole course the continuum runs: 90 s full).  --quick: 2.0 s = the first obstacle under
+#: the front roadwheel (the roadarms leave 0 at 1.0 s) and 1 s of response after it, so that 4 members
+#: of 4.5 + 2.0 s cost ~1 min on 2 cores (the quick report stays under ~2.5 min); the Fig 9 multibody
+#: speed sweep is full-report only.
+REPORT_WINDOW_S = {False: None, True: 2.0}
 
 
 def report_members(quick: bool) -> int:
     """Ensemble size of the report (``REPORT_ENSEMBLE`` if set, else 8 full / 4 quick)."""
     return int(REPORT_ENSEMBLE) if REPORT_ENSEMBLE is not None else REPORT_MEMBERS[bool(quick)]
+
+
+def report_window_s(quick: bool) -> float | None:
+    """Reported bump-course window of the report's multibody ensemble, s (None: the whole course)."""
+    w = REPORT_WINDOW_S[bool(quick)]
+    return None if w is None else float(w)
 
 
 def verdict(value, stats: dict) -> dict:

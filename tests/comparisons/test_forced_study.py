@@ -16,9 +16,42 @@ from continuum import forcing
 from continuum.shared import params
 
 
+#: the quick report's multibody bump ensemble, shortened for the tests (documented parameters of
+#: comparisons.studies.running; the same in test_report_page.py, so the cached members are shared)
+TEST_QUICK_MEMBERS, TEST_QUICK_WINDOW_S = 3, 1.5
+
+
 @pytest.fixture(scope="module")
 def quick_result():
-    return forced.run(ReportContext(quick=True, progress=False))
+    from comparisons.studies import running as running_study
+    mp = pytest.MonkeyPatch()
+    mp.setitem(running_study.REPORT_MEMBERS, True, TEST_QUICK_MEMBERS)
+    mp.setitem(running_study.REPORT_WINDOW_S, True, TEST_QUICK_WINDOW_S)
+    try:
+        yield forced.run(ReportContext(quick=True, progress=False))
+    finally:
+        mp.undo()
+
+
+def test_quick_runs_the_bump_ensemble_with_its_conditions(quick_result):
+    """--quick runs the multibody bump ensemble (short window) but not the Fig 9 speed sweep; every
+    running number carries N, dt, simulated duration, lead-in discarded and band."""
+    res = quick_result.results
+    ens = res["forced"]["bump_ensemble"]
+    assert ens is not None and ens["usable_members"] == TEST_QUICK_MEMBERS
+    cond = ens["conditions"]
+    assert cond["members"] == TEST_QUICK_MEMBERS and cond["time_step_s"] == 5e-4
+    assert cond["lead_in_s"] == 4.5 and cond["window_s"] == pytest.approx(TEST_QUICK_WINDOW_S, abs=0.01)
+    # longest member: lead-in + its course delay (< one pitch-passing period, ~0.04 s) + window
+    assert 4.5 + TEST_QUICK_WINDOW_S - 0.01 <= cond["simulated_s"] <= 4.5 + TEST_QUICK_WINDOW_S + 0.05
+    assert res["bump_span3_peak_m"]["verdict"] in ("inside band", "outside band")
+    assert res["bump_span3_peak_m"]["conditions"] == cond
+    assert not res["forced"]["running_polygonal"]                       # Fig 9 sweep: full report only
+    assert "Fig 9" in res["forced"]["multibody_running_missing"]
+    text = " ".join(quick_result.settings) + quick_result.summary
+    for word in (f"N = {TEST_QUICK_MEMBERS} members", "dt = 0.0005 s", "s simulated", "4.5 s lead-in discarded",
+                 "band = 5-95 %"):
+        assert word in text, word
 
 
 def test_refined_peak_recovers_a_gaussian_vertex():
