@@ -54,7 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continuum only: quasi-static = the paper's model; dynamic keeps the longitudinal inertia "
                         "(default quasi-static)")
     p.add_argument("--pitches", type=int, default=None, metavar="N",
-                   help="multibody only: number of pitches (default from data/: 7 test span, circuit layout)")
+                   help="multibody only: number of pitches, a count (default from data/: 7 test span, circuit layout)")
     p.add_argument("--span-length", type=float, default=None, metavar="M",
                    help="test span chord length, m (default: the inferred length of data/test_span.toml)")
     p.add_argument("--tension", type=float, default=None, metavar="N_FORCE",
@@ -119,7 +119,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sample-rate", type=float, default=cases.bump_sample_rate_hz(), metavar="HZ",
                    help=f"output sampling, Hz (default {cases.bump_sample_rate_hz():g})")
     p.add_argument("--ensemble", type=int, default=None, metavar="N",
-                   help="multibody: ensemble members, >= 3 usable (default: none, one deterministic run)")
+                   help="multibody: ensemble members, a count with >= 3 usable (default: none, one deterministic run)")
     _execution_args(p)
     _corrections_arg(p)
     _common(p, plot=True)
@@ -137,10 +137,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="trackvib-report", metavar="DIR",
                    help="report folder, replaced as a whole (default trackvib-report in the current folder)")
     p.add_argument("--quick", action="store_true",
-                   help="shortened runs (no multibody running track, coarser grids): ~1-3 min instead of ~30 min "
-                        "(default: the full report)")
+                   help="shortened runs: coarser grids, a 20 s continuum bump course, the multibody bump ensemble "
+                        "over the first 2.0 s of the course after its 4.5 s lead-in (4 members), no multibody Fig 9 "
+                        "speed sweep; ~2-3 min on 2 cores instead of ~30 min (default: the full report)")
     p.add_argument("--ensemble", type=int, default=None, metavar="N",
-                   help="bump-course ensemble members of the multibody running track (default 8; 4 with --quick)")
+                   help="bump-course ensemble members of the multibody running track, a count >= 3 (default 8; 4 with "
+                        "--quick)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of an existing Dask scheduler, e.g. tcp://host:8786 (default: none, local)")
     p.add_argument("--workers", type=int, default=None, metavar="N",

@@ -27,7 +27,7 @@ def add_parser(sub) -> None:
                    help=f"check only this reference set (repeatable; default all): {', '.join(SETS)}")
     p.add_argument("--reference-dir", default=None, metavar="DIR",
                    help=f"folder of the reference files (default ${REFERENCE_DIR_ENV} if set, else data/reference)")
-    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout (default: a table)")
 
 
 def run(args) -> dict:

@@ -13,11 +13,40 @@ UNIT_SUFFIXES = ("_m", "_n", "_hz", "_s", "_mph", "_rad", "_nm_per_rad", "_m_s2_
                  "_ratio")
 
 
+#: the quick report's multibody bump ensemble shortened for this test (documented parameters of
+#: comparisons.studies.running; the same as tests/comparisons/test_forced_study.py: cached members shared)
+TEST_QUICK_MEMBERS, TEST_QUICK_WINDOW_S = 3, 1.5
+
+
 @pytest.fixture(scope="module")
 def quick_report(tmp_path_factory):
+    from comparisons.studies import running as running_study
     out = tmp_path_factory.mktemp("rep") / "r"
-    summary = report.make_report(out, quick=True, progress=False, command="trackvib report --quick --out r")
+    mp = pytest.MonkeyPatch()
+    mp.setitem(running_study.REPORT_MEMBERS, True, TEST_QUICK_MEMBERS)
+    mp.setitem(running_study.REPORT_WINDOW_S, True, TEST_QUICK_WINDOW_S)
+    try:
+        summary = report.make_report(out, quick=True, progress=False, command="trackvib report --quick --out r")
+    finally:
+        mp.undo()
     return out, summary
+
+
+def test_running_track_rows_carry_their_conditions(quick_report):
+    """Every multibody running number (validity row, headline, forced section) states N members, dt,
+    simulated duration, the lead-in discarded and its 5-95 % band (issue 14 item 6)."""
+    out, _ = quick_report
+    res = json.loads((out / "results.json").read_text())
+    fields = (f"N = {TEST_QUICK_MEMBERS} members", "dt = 0.0005 s", "s simulated", "s lead-in discarded",
+              "band = 5-95 %")
+    bump = next(r for r in res["summary"]["validity"] if r["key"] == "bump")
+    head = next(h for h in res["summary"]["headlines"] if h["quantity"].startswith("bump-course"))
+    page = (out / "index.html").read_text()
+    forced = page[page.index(">Forced response"):]
+    for text in (bump["conditions"], head["uncertainty"], forced):
+        for word in fields:
+            assert word in text, (word, text[:300])
+    assert "30 %" not in page
 
 
 def test_summary_comes_first_with_the_validity_table(quick_report):
