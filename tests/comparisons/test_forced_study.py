@@ -219,7 +219,7 @@ def test_running_track_paths_of_the_full_study(monkeypatch):
     monkeypatch.setattr(forced, "running_results", fake_running)
     monkeypatch.setattr(forced, "running_available", lambda: None)
 
-    # quick mode skips the running track on purpose: run the full-mode branch on short grids
+    # quick mode runs only the short bump ensemble: run the full-mode branch (Fig 9 sweep) on short grids
     class _Ctx:
         quick = False
         sweeper = None
