@@ -191,8 +191,13 @@ def _multibody_bump_note(bump) -> str:
     band = bump.get("multibody_band_m")
     if not band:
         return f"; multibody {bump['multibody']:.3f} m (one run, no band)"
-    return (f"; multibody median {band[1]:.3f} m, 5-95 % band {band[0]:.3f}-{band[2]:.3f} m "
-            f"({_running_conditions(bump.get('conditions'))})")
+    cond = bump.get("conditions") or {}
+    window = cond.get("window_s")
+    same = bump.get("continuum_same_window")
+    return ((f"; over the multibody's window ({window:g} s of the course)" if window else "; multibody")
+            + (f": continuum {same:.3f} m against" if same is not None else ":")
+            + f" multibody median {band[1]:.3f} m, 5-95 % band {band[0]:.3f}-{band[2]:.3f} m "
+            f"({_running_conditions(cond)})")
 
 
 def _tornado(ctx, output, model):

@@ -292,11 +292,11 @@ def ensemble_conditions(ok, members) -> dict:
     (reported course), ``simulated_s`` (longest member: lead-in + its course delay + window) and
     ``band`` (percentiles of the members)."""
     def one(key):
-        vals = sorted({float(r[key]) for r in ok if key in r})
-        return vals[0] if len(vals) == 1 else (vals or [None])[-1]
+        vals = sorted({round(float(r[key]), 9) for r in ok if key in r})
+        return vals[-1] if vals else None
     return {"members": int(members), "usable_members": len(ok), "time_step_s": one("time_step_s"),
             "lead_in_s": one("settle_time_s"), "window_s": one("duration_s"),
-            "simulated_s": max((float(r["simulated_s"]) for r in ok if "simulated_s" in r), default=None),
+            "simulated_s": max((round(float(r["simulated_s"]), 9) for r in ok if "simulated_s" in r), default=None),
             "band": "5-95 % of the members (linear-interpolated percentiles)"}
 
 
