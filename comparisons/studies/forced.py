@@ -540,8 +540,26 @@ def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None):
                          "span": s, "multibody_amplitude_m": am, "continuum_amplitude_m": float(ac[i]),
                          "error": relative_error(float(ac[i]), am), "multibody_p05_m": vd["multibody_p05"],
                          "multibody_p95_m": vd["multibody_p95"], "verdict": vd["verdict"],
-                         "distance_m": vd["distance"]})
+                         "distance_m": vd["distance"], **fig9_condition_columns(r)})
     return rows
+
+
+def fig9_condition_columns(r) -> dict:
+    """Conditions of one multibody Fig 9 number (table columns): runs, dt, simulated duration,
+    settling discarded; the band is +-FIG9_RELATIVE_BAND of the largest span amplitude."""
+    return {"multibody_runs": 1, "multibody_time_step_s": _running_time_step(),
+            "multibody_simulated_s": float(r.get("simulated_s", float("nan"))),
+            "multibody_settle_discarded_s": params_running_settle(),
+            "band_fraction_of_largest_span": FIG9_RELATIVE_BAND}
+
+
+def bump_condition_columns(ensemble) -> dict:
+    """Conditions of the multibody bump-ensemble numbers (table columns): members, dt, longest
+    simulated duration, lead-in discarded, reported window; the band is 5-95 % of the members."""
+    c = ensemble.get("conditions") or {}
+    return {"ensemble_members": int(ensemble["usable_members"]), "multibody_time_step_s": c.get("time_step_s"),
+            "multibody_simulated_s": c.get("simulated_s"), "multibody_lead_in_discarded_s": c.get("lead_in_s"),
+            "multibody_window_reported_s": c.get("window_s"), "band_percentiles": "5-95"}
 
 
 def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None):
@@ -564,7 +582,7 @@ def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None):
                        peak_error=relative_error(ac, am), continuum_at_multibody_speed=ac_same,
                        same_speed_error=relative_error(ac_same, am), multibody_p05=vd["multibody_p05"],
                        multibody_p95=vd["multibody_p95"], same_speed_verdict=vd["verdict"],
-                       same_speed_distance=vd["distance"])
+                       same_speed_distance=vd["distance"], **fig9_condition_columns(r))
         rows.append(row)
     return rows
 
@@ -612,7 +630,7 @@ def _bump_rows(hist, cont, mb_bump, ensemble=None):
                            multibody_tension_max_n=float(mb_bump["station_tension_max_n"][i]))
             if ensemble is not None:
                 from comparisons.studies.running import verdict
-                row["ensemble_members"] = int(ensemble["usable_members"])
+                row.update(bump_condition_columns(ensemble))
                 for name, key, value in (("peak", "peak_m", row["continuum_window_peak_m"]),
                                          ("rms", "rms_m", row["continuum_window_rms_m"])):
                     vd = verdict(value, ensemble[str(s)][key])
@@ -869,7 +887,9 @@ def _unit_tables(df8, df9) -> dict:
         out["fig9_peaks"] = df9.drop(columns=[c for c in ("case", "quantity", "at_unit") if c in df9]).rename(columns={
             "continuum_at": "continuum_peak_speed_mph", "continuum_peak": "continuum_peak_m",
             "multibody_at": "multibody_peak_speed_mph", "multibody_peak": "multibody_peak_m",
-            "at_error": "peak_speed_error", "continuum_at_multibody_speed": "continuum_at_multibody_speed_m"})
+            "at_error": "peak_speed_error", "continuum_at_multibody_speed": "continuum_at_multibody_speed_m",
+            "multibody_p05": "multibody_p05_m", "multibody_p95": "multibody_p95_m",
+            "same_speed_distance": "same_speed_distance_m"})
     return out
 
 

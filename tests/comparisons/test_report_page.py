@@ -47,6 +47,13 @@ def test_running_track_rows_carry_their_conditions(quick_report):
         for word in fields:
             assert word in text, (word, text[:300])
     assert "30 %" not in page
+    # the table of the bump numbers carries them per row
+    with open(out / "tables" / "forced_bump_peaks.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        assert int(r["ensemble_members"]) == TEST_QUICK_MEMBERS and float(r["multibody_time_step_s"]) == 5e-4
+        assert float(r["multibody_lead_in_discarded_s"]) == 4.5 and float(r["multibody_simulated_s"]) > 4.5
+        assert r["band_percentiles"] == "5-95" and float(r["multibody_peak_p05_m"]) <= float(r["multibody_peak_p95_m"])
 
 
 def test_summary_comes_first_with_the_validity_table(quick_report):
