@@ -34,7 +34,8 @@ Both models on the same axes at matched damping (5 % modal damping, ``data/track
   pitch-plane vehicle (:func:`multibody.vehicle.roadarm_histories`), driving the continuum
   (eqs 17-18, polygonal action at the course speed superposed) for the whole course, and, in the
   full report, the running multibody track with the same prescribed roadarm angles over the
-  whole course (``BUMP_MULTIBODY_WINDOW_S`` = None; a number truncates it), started after a
+  whole course (``BUMP_MULTIBODY_WINDOW_S`` = None; a number truncates it; ``--quick``: the
+  ensemble over the first ``comparisons.studies.running.REPORT_WINDOW_S[True]`` = 2.0 s), started after a
   steady-running lead-in; both compared on that window (multibody fluctuation about its pre-bump
   running mean).  Smallest clearance to the hull: ``hull_clearance_m`` of data/excitations.toml
   minus the largest upward mid-span displacement.
