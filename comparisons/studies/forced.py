@@ -545,6 +545,21 @@ def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None):
     return rows
 
 
+#: first columns of the bump table: the comparison a reader looks for, then its conditions
+BUMP_TABLE_FIRST = ("span", "continuum_window_peak_m", "multibody_peak_median_m", "multibody_peak_p05_m",
+                    "multibody_peak_p95_m", "peak_verdict", "peak_error_vs_median", "ensemble_members",
+                    "multibody_time_step_s", "multibody_simulated_s", "multibody_lead_in_discarded_s",
+                    "multibody_window_reported_s", "band_percentiles")
+
+
+def bump_table(dfb):
+    """The bump-course table for the page: the window comparison against the ensemble band and its
+    conditions first, then the rest (the constant ``case`` column dropped)."""
+    first = [c for c in BUMP_TABLE_FIRST if c in dfb.columns]
+    rest = [c for c in dfb.columns if c not in first and c != "case"]
+    return dfb[first + rest]
+
+
 def fig9_condition_columns(r) -> dict:
     """Conditions of one multibody Fig 9 number (table columns): runs, dt, simulated duration,
     settling discarded; the band is +-FIG9_RELATIVE_BAND of the largest span amplitude."""
@@ -779,7 +794,7 @@ def run(ctx):
     if sweep:
         tables["fig9_multibody_sweep"] = pd.DataFrame(sweep)
     if len(dfb):
-        tables["bump_peaks"] = dfb
+        tables["bump_peaks"] = bump_table(dfb)
     results = {
         "bump_span3_peak_m": _span3_peak(rows_b),
         "bump_span3_energy_below_5hz": _span3_energy_below(cont_b, mb_bump, BUMP_ENERGY_SPLIT_HZ),

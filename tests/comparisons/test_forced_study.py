@@ -129,6 +129,10 @@ def test_bump_rows_are_sane(quick_result):
     assert np.all(df["continuum_peak_m"] > df["continuum_rms_m"])
     assert np.all(df["continuum_rms_m"] > 0)
     assert np.all(np.isfinite(df["continuum_tension_peak_n"]))
+    # the page's table opens with the comparison against the ensemble band, then its conditions
+    assert list(df.columns[:6]) == ["span", "continuum_window_peak_m", "multibody_peak_median_m",
+                                    "multibody_peak_p05_m", "multibody_peak_p95_m", "peak_verdict"]
+    assert "case" not in df.columns
 
 
 def test_fig9_sweep_rows_against_the_continuum_at_the_same_speed():
