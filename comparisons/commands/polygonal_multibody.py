@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from continuum.shared.errors import TrackvibError, check_int, check_range
+from continuum.shared.params import MPH
 
 DEFAULT_POINTS = 14
 SPANS = ("1", "2", "3", "4", "5")
@@ -62,7 +63,7 @@ def run(args) -> dict:
     out = {
         "model": "multibody",
         "damping": float(damping),
-        "time_step_s": float(params.time_step_s),
+        "time_step_s": [float(running.production_time_step_s(params, v * MPH)) for v in df["speed_mph"]],
         "speed_mph": [float(v) for v in df["speed_mph"]],
         "pitch_passing_hz": [float(v) for v in df["pitch_passing_hz"]],
         "midspan_transverse_amplitude_m": {s: [float(v) for v in df[f"amplitude_span{s}_m"]] for s in SPANS},
@@ -75,7 +76,7 @@ def run(args) -> dict:
 
 def table(result) -> str:
     lines = [f"multibody running track, polygonal action (damping {result['damping']:g} on each span's "
-             f"fundamental, dt {result['time_step_s']:g} s)",
+             f"fundamental, dt {'/'.join(f'{h:g}' for h in sorted(set(result['time_step_s']), reverse=True))} s)",
              "speed_mph  f_pp_hz   " + "  ".join(f"span{s}_m" for s in SPANS)]
     for k, v in enumerate(result["speed_mph"]):
         amps = "  ".join(f"{result['midspan_transverse_amplitude_m'][s][k]:8.4g}" for s in SPANS)

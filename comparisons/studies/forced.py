@@ -34,7 +34,8 @@ Both models on the same axes at matched damping (5 % modal damping, ``data/track
   pitch-plane vehicle (:func:`multibody.vehicle.roadarm_histories`), driving the continuum
   (eqs 17-18, polygonal action at the course speed superposed) for the whole course, and, in the
   full report, the running multibody track with the same prescribed roadarm angles over the
-  whole course (``BUMP_MULTIBODY_WINDOW_S`` = None; a number truncates it), started after a
+  whole course (``BUMP_MULTIBODY_WINDOW_S`` = None; a number truncates it; ``--quick``: the
+  ensemble over the first ``comparisons.studies.running.REPORT_WINDOW_S[True]`` = 2.0 s), started after a
   steady-running lead-in; both compared on that window (multibody fluctuation about its pre-bump
   running mean).  Smallest clearance to the hull: ``hull_clearance_m`` of data/excitations.toml
   minus the largest upward mid-span displacement.
@@ -592,8 +593,42 @@ def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None):
                          "span": s, "multibody_amplitude_m": am, "continuum_amplitude_m": float(ac[i]),
                          "error": relative_error(float(ac[i]), am), "multibody_p05_m": vd["multibody_p05"],
                          "multibody_p95_m": vd["multibody_p95"], "verdict": vd["verdict"],
-                         "distance_m": vd["distance"], "free_sprocket_amplitude_m": float(a_free[i])})
+                         "distance_m": vd["distance"], "free_sprocket_amplitude_m": float(a_free[i]),
+                         **fig9_condition_columns(r)})
     return rows
+
+
+#: first columns of the bump table: the comparison a reader looks for, then its conditions
+BUMP_TABLE_FIRST = ("span", "continuum_window_peak_m", "multibody_peak_median_m", "multibody_peak_p05_m",
+                    "multibody_peak_p95_m", "peak_verdict", "peak_error_vs_median", "ensemble_members",
+                    "multibody_time_step_s", "multibody_simulated_s", "multibody_lead_in_discarded_s",
+                    "multibody_window_reported_s", "band_percentiles")
+
+
+def bump_table(dfb):
+    """The bump-course table for the page: the window comparison against the ensemble band and its
+    conditions first, then the rest (the constant ``case`` column dropped)."""
+    first = [c for c in BUMP_TABLE_FIRST if c in dfb.columns]
+    rest = [c for c in dfb.columns if c not in first and c != "case"]
+    return dfb[first + rest]
+
+
+def fig9_condition_columns(r) -> dict:
+    """Conditions of one multibody Fig 9 number (table columns): runs, dt, simulated duration,
+    settling discarded; the band is +-FIG9_RELATIVE_BAND of the largest span amplitude."""
+    return {"multibody_runs": 1, "multibody_time_step_s": _running_time_step_s(r.get("speed_mph")),
+            "multibody_simulated_s": float(r.get("simulated_s", float("nan"))),
+            "multibody_settle_discarded_s": params_running_settle(),
+            "band_fraction_of_largest_span": FIG9_RELATIVE_BAND}
+
+
+def bump_condition_columns(ensemble) -> dict:
+    """Conditions of the multibody bump-ensemble numbers (table columns): members, dt, longest
+    simulated duration, lead-in discarded, reported window; the band is 5-95 % of the members."""
+    c = ensemble.get("conditions") or {}
+    return {"ensemble_members": int(ensemble["usable_members"]), "multibody_time_step_s": c.get("time_step_s"),
+            "multibody_simulated_s": c.get("simulated_s"), "multibody_lead_in_discarded_s": c.get("lead_in_s"),
+            "multibody_window_reported_s": c.get("window_s"), "band_percentiles": "5-95"}
 
 
 def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None):
@@ -631,7 +666,8 @@ def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None):
                        multibody_p95=vd["multibody_p95"], same_speed_verdict=vd["verdict"],
                        same_speed_distance=vd["distance"],
                        free_sprocket_at_multibody_speed=float(
-                           continuum_polygonal_amplitudes(free_model, sites, r["speed_mph"])[i]))
+                           continuum_polygonal_amplitudes(free_model, sites, r["speed_mph"])[i]),
+                       **fig9_condition_columns(r))
         rows.append(row)
     return rows
 
@@ -689,7 +725,7 @@ def _bump_rows(hist, cont, mb_bump, ensemble=None, like=None, like_label=None):
                            multibody_tension_max_n=float(mb_bump["station_tension_max_n"][i]))
             if ensemble is not None:
                 from comparisons.studies.running import verdict
-                row["ensemble_members"] = int(ensemble["usable_members"])
+                row.update(bump_condition_columns(ensemble))
                 for name, key, value in (("peak", "peak_m", row["continuum_window_peak_m"]),
                                          ("rms", "rms_m", row["continuum_window_rms_m"])):
                     vd = verdict(value, ensemble[str(s)][key])
@@ -766,14 +802,17 @@ def run(ctx):
     from comparisons.studies import running as running_study
     n_members = running_study.report_members(ctx.quick)
     ensemble = None
-    if run_missing is None and ctx.quick and running_study.REPORT_ENSEMBLE is None:
-        run_missing = ("multibody running track skipped in --quick (minutes of simulation per speed); "
-                       "run the full report (or --quick --ensemble N)")
+    fig9_missing = None
+    if run_missing is None and ctx.quick:
+        # --quick: the bump ensemble over a short window (running_study.REPORT_WINDOW_S); no Fig 9 sweep
+        fig9_missing = ("multibody Fig 9 running-track speed sweep skipped in --quick (minutes of simulation "
+                        "per speed); run the full report")
+    window_s = running_study.report_window_s(ctx.quick) if BUMP_MULTIBODY_WINDOW_S is None else BUMP_MULTIBODY_WINDOW_S
     if run_missing is None:
-        cases = [{"kind": "polygonal", "span": s} for s in SPANS]
-        cases += [{"kind": "polygonal", "speed_mph": v} for v in FIG9_MULTIBODY_SWEEP_MPH]
+        cases = [] if ctx.quick else [{"kind": "polygonal", "span": s} for s in SPANS]
+        cases += [] if ctx.quick else [{"kind": "polygonal", "speed_mph": v} for v in FIG9_MULTIBODY_SWEEP_MPH]
         if hist is not None:
-            short = hist if BUMP_MULTIBODY_WINDOW_S is None else truncated_histories(hist, BUMP_MULTIBODY_WINDOW_S)
+            short = hist if window_s is None else truncated_histories(hist, window_s)
             sub = SimpleHistories(short, 4)
             cases += [dict(c, kind="bump-member") for c in running_study.bump_cases(
                 sub, float(sub.time_s[-1]), n_members, series_rate_hz=BUMP_MEMBER_SERIES_HZ, about="running")]
@@ -794,6 +833,9 @@ def run(ctx):
             mb_bump = member_as_bump(members) if ensemble is not None else None
     else:
         notes.append(f"Fig 9 / Fig 11 multibody: {run_missing}.")
+    if fig9_missing:
+        notes.append(f"Fig 9 multibody: {fig9_missing}.")
+        run_missing = fig9_missing
     # ---------------------------------------------------------------- Fig 9
     v_mph, pr = _fig9(ctx, circuit, zeta)
     mb_damping = None
@@ -821,11 +863,7 @@ def run(ctx):
     df8 = pd.DataFrame(rows8)
     df9 = pd.DataFrame(rows9)
     dfb = pd.DataFrame(rows_b)
-    peaks = [{k: v for k, v in r.items() if k != "at_unit"} for r in rows8 + rows9] + [{"case": "bump", "span": r["span"], "quantity": "midspan_transverse_m",
-                              "continuum_peak": r["continuum_peak_m"], "continuum_rms": r["continuum_rms_m"],
-                              "multibody_peak": r.get("multibody_window_peak_m", float("nan")),
-                              "peak_error": r.get("peak_error", float("nan")),
-                              "rms_error": r.get("rms_error", float("nan"))} for r in rows_b]
+    peaks = peak_records(rows8, rows9, rows_b)
     findings = _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, hist, notes, ctx)
     sweep = _fig9_sweep_rows(circuit, zeta, running, mb_damping)
     if sweep:
@@ -850,7 +888,7 @@ def run(ctx):
     if sweep:
         tables["fig9_multibody_sweep"] = pd.DataFrame(sweep)
     if len(dfb):
-        tables["bump_peaks"] = dfb
+        tables["bump_peaks"] = bump_table(dfb)
     results = {
         "bump_span3_peak_m": _span3_peak(rows_b),
         "bump_span3_energy_below_5hz": _span3_energy_below(cont_b, mb_bump, BUMP_ENERGY_SPLIT_HZ),
@@ -888,6 +926,13 @@ def run(ctx):
         },
     }
     extra = report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit)
+    if ensemble is not None:     # every multibody running number with its conditions (issue 14 item 6)
+        cond = running_study.conditions_text(ensemble.get("conditions"))
+        results["bump_span3_peak_m"]["conditions"] = ensemble.get("conditions")
+        extra["settings"].append(f"multibody bump-course ensemble (table bump_peaks, Fig 11): {cond}")
+        extra["summary"] += f" Multibody bump numbers: median and 5-95 % band of the ensemble ({cond})."
+    if running:
+        extra["settings"].append(f"multibody Fig 9 points: {fig9_conditions_text()}")
     tables = {**extra["tables"], **{k: v for k, v in tables.items() if k not in ("fig8_peaks", "fig9_peaks")}}
     figures.update(extra["figures"])
     results["forced"]["fig11_ripple"] = extra["ripple"]
@@ -899,6 +944,41 @@ def run(ctx):
 # ============================================================================= report page
 #: Pitch-passing band of the Fig 11 ripple check, Hz (either side of the course's pitch passing).
 RIPPLE_HALF_BAND_HZ = 5.0
+
+
+def _renamed(row, names) -> dict:
+    return {names.get(k, k): v for k, v in row.items() if k != "at_unit"}
+
+
+def peak_records(rows8, rows9, rows_b) -> list:
+    """results.json ``forced_peaks``: one record per (case, span, quantity), every number key in one
+    unit named by its suffix (no key in m or N, Hz or mph depending on the row): Fig 8
+    ``continuum_peak_frequency_hz``, ``continuum_peak_m`` (mid-span) or ``continuum_peak_n``
+    (dynamic tension), ``multibody_*`` alike, ``*_at_fundamental_m|n``; Fig 9
+    ``continuum_peak_speed_mph``, ``continuum_peak_m``, ``continuum_at_multibody_speed_m``,
+    ``multibody_p05_m`` / ``multibody_p95_m``; bump ``continuum_peak_m``, ``continuum_rms_m``,
+    ``multibody_peak_m`` (one member's window).  Errors are fractions (no suffix)."""
+    out = []
+    for r in rows8:
+        u = "m" if r["quantity"] == "midspan_transverse_m" else "n"
+        out.append(_renamed(r, {"continuum_at": "continuum_peak_frequency_hz", "continuum_peak": f"continuum_peak_{u}",
+                                "multibody_at": "multibody_peak_frequency_hz", "multibody_peak": f"multibody_peak_{u}",
+                                "at_error": "peak_frequency_error",
+                                "continuum_at_fundamental": f"continuum_at_fundamental_{u}",
+                                "multibody_at_fundamental": f"multibody_at_fundamental_{u}"}))
+    for r in rows9:
+        out.append(_renamed(r, {"continuum_at": "continuum_peak_speed_mph", "continuum_peak": "continuum_peak_m",
+                                "multibody_at": "multibody_peak_speed_mph", "multibody_peak": "multibody_peak_m",
+                                "at_error": "peak_speed_error",
+                                "continuum_at_multibody_speed": "continuum_at_multibody_speed_m",
+                                "multibody_p05": "multibody_p05_m", "multibody_p95": "multibody_p95_m",
+                                "same_speed_distance": "same_speed_distance_m"}))
+    for r in rows_b:
+        out.append({"case": "bump", "span": r["span"], "quantity": "midspan_transverse_m",
+                    "continuum_peak_m": r["continuum_peak_m"], "continuum_rms_m": r["continuum_rms_m"],
+                    "multibody_peak_m": r.get("multibody_window_peak_m", float("nan")),
+                    "peak_error": r.get("peak_error", float("nan")), "rms_error": r.get("rms_error", float("nan"))})
+    return out
 
 
 def _unit_tables(df8, df9) -> dict:
@@ -922,7 +1002,9 @@ def _unit_tables(df8, df9) -> dict:
         out["fig9_peaks"] = df9.drop(columns=[c for c in ("case", "quantity", "at_unit") if c in df9]).rename(columns={
             "continuum_at": "continuum_peak_speed_mph", "continuum_peak": "continuum_peak_m",
             "multibody_at": "multibody_peak_speed_mph", "multibody_peak": "multibody_peak_m",
-            "at_error": "peak_speed_error", "continuum_at_multibody_speed": "continuum_at_multibody_speed_m"})
+            "at_error": "peak_speed_error", "continuum_at_multibody_speed": "continuum_at_multibody_speed_m",
+            "multibody_p05": "multibody_p05_m", "multibody_p95": "multibody_p95_m",
+            "same_speed_distance": "same_speed_distance_m"})
     return out
 
 
@@ -1080,9 +1162,24 @@ def _thread_policy(ctx) -> dict:
     return thread_policy(getattr(ctx, "sweeper", None))
 
 
+def fig9_conditions_text() -> str:
+    """Conditions of the multibody Fig 9 numbers: one run per speed, dt, settling discarded, window, band."""
+    return (f"one run per speed (flat ground is not chaotic: 3 phases agree to ~1 %), dt = {_running_time_step()} s, "
+            f"{params_running_settle():g} s settling discarded, steady window >= {_running_window():g} s "
+            f"(whole pitch periods), band = +-{100 * FIG9_RELATIVE_BAND:g} % of the largest span amplitude")
+
+
 def _running_window() -> float:
     from multibody import running as rn
     return float(rn.load_running_parameters().window_min_s)
+
+
+def _running_time_step_s(speed_mph) -> float:
+    """The running track's production integration step at ``speed_mph``, s (NaN without a speed)."""
+    from multibody import running as rn
+    if speed_mph is None:
+        return float("nan")
+    return float(rn.production_time_step_s(rn.load_running_parameters(), float(speed_mph) * params.MPH))
 
 
 def _running_time_step(speed_mph=None) -> str:

@@ -9,14 +9,51 @@ import pytest
 from comparisons import provenance, report
 
 #: Column-name endings that carry a unit: such a column must parse as numbers.
-UNIT_SUFFIXES = ("_m", "_n", "_hz", "_s", "_mph", "_rad", "_nm_per_rad", "_m_s2_per_n", "_kg", "_deg")
+UNIT_SUFFIXES = ("_m", "_n", "_hz", "_s", "_mph", "_rad", "_nm_per_rad", "_m_s2_per_n", "_kg", "_deg", "_fraction",
+                 "_ratio")
+
+
+#: the quick report's multibody bump ensemble shortened for this test (documented parameters of
+#: comparisons.studies.running; the same as tests/comparisons/test_forced_study.py: cached members shared)
+TEST_QUICK_MEMBERS, TEST_QUICK_WINDOW_S = 3, 1.5
 
 
 @pytest.fixture(scope="module")
 def quick_report(tmp_path_factory):
+    from comparisons.studies import running as running_study
     out = tmp_path_factory.mktemp("rep") / "r"
-    summary = report.make_report(out, quick=True, progress=False, command="trackvib report --quick --out r")
+    mp = pytest.MonkeyPatch()
+    mp.setitem(running_study.REPORT_MEMBERS, True, TEST_QUICK_MEMBERS)
+    mp.setitem(running_study.REPORT_WINDOW_S, True, TEST_QUICK_WINDOW_S)
+    try:
+        summary = report.make_report(out, quick=True, progress=False, command="trackvib report --quick --out r")
+    finally:
+        mp.undo()
     return out, summary
+
+
+def test_running_track_rows_carry_their_conditions(quick_report):
+    """Every multibody running number (validity row, headline, forced section) states N members, dt,
+    simulated duration, the lead-in discarded and its 5-95 % band (issue 14 item 6)."""
+    out, _ = quick_report
+    res = json.loads((out / "results.json").read_text())
+    fields = (f"N = {TEST_QUICK_MEMBERS} members", "dt = 0.0005 s", "s simulated", "s lead-in discarded",
+              "band = 5-95 %")
+    bump = next(r for r in res["summary"]["validity"] if r["key"] == "bump")
+    head = next(h for h in res["summary"]["headlines"] if h["quantity"].startswith("bump-course"))
+    page = (out / "index.html").read_text()
+    forced = page[page.index(">Forced response"):]
+    for text in (bump["conditions"], head["uncertainty"], forced):
+        for word in fields:
+            assert word in text, (word, text[:300])
+    assert "30 %" not in page
+    # the table of the bump numbers carries them per row
+    with open(out / "tables" / "forced_bump_peaks.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        assert int(r["ensemble_members"]) == TEST_QUICK_MEMBERS and float(r["multibody_time_step_s"]) == 5e-4
+        assert float(r["multibody_lead_in_discarded_s"]) == 4.5 and float(r["multibody_simulated_s"]) > 4.5
+        assert r["band_percentiles"] == "5-95" and float(r["multibody_peak_p05_m"]) <= float(r["multibody_peak_p95_m"])
 
 
 def test_summary_comes_first_with_the_validity_table(quick_report):
@@ -87,6 +124,10 @@ def test_metadata_and_provenance(quick_report):
     assert meta["quick"] is True and meta["command"].startswith("trackvib report")
     assert isinstance(meta["elapsed_s"], float) and meta["elapsed_s"] > 0
     assert meta["git_revision"] != "unknown"
+    threads = meta["threads"]       # a dict, not a sentence
+    assert threads["name"] == "one-blas-thread" and set(threads["env"].values()) == {"1"}
+    assert threads["pools"] and all(p["num_threads"] == 1 for p in threads["pools"])
+    assert threads["workers"] == meta["workers"] and threads["scheduler"] == meta["scheduler"]
     assert len(meta["code_sha256"]) == 64 and len(meta["inputs_sha256"]) == 64
     assert all(len(r["sha256"]) == 64 for r in meta["inputs"])
     page = (out / "index.html").read_text()
@@ -120,6 +161,19 @@ def test_tables_a_script_can_read(quick_report):
                     except ValueError:
                         bad.append((path.name, col, v))
     assert not bad, bad[:10]
+    # the sensitivity tornado: one table per output unit, value columns named by their unit
+    heads = {p.name: next(csv.reader(open(p))) for p in (out / "tables").glob("sensitivity_tornado_*.csv")}
+    assert {"sensitivity_tornado_frequencies.csv", "sensitivity_tornado_peaks.csv"} <= set(heads)
+    assert "value_low_hz" in heads["sensitivity_tornado_frequencies.csv"]
+    assert "value_nominal_m" in heads["sensitivity_tornado_peaks.csv"]
+    assert not any(c in ("value_low", "input_unit", "output_unit") for h in heads.values() for c in h)
+    # results.json forced_peaks: every number key in one unit (no key in m or N / Hz or mph by row)
+    peaks = json.loads((out / "results.json").read_text())["forced_peaks"]
+    keys = {k for r in peaks for k in r}
+    assert not keys & {"continuum_at", "continuum_peak", "multibody_at", "multibody_peak", "at_unit"}, keys
+    tension = [r for r in peaks if r["case"] == "fig8" and r["quantity"] == "dynamic_tension_n"]
+    assert tension and all("continuum_peak_n" in r and "continuum_peak_m" not in r for r in tension)
+    assert all(isinstance(r[k], (int, float)) for r in peaks for k in r if k.endswith(UNIT_SUFFIXES) and r[k] is not None)
     page = (out / "index.html").read_text()
     assert "overflow-x:auto" in page
     assert "modecount_error_vs_modes.csv" in page                 # the long table is linked ...
@@ -159,8 +213,8 @@ def test_fig9_and_bump_rows_take_the_multibody_running_track_when_present():
     from comparisons.studies import paper_reproduction as pr
 
     amp = {1: 0.075, 2: 0.049, 3: 0.02, 4: 0.046, 5: 0.2}       # span 5 far off, span 3 responds
-    rows = [{"case": "fig9", "span": s, "quantity": "midspan_transverse_m", "continuum_at": 1.0,
-             "continuum_peak": 0.05, "multibody_at": 1.0, "multibody_peak": a} for s, a in amp.items()]
+    rows = [{"case": "fig9", "span": s, "quantity": "midspan_transverse_m", "continuum_peak_speed_mph": 1.0,
+             "continuum_peak_m": 0.05, "multibody_peak_speed_mph": 1.0, "multibody_peak_m": a} for s, a in amp.items()]
     forced = {"forced_peaks": rows, "forced": {},
               "bump_span3_peak_m": {"continuum": 0.107, "continuum_same_window": 0.107, "multibody": 0.12,
                                     "multibody_band_m": [0.09, 0.12, 0.15], "members": 8, "verdict": "inside band"}}
