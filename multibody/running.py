@@ -1098,6 +1098,10 @@ class RunningResult:
     idler_offset_m : float
         Idler position after the running tensioner locked (relative to its static position), m.
     steps, wall_time_s : int, float
+    site_transverse_m, site_longitudinal_m : ndarray (nt, 10) or None
+        With ``simulate(..., sample_sites=True)``: the measured boundary motion V and U at the
+        continuum's boundary sites (:data:`multibody.sites.SITES` order, definitions in
+        :mod:`multibody.sites`), m; else None.
     """
 
     time_s: np.ndarray
@@ -1116,6 +1120,8 @@ class RunningResult:
     steps: int
     wall_time_s: float
     engagements: int
+    site_transverse_m: np.ndarray | None = None
+    site_longitudinal_m: np.ndarray | None = None
 
 
 def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadarm_front=None,
@@ -1123,7 +1129,7 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
              tensioner_lock_time_s: float | None = None, time_step_s: float | None = None,
              sample_rate_hz: float | None = None, newton_tolerance: float = 1e-6,
              sprocket_delay_s: float = 0.0, roadarm_delay_s: float = 0.0,
-             roadarm_scale: float = 1.0) -> RunningResult:
+             roadarm_scale: float = 1.0, sample_sites: bool = False) -> RunningResult:
     """Run the track from its static state: sprocket ramp to ``speed_m_s``, then steady running.
 
     Parameters
@@ -1147,6 +1153,9 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
         (pitch phase relative to the clock, the tensioner lock and the steady window); the roadarm
         histories are applied ``roadarm_delay_s`` later (course phase relative to the sprocket's pitch
         phase) and scaled by ``roadarm_scale`` (e.g. 1 + 1e-9: an input perturbation).  Defaults: none.
+    sample_sites : bool
+        Also sample the boundary-site motion (``site_transverse_m``, ``site_longitudinal_m``,
+        :mod:`multibody.sites`); reads the state only, so the run is unchanged.  Default off.
 
     Raises
     ------
@@ -1171,6 +1180,9 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     stepper = _RunningStep(track, v, dt, t_ramp, t_lock, t_sp, fs,
                            _perturbed_input(roadarm_front, t_ra, scale), _perturbed_input(roadarm_rear, t_ra, scale),
                            moving_arms=roadarm_front is not None or roadarm_rear is not None)
+    if sample_sites:
+        from .sites import site_frame
+        stepper.sites = site_frame(track)
     if progress:
         from tqdm import tqdm
         stepper.bar = tqdm(total=n_steps, desc=f"running track {v / MPH:.2f} mph", unit="step", leave=False,
@@ -1253,6 +1265,7 @@ class _RunningStep:
         self.dev = 0.0
         self.bar = None
         self.n_steps = None
+        self.sites = None                       # multibody.sites.SiteFrame when sampling the sites
 
     # -- the step
     def __call__(self, mbs_, t):
@@ -1431,6 +1444,13 @@ class _RunningStep:
         rec["seat"].append(np.bincount(state.wheel[state.wheel >= 0], minlength=6))
         rec["af"].append(float(self.ra_f(t)))
         rec["ar"].append(float(self.ra_r(t)))
+        if self.sites is not None:
+            from .sites import site_readings
+            b, lab = site_readings(self.sites, pins)
+            rec.setdefault("site_b", []).append(b)
+            rec.setdefault("site_lab", []).append(lab)
+            # transport of the material (m): the sprocket angle of this state in pitches x L_run
+            rec.setdefault("site_x", []).append(float(_ramp_angle(max(0.0, t - self.t_sp), self.v, self.t_ramp)))
         if dev > p.pin_path_band_m:
             j = int(np.argmax(track.path.distance_to_path(pins)))
             self.error = (f"pin {j} left the loop at t = {t:.3f} s ({dev:.3f} m from the belt path, band "
@@ -1441,12 +1461,17 @@ class _RunningStep:
 
     def result(self, wall_s) -> RunningResult:
         arr = {k: np.array(v) for k, v in self.rec.items()}
+        sites = {}
+        if self.sites is not None and "site_b" in arr:
+            from .sites import site_motion
+            sv, su = site_motion(self.sites, arr["site_b"], arr["site_lab"], arr["site_x"])
+            sites = dict(site_transverse_m=sv, site_longitudinal_m=su)
         return RunningResult(time_s=arr["t"], midspan_transverse_m=arr["v"], station_tension_n=arr["ten"],
                              mean_span_tension_n=arr["tmean"], kinetic_energy_j=arr["ke"],
                              max_path_deviation_m=arr["dev"], seated_count=arr["seat"],
                              roadarm_front_rad=arr["af"], roadarm_rear_rad=arr["ar"], speed_m_s=self.v,
                              pitch_passing_hz=self.v / self.ell, time_step_s=self.dt, idler_offset_m=self.x_idler,
-                             steps=self.step, wall_time_s=wall_s, engagements=self.engagements)
+                             steps=self.step, wall_time_s=wall_s, engagements=self.engagements, **sites)
 
 
 # ----------------------------------------------------------------------------- analysis

@@ -1,0 +1,221 @@
+"""Measured boundary motion of the running track at the continuum's boundary sites (issue 16, ``measured-input``).
+
+The continuum is driven at the ends of its five upper spans (:mod:`continuum.inputs`, eqs 17-23):
+``U_1(0)``, ``V_1(0)``, ``V`` at the idler, the rollers and the sprocket, ``U_5(L_5)``, ``V_5(L_5)``.
+This module measures the same quantities on the running multibody track, so that the continuum can
+be driven by the multibody's *measured* boundary motion instead of its kinematic input model.
+
+Sites
+-----
+The ten static tangent points of the running track's static belt path
+(:attr:`multibody.running.RunningTrack.path`, data/geometry.toml with the running idler position):
+for span i = 1..5 (``LAYOUT.spans``) the point where it leaves wheel i (``S_i = 0``, ``"start"``)
+and the point where it meets wheel i+1 (``S_i = L_i``, ``"end"``), in the order
+``(1, start), (1, end), (2, start), ..., (5, end)``.  Each site carries the static span tangent
+``t_i`` (towards +S, i.e. towards the next wheel in circuit order) and the static span normal ``n_i``
+(upwards: towards the centre of curvature of the sagged span), the frame of
+:mod:`continuum.inputs`.
+
+Definitions (measured at points fixed in the hull frame; the chain moves through them)
+--------------------------------------------------------------------------------------
+* **Transverse** ``V(site, t)`` (m): the normal coordinate ``b`` along ``n_i`` of the chain polygon
+  (pins joined by straight pitches) where it crosses the line through the site along ``n_i``, minus
+  its value in the static equilibrium.  This is the continuum's ``V_i`` at that span end (positive
+  upwards; to first order in the motion a translation ``d`` of a smooth pin path gives
+  ``V = d . n_i``, the ``k_v alpha`` of eqs 17-18, and the pin polygon on a wheel gives the
+  chordal rise and fall of eqs 19-22 directly).
+* **Longitudinal** ``U(site, t)`` (m): the continuum's ``U_i`` at that span end, the displacement
+  along ``t_i`` of the material at the site with the steady transport removed.  The material
+  label at the crossing is ``sigma = (j + f) L_run`` (pin j, fraction f of the crossing along pitch
+  j, pins numbered along +S, ``L_run`` the static pin spacing
+  :attr:`~multibody.running.RunningTrack.running_pitch_m`).  The material moves at ``-V`` along S
+  (upper run forward), so the material at a fixed site satisfies ``sigma(t) = S_site + X(t) - U``
+  with ``X(t)`` the prescribed transport (the sprocket advances one pin per pitch angle:
+  ``X = sprocket angle / phi_s * L_run``, the speed ramp included):
+  ``U = X(t) - (sigma(t) - sigma_static)``, with ``sigma`` unwrapped over the 78-pin loop.  The
+  transport is removed in pin counts (exact), so the label scale ``L_run`` only multiplies the
+  small deviation.  A translation ``d`` of the path gives ``U = d . t_i`` (``k_u alpha``); a roadwheel
+  rolling on the lower run adds the track it pays out (the ``"rolling"`` k_u of
+  :func:`comparisons.realised.roadwheel_kinematics`).
+
+The continuum's inputs (:func:`continuum_inputs`): ``U``/``V`` at the two roadwheel sites (span 1
+start, span 5 end); at a wheel between two spans (idler, rollers, sprocket) the continuum has ONE
+transverse input ``V_a(L_a) = V_b(0)``: the mean of the two measured sites (the arriving span's end
+and the leaving span's start).  The longitudinal motion at the inner sites is the wheel rotation
+``r theta``, a degree of freedom of the continuum, not an input: measured, not fed.
+
+Cost: one vectorised crossing of the 78-pitch polygon with the 10 site normals per output sample
+(:func:`site_readings`), inside the running track's existing sampler (``simulate(...,
+sample_sites=True)``); the unwrapping and transport removal is vectorised over the whole record
+(:func:`site_motion`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from continuum.shared.errors import TrackvibError
+from continuum.shared.layout import LAYOUT
+
+#: Site order: (span, end) for every upper span's start and end.
+SITES = tuple((span, end) for span in LAYOUT.spans for end in ("start", "end"))
+#: Site names (``span1_start`` ...).
+SITE_NAMES = tuple(f"span{s}_{e}" for s, e in SITES)
+#: Half-width (m) of the band about a site in which a chain crossing of its normal line counts
+#: (keeps the far side of a wheel out: the smallest wheel diameter, 0.26 m at the rollers).
+CROSSING_BAND_M = 0.12
+
+
+@dataclass(frozen=True)
+class SiteFrame:
+    """The boundary sites of a running track and their static readings (SI units).
+
+    Attributes
+    ----------
+    points_m, tangents, normals : ndarray (10, 2)
+        Static tangent points, span tangents (towards +S) and upward span normals, :data:`SITES` order.
+    static_normal_m : ndarray (10,)
+        Normal coordinate of the static chain polygon at each site, m.
+    static_label_pitches : ndarray (10,)
+        Material label (pin index + fraction) of the static chain at each site, pitches.
+    pitch_m : float
+        Static pin spacing L_run, m.
+    n_pins : int
+    """
+
+    points_m: np.ndarray
+    tangents: np.ndarray
+    normals: np.ndarray
+    static_normal_m: np.ndarray
+    static_label_pitches: np.ndarray
+    pitch_m: float
+    n_pins: int
+
+
+def site_geometry(track) -> tuple:
+    """(points, tangents, normals) (10, 2) of the static belt path's span ends (:data:`SITES` order)."""
+    pts, tan, nrm = [], [], []
+    for i in range(LAYOUT.n_spans):
+        a, b = (np.asarray(x, float) for x in track.path.lines[i])
+        for p in (a, b):
+            pts.append(p)
+            tan.append(track.span_tangents[i])
+            nrm.append(track.span_normals[i])
+    return np.array(pts), np.array(tan), np.array(nrm)
+
+
+def _crossings(points, tangents, normals, pins, band_m=CROSSING_BAND_M):
+    """Normal coordinate (m) and label (pitches) of the chain polygon's crossing with each site's
+    normal line, (n_sites,) each, NaN where no pitch crosses within ``band_m``."""
+    pins = np.asarray(pins, float)
+    nxt = np.roll(pins, -1, axis=0)
+    r0 = pins[None, :, :] - points[:, None, :]               # (S, n, 2)
+    r1 = nxt[None, :, :] - points[:, None, :]
+    a0 = np.einsum("snk,sk->sn", r0, tangents)
+    a1 = np.einsum("snk,sk->sn", r1, tangents)
+    b0 = np.einsum("snk,sk->sn", r0, normals)
+    b1 = np.einsum("snk,sk->sn", r1, normals)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        f = a0 / (a0 - a1)
+    b = b0 + f * (b1 - b0)
+    ok = (a0 <= 0.0) != (a1 <= 0.0)
+    ok &= np.abs(b) < band_m
+    score = np.where(ok, np.abs(b), np.inf)
+    k = np.argmin(score, axis=1)
+    rows = np.arange(len(points))
+    found = np.isfinite(score[rows, k])
+    normal = np.where(found, b[rows, k], np.nan)
+    label = np.where(found, k + f[rows, k], np.nan)
+    return normal, label
+
+
+def site_frame(track, q=None) -> SiteFrame:
+    """The sites of ``track`` with their readings in the state ``q`` (default: the current
+    coordinates, the static equilibrium of a freshly built track).
+
+    Raises
+    ------
+    TrackvibError
+        If the static chain does not cross a site's normal line within :data:`CROSSING_BAND_M`.
+    """
+    pts, tan, nrm = site_geometry(track)
+    pins = track.pin_positions(q)
+    normal, label = _crossings(pts, tan, nrm, pins)
+    if not np.all(np.isfinite(normal)):
+        bad = [SITE_NAMES[i] for i in np.nonzero(~np.isfinite(normal))[0]]
+        raise TrackvibError(f"running track sites: the static chain does not cross site(s) {', '.join(bad)} "
+                            f"within +-{CROSSING_BAND_M} m")
+    return SiteFrame(pts, tan, nrm, normal, label, float(track.running_pitch_m), int(len(pins)))
+
+
+def site_readings(frame: SiteFrame, pins) -> tuple:
+    """Raw readings of one state: (normal coordinate (10,) in m, material label (10,) in pitches)."""
+    return _crossings(frame.points_m, frame.tangents, frame.normals, pins)
+
+
+def site_motion(frame: SiteFrame, normal_m, label_pitches, transport_m) -> tuple:
+    """Transverse and longitudinal site motion from a record of raw readings (module docstring).
+
+    Parameters
+    ----------
+    normal_m, label_pitches : array (T, 10)
+        :func:`site_readings` per sample (NaN where the chain left the band).
+    transport_m : array (T,)
+        Prescribed transport X(t) of the material along -S (sprocket angle / phi_s * L_run), m.
+
+    Returns
+    -------
+    transverse_m, longitudinal_m : ndarray (T, 10)
+        ``V = b - b_static`` and ``U = X - (sigma - sigma_static)``, m.
+    """
+    b = np.asarray(normal_m, float)
+    lab = np.asarray(label_pitches, float)
+    x = np.asarray(transport_m, float)
+    n = frame.n_pins
+    transverse = b - frame.static_normal_m[None, :]
+    # unwrap the label over the loop (one sample moves far less than half the loop), NaN-safe
+    rel = lab - frame.static_label_pitches[None, :]
+    finite = np.isfinite(rel)
+    last = np.maximum.accumulate(np.where(finite, np.arange(len(rel))[:, None], 0), axis=0)
+    filled = np.where(finite, rel, np.take_along_axis(np.where(finite, rel, 0.0), last, axis=0))
+    ang = np.unwrap(filled * (2.0 * np.pi / n), axis=0) * (n / (2.0 * np.pi))
+    ang[~finite] = np.nan
+    longitudinal = (x[:, None] / frame.pitch_m - ang) * frame.pitch_m
+    return transverse, longitudinal
+
+
+def continuum_inputs(transverse_m, longitudinal_m, rollers: bool = False) -> np.ndarray:
+    """The continuum's boundary inputs (:data:`continuum.inputs.INPUTS` order, then the rollers'
+    transverse inputs when ``rollers``) from the site motion, (n_inputs, T) in m.
+
+    Roadwheels: U and V of their site (span 1 start, span 5 end).  A wheel between two spans: the
+    mean of the transverse motion of the arriving span's end and the leaving span's start.
+    """
+    from continuum.inputs import INPUTS
+    v = np.asarray(transverse_m, float)
+    u = np.asarray(longitudinal_m, float)
+    col = {name: i for i, name in enumerate(SITES)}
+    front, rear = LAYOUT.roadwheels
+    first, last = LAYOUT.spans[0], LAYOUT.spans[-1]
+
+    def between(wheel):
+        a, b = LAYOUT.spans_over(wheel)
+        return 0.5 * (v[:, col[(a, "end")]] + v[:, col[(b, "start")]])
+
+    rows = []
+    for name in INPUTS:
+        wheel, direction = name[:-2].rsplit("_", 1)
+        if wheel == front:
+            rows.append((u if direction == "longitudinal" else v)[:, col[(first, "start")]])
+        elif wheel == rear:
+            rows.append((u if direction == "longitudinal" else v)[:, col[(last, "end")]])
+        else:
+            rows.append(between(wheel))
+    if rollers:
+        rows += [between(r) for r in LAYOUT.rollers]
+    return np.array(rows)
+
+
+__all__ = ["SITES", "SITE_NAMES", "SiteFrame", "site_frame", "site_geometry", "site_readings", "site_motion",
+           "continuum_inputs"]
