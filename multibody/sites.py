@@ -176,6 +176,7 @@ def site_motion(frame: SiteFrame, normal_m, label_pitches, transport_m) -> tuple
     transverse = b - frame.static_normal_m[None, :]
     # unwrap the label over the loop (one sample moves far less than half the loop), NaN-safe
     rel = lab - frame.static_label_pitches[None, :]
+    rel = np.remainder(rel + 0.5 * n, n) - 0.5 * n          # (-n/2, n/2] before unwrapping in time
     finite = np.isfinite(rel)
     last = np.maximum.accumulate(np.where(finite, np.arange(len(rel))[:, None], 0), axis=0)
     filled = np.where(finite, rel, np.take_along_axis(np.where(finite, rel, 0.0), last, axis=0))
