@@ -24,6 +24,12 @@ from .output import atomic_directory
 from .studies import ORDER
 
 
+def table_file(key: str, name: str) -> str:
+    """File name of a study's table in ``tables/``: ``<key>_<name>.csv``, or ``<key>.csv`` when the
+    table is named like its study (e.g. ``error_budget``, issue 16)."""
+    return f"{key}.csv" if name == key else f"{key}_{name}.csv"
+
+
 @dataclass
 class StudyResult:
     """What a study hands to the report.
@@ -40,7 +46,8 @@ class StudyResult:
         The choices the section's results rest on (k_t, pitch, geometry, damping, modes of each
         model), shown under the summary.
     tables : dict of str -> pandas.DataFrame
-        Written to ``tables/<key>_<name>.csv``; shown in the section when short (at most
+        Written to ``tables/<key>_<name>.csv`` (``tables/<key>.csv`` for a table named like its
+        study, :func:`table_file`); shown in the section when short (at most
         ``INLINE_ROWS`` rows and not in ``linked``), else linked.
     linked : tuple of str
         Table names only linked (CSV), never inline.
@@ -299,10 +306,10 @@ def render_markdown(studies, meta, summary=(None, None, "")) -> str:
                       f"*Figure {s.key}/{name}.* {_caption(s, name)}", ""]
         for name, df in s.tables.items():
             if _inline(s, name, df):
-                parts += [f"**Table {s.key}/{name}** (`tables/{s.key}_{name}.csv`)", "", _md_table(df), ""]
+                parts += [f"**Table {s.key}/{name}** (`tables/{table_file(s.key, name)}`)", "", _md_table(df), ""]
             else:
-                parts += [f"**Table {s.key}/{name}**: {len(df)} rows, in [`tables/{s.key}_{name}.csv`]"
-                          f"(tables/{s.key}_{name}.csv)", ""]
+                parts += [f"**Table {s.key}/{name}**: {len(df)} rows, in [`tables/{table_file(s.key, name)}`]"
+                          f"(tables/{table_file(s.key, name)})", ""]
         details = _details_of(s)
         if details:
             parts += [f"**Details.** {details}", ""]
@@ -364,7 +371,7 @@ def render_html(studies, meta, summary=(None, None, "")) -> str:
                             "</figure>")
             body.append("</div>")
         for name, df in s.tables.items():
-            link = f"<a href='tables/{s.key}_{name}.csv'>csv</a>"
+            link = f"<a href='tables/{table_file(s.key, name)}'>csv</a>"
             if _inline(s, name, df):
                 view = df[[c for c in s.shown[name] if c in df]] if name in s.shown else df
                 more = (f"; the csv adds {', '.join(c for c in df.columns if c not in view.columns)}"
@@ -372,8 +379,8 @@ def render_html(studies, meta, summary=(None, None, "")) -> str:
                 body.append(f"<h4>Table {e(s.key)}/{e(name)} ({link}{e(more)})</h4>" + _html_table(view))
             else:
                 body.append(f"<p><b>Table {e(s.key)}/{e(name)}</b>: {len(df)} rows, columns "
-                            f"{e(', '.join(map(str, df.columns)))} — <a href='tables/{s.key}_{name}.csv'>"
-                            f"tables/{s.key}_{name}.csv</a></p>")
+                            f"{e(', '.join(map(str, df.columns)))} — <a href='tables/{table_file(s.key, name)}'>"
+                            f"tables/{table_file(s.key, name)}</a></p>")
         details = _details_of(s)
         if details:
             body.append(f"<details><summary>Details</summary><p>{e(details)}</p></details>")
@@ -411,7 +418,7 @@ def write_report(studies, out_dir, meta, summary=(None, None, "")) -> Path:
                 headlines.to_csv(tmp / "tables" / "summary_headlines.csv", index=False)
         for s in studies:
             for name, df in s.tables.items():
-                df.to_csv(tmp / "tables" / f"{s.key}_{name}.csv", index=False)
+                df.to_csv(tmp / "tables" / table_file(s.key, name), index=False)
             for name, fig in s.figures.items():
                 fig.savefig(tmp / "figures" / f"{s.key}_{name}.png", dpi=100)
                 plt.close(fig)

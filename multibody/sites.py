@@ -219,4 +219,34 @@ def continuum_inputs(transverse_m, longitudinal_m, rollers: bool = False) -> np.
 
 
 __all__ = ["SITES", "SITE_NAMES", "SiteFrame", "site_frame", "site_geometry", "site_readings", "site_motion",
-           "continuum_inputs"]
+           "continuum_inputs", "harmonic_phasors"]
+
+
+def harmonic_phasors(time_s, signals, frequency_hz: float, start_s: float | None = None) -> np.ndarray:
+    """Complex first-harmonic amplitudes X of signals, ``x(t) ~ mean + Re(X e^{i 2 pi f t})``.
+
+    Least squares on [1, cos, sin] over the whole periods after ``start_s``
+    (:func:`continuum.shared.metrics.whole_periods_window`; None: every sample).
+
+    Parameters
+    ----------
+    time_s : array (T,)
+    signals : array (T,) or (T, k)
+        Any unit (e.g. the site motion in m).
+    frequency_hz : float
+
+    Returns
+    -------
+    complex or ndarray (k,) complex
+        In the unit of ``signals``; the convention of :func:`continuum.inputs.polygonal_phasors`.
+    """
+    from continuum.shared.metrics import whole_periods_window
+    t = np.asarray(time_s, float)
+    y = np.asarray(signals, float)
+    if start_s is not None:
+        m = whole_periods_window(t, frequency_hz, start_s)
+        t, y = t[m], y[m]
+    w = 2.0 * np.pi * float(frequency_hz) * t
+    a = np.column_stack([np.ones_like(w), np.cos(w), np.sin(w)])
+    coef = np.linalg.lstsq(a, y, rcond=None)[0]
+    return coef[1] - 1j * coef[2]

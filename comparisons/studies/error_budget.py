@@ -46,9 +46,12 @@ from continuum.shared.layout import LAYOUT
 KEY = "error_budget"
 TITLE = "Error budget: which continuum assumption owns which part of the gap to the multibody"
 
-#: The stated order of the cumulative rows (issue 16's list; measured-input has no source yet).
+#: The stated order of the cumulative rows (issue 16's list; ``measured-input`` replaces the input
+#: model rather than correcting the response model: its rows come after, see :func:`measured_configurations`).
 CUMULATIVE_ORDER = ("geometry", "wrap-inertia", "boundary", "dynamic-stretching", "roller-sites", "transport",
                     "bending")
+#: The input-model correction (the multibody's measured boundary motion instead of eqs 19-23).
+MEASURED = "measured-input"
 #: Corrections of the circuit (mode) part.
 CIRCUIT_CORRECTIONS = ("geometry", "wrap-inertia", "boundary", "dynamic-stretching", "bending")
 #: Goal of issue 16 (measured, not tuned).
@@ -58,6 +61,10 @@ SPANS = LAYOUT.spans
 BENDING_PROJECTION_HZ = 40.0
 FMAX_HZ = 20.0
 PAPER = "paper"
+#: Why Fig 8 has no measured-input row.
+FIG8_NOT_MEASURED = ("the Fig 8 reference is the linearised multibody circuit's FRF, whose boundary motion is the "
+                     "prescribed roadwheel input the continuum already gets (fixed axles elsewhere, no polygon): no "
+                     "measured site motion beyond the kinematic input")
 
 
 def configurations(order=CUMULATIVE_ORDER) -> list:
@@ -71,6 +78,19 @@ def configurations(order=CUMULATIVE_ORDER) -> list:
     return rows
 
 
+def measured_configurations(order=CUMULATIVE_ORDER) -> list:
+    """The ``measured-input`` rows: alone (the paper's response model driven by the measured
+    boundary motion) and cumulative (every correction of ``order`` plus the measured input)."""
+    return [("alone", MEASURED, frozenset([MEASURED])),
+            ("cumulative", "+" + MEASURED, frozenset(order) | {MEASURED})]
+
+
+def not_run_rows(output, configs, reason, spans=SPANS) -> list:
+    """Rows saying that a configuration was not run for ``output`` and why (``status``)."""
+    return [{"output": output, "mode": mode, "configuration": label, "corrections": _label(cs), "span": s,
+             "status": f"not run: {reason}"} for mode, label, cs in configs for s in spans]
+
+
 def _label(cs) -> str:
     from continuum.corrections import ordered
     return ",".join(ordered(cs)) or "none"
@@ -81,9 +101,10 @@ class Evaluator:
     """Continuum outputs per correction set, computed once per set (a cumulative row with one
     correction is the same computation as that correction's alone row)."""
 
-    def __init__(self, circuit, realised, zeta, quick, mb_damping=None, hist=None, window_s=None):
+    def __init__(self, circuit, realised, zeta, quick, mb_damping=None, hist=None, window_s=None, mb_bump=None):
         self.circuit, self.realised, self.zeta, self.quick = circuit, realised, zeta, quick
         self.mb_damping, self.hist, self.window_s = mb_damping, hist, window_s
+        self.mb_bump = mb_bump
         self._memo = {}
 
     def __call__(self, what, cs, *args):
@@ -118,29 +139,53 @@ class Evaluator:
     def _same_speed(self, cs, speed_mph):
         from comparisons.studies import forced
         from continuum import forcing
-        from continuum.corrections import corrected_model
-        from continuum.modal import with_mode_damping
         sites = forcing.polygonal_sites_from_geometry()
         v = speed_mph * params.MPH
         if not cs:
             model, _ = forced._polygonal_model(self.circuit, self.zeta, self.mb_damping)
             return forced.continuum_polygonal_amplitudes(model, sites, speed_mph)
+        model, cm = self._polygonal_model(cs, v)
+        q = cm.polygonal_phasors(sites)
+        return np.abs(model.harmonic_amplitudes(v / sites.pitch_length_m, q)[0][:len(SPANS)])
+
+    def _polygonal_model(self, cs, v):
+        """(model at track speed v with the multibody's zeta(omega), CorrectedModel) of a non-empty set."""
+        from comparisons.studies import forced
+        from continuum.corrections import corrected_model
+        from continuum.modal import with_mode_damping
         cm = corrected_model(self.circuit, cs, forced.CONTINUUM_MODES, self.zeta, v, realised=self.realised)
         model = cm.model_at(v)
         if self.mb_damping is not None:
             model = with_mode_damping(model, forced.matched_damping(model.frequencies_rad_s, self.mb_damping))
-        q = cm.polygonal_phasors(sites)
-        return np.abs(model.harmonic_amplitudes(v / sites.pitch_length_m, q)[0][:len(SPANS)])
+        return model, cm
+
+    def measured_at(self, cs, run):
+        """``measured-input``: continuum mid-span amplitudes (5,) at the pitch passing of a running-track
+        resonance run, driven by that run's measured first-harmonic boundary motion (its 6 inputs, and
+        the 2 roller sites under ``roller-sites``) instead of eqs (19)-(23); the model (``cs`` without
+        ``measured-input``, the multibody's zeta(omega)) as :meth:`polygonal_at`."""
+        q = np.asarray(run["site_input_phasor_re_m"]) + 1j * np.asarray(run["site_input_phasor_im_m"])
+        return self("measured_speed", frozenset(cs) - {MEASURED}, float(run["speed_mph"]),
+                    float(run["pitch_passing_hz"]), q)
+
+    def _measured_speed(self, cs, speed_mph, f_pp, q):
+        from comparisons.studies import forced
+        q = np.asarray(q, complex)
+        v = speed_mph * params.MPH
+        if not cs:
+            model, _ = forced._polygonal_model(self.circuit, self.zeta, self.mb_damping)
+        else:
+            model, _ = self._polygonal_model(cs, v)
+        q = q[:len(model.input_names)]
+        return np.abs(model.harmonic_amplitudes(f_pp, q)[0][:len(SPANS)])
 
     # ---------------------------------------------------------------- bump
-    def _bump(self, cs, matched):
-        """Window peak, RMS (5,), tension p01/p99 (P0 + dynamic, 5,) of the continuum on the course."""
+    def _bump_model(self, cs, matched, v):
+        """(model, CorrectedModel or None, P0) of the bump rows."""
         from comparisons.studies import forced
         from continuum import forcing
         from continuum.corrections import corrected_model, corrected_parameters
         from continuum.modal import with_mode_damping
-        hist = self.hist
-        v = hist.speed_m_s
         if cs:
             cm = corrected_model(self.circuit, cs, forced.CONTINUUM_MODES, self.zeta, v, realised=self.realised)
             model = cm.model
@@ -151,6 +196,43 @@ class Evaluator:
             p0 = self.circuit.static_tension_n
         if matched and self.mb_damping is not None:
             model = with_mode_damping(model, forced.matched_damping(model.frequencies_rad_s, self.mb_damping))
+        return model, cm, p0
+
+    def _window_stats(self, time_s, vm, tn, p0, window_end_s):
+        w = (time_s >= -1e-9) & (time_s <= window_end_s + 1e-9)
+        vm, tn = vm[:, w], tn[:, w]
+        return {"peak_m": np.abs(vm).max(axis=1), "rms_m": metrics.rms(vm, axis=1),
+                "tension_p01_n": p0 + np.percentile(tn, 1.0, axis=1),
+                "tension_p99_n": p0 + np.percentile(tn, 99.0, axis=1),
+                "tension_peak_n": np.abs(tn).max(axis=1)}
+
+    def _bump_measured(self, cs, matched):
+        """``measured-input`` on the bump course: the continuum (``cs`` without ``measured-input``)
+        driven by the multibody member's measured boundary motion over its whole run (from its
+        static start, about the pre-bump running mean, ``site_inputs_m``), every mode stepped
+        dynamically; statistics over the same window as :meth:`_bump`."""
+        from continuum.modalcoupling import CoupledForcedModel, simulate_coupled
+        from continuum.responses import split_outputs
+        from continuum.timeresponse import simulate
+        mb = self.mb_bump
+        t = np.asarray(mb["site_time_s"], float)
+        model, _, p0 = self._bump_model(frozenset(cs) - {MEASURED}, matched, self.hist.speed_m_s)
+        q = np.asarray(mb["site_inputs_m"], float)[:len(model.input_names)]
+        run = simulate_coupled if isinstance(model, CoupledForcedModel) else simulate
+        r = run(model, float(t[1] - t[0]), q)
+        vm, tn = split_outputs(r.outputs, axis=0)
+        window = self.window_s if self.window_s is not None else float(t[-1])
+        return self._window_stats(t, vm, tn, p0, window)
+
+    def _bump(self, cs, matched):
+        """Window peak, RMS (5,), tension p01/p99 (P0 + dynamic, 5,) of the continuum on the course."""
+        from comparisons.studies import forced
+        from continuum import forcing
+        if MEASURED in cs:
+            return self._bump_measured(cs, matched)
+        hist = self.hist
+        v = hist.speed_m_s
+        model, cm, p0 = self._bump_model(cs, matched, v)
         if cm is not None:
             import dataclasses
             model = dataclasses.replace(cm, model=model)
@@ -204,10 +286,30 @@ def fig8_rows(ev, configs, f, mb8, supplement=None) -> list:
     return rows
 
 
-def fig9_rows(ev, configs, v_mph, running) -> list:
-    """One row per (configuration, span) with a running-track resonance run of that span."""
+def fig9_rows(ev, configs, v_mph, running, measured=()) -> list:
+    """One row per (configuration, span) with a running-track resonance run of that span.
+
+    ``measured`` configurations (:func:`measured_configurations`): the continuum driven by the
+    run's measured boundary motion at the run's speed (``continuum_same_speed_m``; a resonance
+    speed and peak over speed are not defined for one measured run: NaN), or a ``not run`` row."""
     by_span = {r["span"]: r for r in running if r.get("span") is not None and "error" not in r}
     rows = []
+    for mode, label, cs in measured:
+        for i, s in enumerate(SPANS):
+            r = by_span.get(s)
+            if r is None:
+                continue
+            if "site_input_phasor_re_m" not in r:
+                rows += not_run_rows("fig9", [(mode, label, cs)], "the running-track run has no measured "
+                                     "boundary-site motion (simulate(..., sample_sites=True))", (s,))
+                continue
+            am = float(r["amplitude_m"][i])
+            same = float(ev.measured_at(cs, r)[i])
+            rows.append({"output": "fig9", "mode": mode, "configuration": label, "corrections": _label(cs), "span": s,
+                         "continuum_resonance_mph": math.nan, "multibody_resonance_mph": float(r["speed_mph"]),
+                         "resonance_speed_error": math.nan, "continuum_peak_m": math.nan, "multibody_peak_m": am,
+                         "peak_amplitude_error": math.nan, "continuum_same_speed_m": same,
+                         "same_speed_error": metrics.relative_error(same, am), "status": "run"})
     for mode, label, cs in configs:
         pr = ev("fig9", cs, np.asarray(v_mph, float))
         for i, s in enumerate(SPANS):
@@ -225,17 +327,26 @@ def fig9_rows(ev, configs, v_mph, running) -> list:
     return rows
 
 
-def bump_rows(ev, configs, ensemble, matched=True) -> list:
-    """One row per (configuration, span) against the ensemble band (``paper, 5 %`` row: scalar damping)."""
+def bump_rows(ev, configs, ensemble, matched=True, measured=()) -> list:
+    """One row per (configuration, span) against the ensemble band (``paper, 5 %`` row: scalar damping).
+
+    ``measured`` configurations run when the multibody member carries its measured boundary-site
+    motion (``ev.mb_bump["site_inputs_m"]``), else give ``not run`` rows."""
     from comparisons.studies.running import verdict
     rows = []
+    if measured and (ev.mb_bump is None or "site_inputs_m" not in ev.mb_bump):
+        rows += not_run_rows("bump", measured, "the bump-course member has no measured boundary-site motion "
+                             "(bump_cases(..., sample_sites=True))")
+        measured = ()
     extra = [("paper", PAPER + ", 5 %", frozenset(), False)] if (matched and ev.mb_damping is not None) else []
-    for mode, label, cs, m in extra + [(a, b, c, matched) for a, b, c in configs]:
+    for mode, label, cs, m in extra + [(a, b, c, matched) for a, b, c in tuple(configs) + tuple(measured)]:
         out = ev("bump", cs, bool(m and ev.mb_damping is not None))
         for i, s in enumerate(SPANS):
             e = ensemble[str(s)]
             row = {"output": "bump", "mode": mode, "configuration": label, "corrections": _label(cs), "span": s,
                    "damping": "multibody zeta(omega)" if (m and ev.mb_damping is not None) else "5 % scalar"}
+            if MEASURED in cs:
+                row["status"] = "run"
             for name, key in (("peak", "peak_m"), ("rms", "rms_m"), ("tension_p01", "tension_p01_n"),
                               ("tension_p99", "tension_p99_n")):
                 vd = verdict(float(out[key][i]), e[key])
@@ -392,6 +503,50 @@ def summary(df8, df9, dfb, dfc, full_label) -> dict:
     return out
 
 
+def input_split(df, col, full_label) -> list:
+    """The split of an output's error into input model and response model, per span.
+
+    With the kinematic input (eqs 19-23) the continuum / multibody ratio is ``1 + e_k``; driven by
+    the multibody's measured boundary motion it is ``1 + e_m``: ``1 + e_m`` is the response model's
+    factor, ``(1 + e_k) / (1 + e_m)`` the input model's (their product is the whole gap), for the
+    paper's response model (rows ``paper`` / ``measured-input``) and the corrected one
+    (``full_label`` / ``+measured-input``).  Spans without a measured row are left out.
+    """
+    out = []
+    if df is None or "status" not in df.columns or col not in df.columns:
+        return out
+    for s in sorted(set(df["span"])):
+        d = df[df["span"] == s].drop_duplicates("configuration").set_index("configuration")
+        row = {"span": int(s)}
+        for name, kin, mea in (("paper", PAPER, MEASURED), ("corrected", full_label, "+" + MEASURED)):
+            if kin not in d.index or mea not in d.index:
+                continue
+            ek, em = float(d.loc[kin, col]), float(d.loc[mea, col])
+            if not (np.isfinite(ek) and np.isfinite(em)):
+                continue
+            row.update({f"{name}_kinematic_error": ek, f"{name}_measured_error": em,
+                        f"{name}_input_model_factor": (1 + ek) / (1 + em), f"{name}_response_model_factor": 1 + em})
+        if len(row) > 1:
+            out.append(row)
+    return out
+
+
+def _split_text(split, what) -> str:
+    if not split:
+        return ""
+    parts = []
+    for r in split:
+        if "paper_kinematic_error" not in r:
+            continue
+        txt = (f"span {r['span']} {100 * r['paper_kinematic_error']:+.0f} % → {100 * r['paper_measured_error']:+.0f} % "
+               f"(input model x{r['paper_input_model_factor']:.2f}, response model x{r['paper_response_model_factor']:.2f})")
+        if "corrected_kinematic_error" in r:
+            txt += (f", corrected {100 * r['corrected_kinematic_error']:+.0f} % → "
+                    f"{100 * r['corrected_measured_error']:+.0f} %")
+        parts.append(txt)
+    return f"{what}, kinematic → measured boundary input: " + "; ".join(parts) if parts else ""
+
+
 def _circuit_full() -> str:
     return "+" + CIRCUIT_CORRECTIONS[-1]
 
@@ -495,6 +650,13 @@ def _findings(df8, df9, dfb, dfc, summ, order, notes) -> str:
                      f"paired mode {100 * o['paper_max_abs_error']:.1f} % (paper, {o['paper_paired_modes']} paired, "
                      f"min MAC {o['paper_min_mac']:.2f}) → {100 * o['corrected_max_abs_error']:.1f} % "
                      f"({o['corrected_paired_modes']} paired, min MAC {o['corrected_min_mac']:.2f}).")
+    mi = summ.get("measured_input", {})
+    texts = [t for t in (_split_text(mi.get("fig9_same_speed"), "Fig 9 amplitude at the multibody's resonance speed"),
+                         _split_text(mi.get("bump_peak"), "Bump peak"), _split_text(mi.get("bump_rms"), "Bump RMS"))
+             if t]
+    if texts:
+        parts.append("measured-input (the continuum driven by the multibody's measured boundary motion at every site, "
+                     "multibody.sites; factor = continuum / multibody): " + ". ".join(texts) + ".")
     g = summ["goal"]
     if g:
         parts.append(f"Goal with all corrections ({full}): " + ", ".join(f"{k.replace('_', ' ')}: {'met' if v else 'NOT met'}"
@@ -521,9 +683,7 @@ def run(ctx):
 
     circuit = params.load_circuit()
     zeta = circuit.modal_damping_ratio
-    notes = ["measured-input: no extractor of the multibody's measured boundary motion (the API exists), so the "
-             "split input model vs response model is not measured;",
-             "boundary: the running track's effective k_u, k_v are not extracted and the forced response refuses a "
+    notes = ["boundary: the running track's effective k_u, k_v are not extracted and the forced response refuses a "
              "driven sprocket, so 'boundary' equals the paper's roadwheel kinematics and free sprocket here (the "
              "review measured dL/dalpha = -0.30 / -0.23 m/rad against the continuum's k_u1 = 0.088, k_u5 = -0.44);",
              "bending: the multibody itself has k_t = 0 (data/bushing.toml); the identified k_t = 2791 N m/rad "
@@ -541,7 +701,8 @@ def run(ctx):
     if ensemble is not None:
         hist = forced.bump_histories(forced.BUMP_DURATION_S[bool(ctx.quick)])
     ev = Evaluator(circuit, real, zeta, ctx.quick, mb_damping, hist,
-                   None if mb_bump is None else float(mb_bump["time_s"][-1]))
+                   None if mb_bump is None else float(mb_bump["time_s"][-1]), mb_bump)
+    measured = measured_configurations()
     # Fig 8: the forced study's (cached) multibody FRF
     f = forced.fig8_frequencies(ctx.quick)
     mb = forced.multibody_frfs([forced.multibody_frf_case_spec(f, damping=zeta)], ctx.sweeper)[0]
@@ -553,7 +714,7 @@ def run(ctx):
         full_cs = configs[len(CUMULATIVE_ORDER)][2]
         n20 = modes_below(circuit, full_cs, real)
         df8 = pd.DataFrame(fig8_rows(ev, configs, f, mb8, (f"+{CUMULATIVE_ORDER[-1]}, {n20} modes < {FMAX_HZ:g} Hz",
-                                                           full_cs, n20)))
+                                                           full_cs, n20)) + not_run_rows("fig8", measured, FIG8_NOT_MEASURED))
     else:
         notes.append(f"Fig 8 multibody: {mb['error']}.")
     df9 = None
@@ -561,8 +722,12 @@ def run(ctx):
         fig9 = params.load_fig9()
         v_mph = np.linspace(max(forced.FIG9_SPEED_MIN_MPH, fig9.speed_min_mph), fig9.speed_max_mph,
                             forced.FIG9_POINTS[bool(ctx.quick)])
-        df9 = pd.DataFrame(fig9_rows(ev, configs, v_mph, running))
-    dfb = pd.DataFrame(bump_rows(ev, configs, ensemble)) if ensemble is not None else None
+        df9 = pd.DataFrame(fig9_rows(ev, configs, v_mph, running, measured))
+    else:
+        notes.append("measured-input for Fig 9: not run (no running-track resonance runs in this report).")
+    dfb = pd.DataFrame(bump_rows(ev, configs, ensemble, measured=measured)) if ensemble is not None else None
+    if dfb is None:
+        notes.append("measured-input for the bump course: not run (no multibody bump ensemble in this report).")
     circuit_configs = configurations(CIRCUIT_CORRECTIONS)
     dfc = None
     try:
@@ -571,6 +736,9 @@ def run(ctx):
         notes.append(f"circuit part: {exc}.")
     full = "+" + CUMULATIVE_ORDER[-1]
     summ = summary(df8, df9, dfb, dfc, full)
+    summ["measured_input"] = {"fig9_same_speed": input_split(df9, "same_speed_error", full),
+                              "bump_peak": input_split(dfb, "peak_error", full),
+                              "bump_rms": input_split(dfb, "rms_error", full)}
     findings = _findings(df8, df9, dfb, dfc, summ, CUMULATIVE_ORDER, notes)
     frames = [d for d in (df8, df9, dfb, dfc) if d is not None]
     budget = pd.concat(frames, ignore_index=True, sort=False) if frames else pd.DataFrame()
@@ -580,8 +748,14 @@ def run(ctx):
         "bump_damping": None if mb_damping is None else "continuum given the multibody's zeta(omega) per mode "
                                                           "(nearest running-track mode); row 'paper, 5 %' scalar",
         "fig8": _records(df8), "fig9": _records(df9), "bump": _records(dfb), "circuit": _records(dfc)}}
-    tables = {"budget": budget}
+    tables = budget_tables(budget)
     return StudyResult(KEY, TITLE, findings=findings, tables=tables, results=results)
+
+
+def budget_tables(budget) -> dict:
+    """The study's tables: the budget, written to ``tables/error_budget.csv`` (issue 16; a table
+    named like its study, :func:`comparisons.report.table_file`)."""
+    return {KEY: budget}
 
 
 def validity_text(summ) -> dict:

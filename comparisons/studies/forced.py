@@ -236,7 +236,7 @@ def running_case(case: dict) -> dict:
                 f_res = float("nan")
             window = max(p.window_min_s, 4.0 * pitch / speed)
             duration = p.settle_time_s + window
-            res = rn.simulate(track, speed, duration)
+            res = rn.simulate(track, speed, duration, sample_sites=True)
             f_pp = res.pitch_passing_hz
             amp = [first_harmonic_amplitude(res.time_s, res.midspan_transverse_m[:, i], f_pp, p.settle_time_s)
                    for i in range(5)]
@@ -244,7 +244,8 @@ def running_case(case: dict) -> dict:
                    for i in range(5)]
             return {"kind": "polygonal", "span": case.get("span"), "speed_mph": speed / params.MPH,
                     "pitch_passing_hz": f_pp, "span_fundamental_hz": f_res, "amplitude_m": amp,
-                    "tension_amplitude_n": ten, "wall_time_s": res.wall_time_s, "simulated_s": duration}
+                    "tension_amplitude_n": ten, "wall_time_s": res.wall_time_s, "simulated_s": duration,
+                    **_site_phasors(res, f_pp, p.settle_time_s)}
         # bump course with prescribed roadarm angles
         speed = float(case["speed_mph"]) * params.MPH
         t_h = np.asarray(case["time_s"], float)
@@ -264,6 +265,18 @@ def running_case(case: dict) -> dict:
                 "simulated_s": lead + float(t_h[-1])}
     except TrackvibError as exc:
         return {"error": f"running track failed: {exc}"}
+
+
+def _site_phasors(res, f_pp, start_s) -> dict:
+    """First harmonic (f_pp) of the measured boundary motion at the continuum's inputs and roller
+    sites (:func:`multibody.sites.continuum_inputs`, 8 rows), m, over the steady window: keys
+    ``site_input_phasor_re_m``, ``site_input_phasor_im_m`` (empty when a site lost the chain)."""
+    from multibody.sites import continuum_inputs, harmonic_phasors
+    q = continuum_inputs(res.site_transverse_m, res.site_longitudinal_m, rollers=True)
+    if not np.all(np.isfinite(q[:, res.time_s >= start_s])):
+        return {}
+    ph = harmonic_phasors(res.time_s, q.T, f_pp, start_s)
+    return {"site_input_phasor_re_m": ph.real.tolist(), "site_input_phasor_im_m": ph.imag.tolist()}
 
 
 def running_results(cases, sweeper=None) -> list:
@@ -303,7 +316,9 @@ def member_as_bump(members) -> dict | None:
     return {"kind": "bump", "member": m["member"], "time_s": np.asarray(m["time_s"]),
             "midspan_transverse_m": np.asarray(m["midspan_transverse_m"]), "tension_n": np.asarray(m["tension_n"]),
             "station_tension_min_n": np.asarray(m["tension_min_n"]),
-            "station_tension_max_n": np.asarray(m["tension_max_n"]), "wall_time_s": m["wall_time_s"]}
+            "station_tension_max_n": np.asarray(m["tension_max_n"]), "wall_time_s": m["wall_time_s"],
+            **({"site_time_s": np.asarray(m["site_time_s"]), "site_inputs_m": np.asarray(m["site_inputs_m"])}
+               if "site_inputs_m" in m else {})}
     return None
 
 
@@ -697,7 +712,8 @@ def run(ctx):
             short = hist if BUMP_MULTIBODY_WINDOW_S is None else truncated_histories(hist, BUMP_MULTIBODY_WINDOW_S)
             sub = SimpleHistories(short, 4)
             cases += [dict(c, kind="bump-member") for c in running_study.bump_cases(
-                sub, float(sub.time_s[-1]), n_members, series_rate_hz=BUMP_MEMBER_SERIES_HZ, about="running")]
+                sub, float(sub.time_s[-1]), n_members, series_rate_hz=BUMP_MEMBER_SERIES_HZ, about="running",
+                sample_sites=True)]
         out = running_results(cases, ctx.sweeper)
         errs = [r["error"] for r in out if "error" in r and r.get("kind") != "bump-member"]
         if errs:

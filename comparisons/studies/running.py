@@ -219,7 +219,7 @@ def bump_member(case: dict) -> dict:
                                      p.time_step_s)
         rate = max(float(p.sample_rate_hz), float(case.get("series_rate_hz") or 0.0))
         res = rn.simulate(track, speed, start + duration, roadarm_front=front, roadarm_rear=rear,
-                          sample_rate_hz=rate, **pert)
+                          sample_rate_hz=rate, sample_sites=bool(case.get("sample_sites")), **pert)
     except TrackvibError as exc:
         return {"member": k, "error": str(exc)}
     t_all = res.time_s - start
@@ -259,7 +259,27 @@ def bump_member(case: dict) -> dict:
         out["time_s"] = t_out.tolist()
         out["midspan_transverse_m"] = [np.interp(t_out, t_rel, v[:, i]).tolist() for i in range(5)]
         out["tension_n"] = [np.interp(t_out, t_rel, ten[:, i] - ten_ref[i]).tolist() for i in range(5)]
+    if res.site_transverse_m is not None:
+        out.update(_site_series(res, t_all, about, rate_out or float(p.sample_rate_hz)))
     return out
+
+
+def _site_series(res, t_all, about, rate_hz) -> dict:
+    """The measured boundary motion at the continuum's inputs and roller sites
+    (:func:`multibody.sites.continuum_inputs`, 8 rows, m) over the WHOLE run (from the static start,
+    so that a continuum driven by it starts from rest), times relative to the bump window start,
+    resampled at ``rate_hz``; about the mean of the last second before the window with
+    ``about = "running"`` (as the mid-span displacement), else about the static state."""
+    from multibody.sites import continuum_inputs
+    q = continuum_inputs(res.site_transverse_m, res.site_longitudinal_m, rollers=True)
+    if not np.all(np.isfinite(q)):
+        return {}
+    if about == "running":
+        pre = (t_all >= -1.0) & (t_all < -1e-9)
+        q = q - q[:, pre].mean(axis=1, keepdims=True)
+    t_out = np.arange(t_all[0], t_all[-1] + 0.5 / rate_hz, 1.0 / rate_hz)
+    t_out = t_out[t_out <= t_all[-1] + 1e-12]
+    return {"site_time_s": t_out.tolist(), "site_inputs_m": [np.interp(t_out, t_all, row).tolist() for row in q]}
 
 
 def band(values) -> dict:
@@ -283,9 +303,12 @@ def ensemble_statistics(results, members: int) -> dict:
     return out
 
 
-def bump_cases(hist, duration_s, members, overrides=None, series_rate_hz=None, about="static") -> list:
+def bump_cases(hist, duration_s, members, overrides=None, series_rate_hz=None, about="static",
+               sample_sites: bool = False) -> list:
     """Member case descriptions for :func:`bump_member` from roadarm histories ``hist``
-    (:class:`multibody.vehicle.RoadarmHistories`-like: ``time_s``, ``speed_m_s``, alpha and rates)."""
+    (:class:`multibody.vehicle.RoadarmHistories`-like: ``time_s``, ``speed_m_s``, alpha and rates);
+    ``sample_sites``: member 0 also returns the measured boundary-site motion (``site_time_s``,
+    ``site_inputs_m``, :mod:`multibody.sites`), as it alone returns the time series."""
     n = check_int("--ensemble", members, 1)
     base = {"members": n, "speed_m_s": float(hist.speed_m_s), "duration_s": float(duration_s),
             "time_s": np.asarray(hist.time_s, float).tolist(),
@@ -294,7 +317,10 @@ def bump_cases(hist, duration_s, members, overrides=None, series_rate_hz=None, a
             "alpha_rear_rad": np.asarray(hist.alpha_rear_rad, float).tolist(),
             "alpha_rear_rate_rad_s": np.asarray(hist.alpha_rear_rate_rad_s, float).tolist(),
             "overrides": tuple(sorted(dict(overrides or {}).items())), "about": about}   # hashable (report cache)
-    return [dict(base, member=k, series_rate_hz=series_rate_hz if k == 0 else None) for k in range(n)]
+    cases = [dict(base, member=k, series_rate_hz=series_rate_hz if k == 0 else None) for k in range(n)]
+    if sample_sites:
+        cases[0]["sample_sites"] = True
+    return cases
 
 
 def bump_ensemble(hist, duration_s, members, sweeper=None, overrides=None, series_rate_hz=None):

@@ -132,3 +132,80 @@ def test_bending_projection_without_stiffness_gives_the_modes_back():
     assert abs(np.dot(v0, v1)) / (np.linalg.norm(v0) * np.linalg.norm(v1)) == pytest.approx(1.0, abs=1e-9)
     stiff = eb.ProjectedModes(corrected_circuit_modes(circuit, 40.0, None, certify=False), 2791.0 * 0.1524)
     assert stiff.frequencies_hz[0] > base.frequencies_hz[0]
+
+
+def _kinematic_run(span, speed_mph, sites, cm=None):
+    """A stand-in running-track resonance run whose 'measured' boundary motion is the continuum's
+    own kinematic polygonal input (eqs 19-23, rollers under roller-sites)."""
+    q = forcing.polygonal_phasors(sites) if cm is None else cm.polygonal_phasors(sites)
+    q = np.concatenate([q, np.zeros(8 - len(q))])
+    return {"span": span, "speed_mph": speed_mph, "pitch_passing_hz": speed_mph * params.MPH / sites.pitch_length_m,
+            "amplitude_m": [0.01] * 5, "site_input_phasor_re_m": q.real.tolist(), "site_input_phasor_im_m": q.imag.tolist()}
+
+
+def test_fig9_measured_input_with_the_kinematic_input_is_the_same_speed_row(setup):
+    """measured-input fed with the kinematic boundary motion reproduces the kinematic rows (1e-12)."""
+    from continuum.corrections import corrected_model
+    circuit, real, ev, _, _ = setup
+    sites = forcing.polygonal_sites_from_geometry()
+    cs = frozenset(["roller-sites"])
+    cm = corrected_model(circuit, cs, forced.CONTINUUM_MODES)
+    v = np.linspace(0.5, 7.0, 14)
+    runs = [_kinematic_run(1, 2.3, sites, cm), dict(_kinematic_run(3, 3.1, sites, cm))]
+    del runs[1]["site_input_phasor_re_m"]                          # span 3's run has no site motion
+    configs = [("cumulative", "+roller-sites", cs)]
+    measured = [("alone", eb.MEASURED, frozenset([eb.MEASURED])),
+                ("cumulative", "+" + eb.MEASURED, cs | {eb.MEASURED})]
+    rows = eb.fig9_rows(ev, [("paper", eb.PAPER, frozenset())] + configs, v, runs, measured)
+    by = {(r["configuration"], r["span"]): r for r in rows}
+    for kin, mea in ((eb.PAPER, eb.MEASURED), ("+roller-sites", "+" + eb.MEASURED)):
+        assert by[(mea, 1)]["status"] == "run"
+        assert by[(mea, 1)]["continuum_same_speed_m"] == pytest.approx(by[(kin, 1)]["continuum_same_speed_m"],
+                                                                      rel=1e-12)
+        assert np.isnan(by[(mea, 1)]["peak_amplitude_error"])
+        assert by[(mea, 3)]["status"].startswith("not run: ")
+    import pandas as pd
+    split = eb.input_split(pd.DataFrame(rows), "same_speed_error", "+roller-sites")
+    s1 = next(r for r in split if r["span"] == 1)
+    assert s1["paper_input_model_factor"] == pytest.approx(1.0, rel=1e-12)
+    assert s1["corrected_input_model_factor"] == pytest.approx(1.0, rel=1e-12)
+    assert 3 not in [r["span"] for r in split]
+
+
+def test_bump_measured_input_rows_run_or_say_why(setup):
+    circuit, real, _, damping, hist = setup
+    band = {k: {"median": m, "p05": 0.5 * m, "p95": 2 * m, "members": [m]} for k, m in
+            (("peak_m", 0.01), ("rms_m", 0.003), ("tension_p01_n", 4e4), ("tension_p99_n", 9e4))}
+    ensemble = {str(s): band for s in range(1, 6)}
+    measured = [("alone", eb.MEASURED, frozenset([eb.MEASURED]))]
+    ev0 = eb.Evaluator(circuit, real, circuit.modal_damping_ratio, True, damping, hist, 1.5, {"time_s": hist.time_s})
+    rows = eb.bump_rows(ev0, [], ensemble, measured=measured)
+    assert {r["status"] for r in rows if r["configuration"] == eb.MEASURED} == {
+        "not run: the bump-course member has no measured boundary-site motion (bump_cases(..., sample_sites=True))"}
+    # a stand-in member whose measured motion is the kinematic roadarm input alone (no polygon):
+    # the measured row is the continuum stepped from the same rest state, so it equals the
+    # kinematic response of the same model (both exact first-order-hold steppers)
+    g = forcing.roadarm_matrix_from_geometry()
+    q = g @ np.vstack([hist.alpha_front_rad, hist.alpha_rear_rad])
+    mb = {"time_s": hist.time_s, "site_time_s": hist.time_s, "site_inputs_m": np.vstack([q, np.zeros((2, q.shape[1]))])}
+    ev1 = eb.Evaluator(circuit, real, circuit.modal_damping_ratio, True, damping, hist, 1.5, mb)
+    out = ev1("bump", frozenset([eb.MEASURED]), True)
+    model, _, _ = ev1._bump_model(frozenset(), True, hist.speed_m_s)
+    ref = forcing.roadarm_time_response(circuit, hist.time_s, hist.alpha_front_rad, hist.alpha_rear_rad, None,
+                                        model=model)
+    w = hist.time_s <= 1.5 + 1e-9
+    assert np.allclose(out["peak_m"], np.abs(ref.midspan_transverse_m[:, w]).max(axis=1), rtol=1e-9)
+    rows = eb.bump_rows(ev1, [], ensemble, measured=measured)
+    assert {r["status"] for r in rows if r["configuration"] == eb.MEASURED} == {"run"}
+
+
+def test_budget_table_file_is_error_budget_csv(tmp_path):
+    import pandas as pd
+    from comparisons import report
+    from comparisons.report import StudyResult
+    s = StudyResult(eb.KEY, eb.TITLE, findings="x", tables=eb.budget_tables(pd.DataFrame({"a": [1]})))
+    out = report.write_report([s], tmp_path / "r", {"git_revision": "r", "versions": {}, "inputs": []})
+    assert (out / "tables" / "error_budget.csv").exists()
+    assert not (out / "tables" / "error_budget_budget.csv").exists()
+    assert report.table_file("forced", "bump_peaks") == "forced_bump_peaks.csv"     # other studies unchanged
+    assert "tables/error_budget.csv" in (out / "report.md").read_text()
