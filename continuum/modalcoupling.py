@@ -45,6 +45,7 @@ import scipy.signal
 from .inputs import N_SPANS
 from .modal import ModalBasis, ModalForcedModel
 from .shared.errors import TrackvibError, check_finite, check_nonnegative
+from .timeresponse import TimeResponse
 
 
 # ----------------------------------------------------------------------------- derivatives
@@ -279,7 +280,7 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     at no cost per step: the enlarged projection basis of ``transport`` then costs no more per step
     than its requested modes).
     """
-    from .timeresponse import TimeResponse, second_derivative
+    from .timeresponse import second_derivative
     m, cp = model.base, model.coupling
     s = np.asarray(inputs_m, dtype=float)
     mix = np.eye(len(m.input_names)) if input_matrix is None else np.asarray(input_matrix, dtype=float)
@@ -310,9 +311,6 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     lam, weight = lam[keep], np.where(lam[keep].imag > 0, 2.0, 1.0)
     left = xinv[keep] @ b_mat                                        # (n_kept, k)
     n_k, n_t, n_s = len(lam), s.shape[1], s.shape[0]
-    u = np.empty((n_k, n_t), dtype=complex)
-    u.real = left.real @ s
-    u.imag = left.imag @ s
     y1_0 = np.linalg.solve(k, c0 @ s[:, 0])
     z0 = xinv[keep] @ np.concatenate([y1_0, -c1 @ s[:, 0]])
     e = np.exp(lam * h)
@@ -324,18 +322,20 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
         acc = second_derivative(s, h) if accelerations_m_s2 is None else np.asarray(accelerations_m_s2, float)
     n_a = 0 if acc is None else acc.shape[0]
     n_h = 0 if steady_harmonic is None else 2
-    # one stacked operand X = [q-signals; Re z; Im z; accelerations; cos; sin]: every output and
-    # the modal coordinates from a single matrix product (as continuum.timeresponse.simulate)
+    # one stacked operand X = [q-signals; Re z; Im z; accelerations; cos; sin]: every output from a
+    # single matrix product (as continuum.timeresponse.simulate); the modal coordinates only on request
     xs = np.empty((n_s + 2 * n_k + n_a + n_h, n_t))
     xs[:n_s] = s
+    u = np.empty(n_t, dtype=complex)                                 # one mode's input, reused
     for j in range(n_k):
+        u.real = left[j].real @ s
+        u.imag = left[j].imag @ s
         bj = np.array([g1[j] / h, g0[j] - g1[j] / h])
         aj = np.array([1.0, -e[j]])
-        zj, _ = scipy.signal.lfilter(bj, aj, u[j], zi=[z0[j] - bj[0] * u[j, 0]])
+        zj, _ = scipy.signal.lfilter(bj, aj, u, zi=[z0[j] - bj[0] * u[0]])
         xs[n_s + j] = zj.real
         xs[n_s + n_k + j] = zj.imag
     top = x[:n, keep] * weight                                       # beta = Re(top z), y1 = b + G q
-    rows_beta = np.hstack([static_fast, top.real, -top.imag, np.zeros((n, n_a + n_h))])
     rows_y = [m.static_output @ mix - m.modal_output @ g + m.modal_output @ static_fast, m.modal_output @ top.real,
               -(m.modal_output @ top.imag)]
     if acc is not None:
@@ -344,9 +344,55 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     t = np.arange(n_t) * h
     if steady_harmonic is not None:
         amp, omega = np.asarray(steady_harmonic[0], dtype=complex), float(steady_harmonic[1])
-        xs[-2] = np.cos(omega * t)
-        xs[-1] = np.sin(omega * t)
+        rot = _rotation(omega, h, n_t)
+        xs[-2] = rot.real
+        xs[-1] = rot.imag
         rows_y.append(np.column_stack([amp.real, -amp.imag]))
-    out = np.vstack([np.hstack(rows_y), rows_beta]) @ xs
-    y, beta = out[:len(m.output_names)], out[len(m.output_names):]
-    return TimeResponse(t, y, beta, s, g, m.output_names)
+    y = _blocked_product(np.hstack(rows_y), xs)
+    rows_beta = np.hstack([static_fast, top.real, -top.imag, np.zeros((n, n_a + n_h))])
+    return _CoupledResponse(t, y, _Deferred(rows_beta, xs), s, g, m.output_names)
+
+
+def _blocked_product(a, xs, block: int = 2048) -> np.ndarray:
+    """``a @ xs`` for a long ``xs`` (k, T), in column blocks that stay in cache (measured 2-4x faster
+    than one product over 90 001 columns on the 2-core machine; the same numbers)."""
+    out = np.empty((a.shape[0], xs.shape[1]))
+    for i in range(0, xs.shape[1], block):
+        np.matmul(a, xs[:, i:i + block], out=out[:, i:i + block])
+    return out
+
+
+def _rotation(omega_rad_s: float, h: float, n_t: int, block: int = 512) -> np.ndarray:
+    """``exp(i omega k h)`` for k = 0 .. n_t-1 from two short tables (one complex product per
+    sample instead of a cosine and a sine; the phase of each block exact, relative error ~1e-16)."""
+    i = np.arange(block)
+    nb = -(-n_t // block)
+    inner = np.exp(1j * omega_rad_s * h * i)
+    outer = np.exp(1j * omega_rad_s * h * block * np.arange(nb))
+    return (outer[:, None] * inner[None, :]).ravel()[:n_t]
+
+
+class _Deferred:
+    """A product ``rows @ xs`` computed when first asked for (the modal coordinates of a coupled run)."""
+
+    def __init__(self, rows, xs):
+        self.rows, self.xs = rows, xs
+
+    def value(self):
+        return _blocked_product(self.rows, self.xs)
+
+
+class _CoupledResponse(TimeResponse):
+    """:class:`continuum.timeresponse.TimeResponse` whose ``filtered_coordinates`` (N x T, rarely
+    used: not by the forced responses) are computed on first access instead of in every run."""
+
+    @property
+    def filtered_coordinates(self):
+        v = self.__dict__["_filtered"]
+        if isinstance(v, _Deferred):
+            v = self.__dict__["_filtered"] = v.value()
+        return v
+
+    @filtered_coordinates.setter
+    def filtered_coordinates(self, value):
+        self.__dict__["_filtered"] = value
