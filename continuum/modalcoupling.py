@@ -355,7 +355,7 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
 
 def _blocked_product(a, xs, block: int = 2048) -> np.ndarray:
     """``a @ xs`` for a long ``xs`` (k, T), in column blocks that stay in cache (measured 2-4x faster
-    than one product over 90 001 columns on the 2-core machine; the same numbers)."""
+    than one product over 90 001 columns on the 2-core machine; equal to ~1e-15 relative)."""
     out = np.empty((a.shape[0], xs.shape[1]))
     for i in range(0, xs.shape[1], block):
         np.matmul(a, xs[:, i:i + block], out=out[:, i:i + block])
@@ -364,7 +364,8 @@ def _blocked_product(a, xs, block: int = 2048) -> np.ndarray:
 
 def _rotation(omega_rad_s: float, h: float, n_t: int, block: int = 512) -> np.ndarray:
     """``exp(i omega k h)`` for k = 0 .. n_t-1 from two short tables (one complex product per
-    sample instead of a cosine and a sine; the phase of each block exact, relative error ~1e-16)."""
+    sample instead of a cosine and a sine; within 1e-11 of ``exp(i omega t)`` over 90 s, whose own
+    argument ``omega t`` rounds by ~2e-12 there)."""
     i = np.arange(block)
     nb = -(-n_t // block)
     inner = np.exp(1j * omega_rad_s * h * i)
