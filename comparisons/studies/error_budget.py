@@ -29,9 +29,19 @@ The circuit part: frequencies and MAC of the circuit modes below 20 Hz (pairing 
 ``dynamic-stretching`` and ``bending`` (the last one projected on the corrected modes below
 40 Hz: ``K = W^2 + EI int psi'' psi''``).
 
-``measured-input`` has no extractor of the multibody's measured boundary motion yet, and the
-realised k_u, k_v of ``boundary`` are not extracted (with a free sprocket ``boundary`` is then
-the paper's model): both are named as open in the findings, not left out silently.
+``measured-input`` (rows ``measured-input`` alone and ``+measured-input`` after every other
+correction): the continuum driven by the multibody's *measured* boundary motion at every site
+(:mod:`multibody.sites`: V and U at the ten span ends of the running track, sampled with
+``simulate(..., sample_sites=True)`` in the forced study's running-track runs) instead of the
+kinematic input model of eqs (19)-(23).  Fig 9: the resonance run's first harmonic (f_pp) of the
+measured inputs through the continuum's H(f_pp) (with the multibody's zeta(omega), as the
+same-speed column); bump course: ensemble member 0's measured inputs over its whole run, stepped
+from rest, judged on the same window and band.  The summary's ``measured_input`` splits each
+error into the input model's factor (kinematic / measured continuum) and the response model's
+(measured continuum / multibody).  Fig 8's reference (the linearised circuit FRF) prescribes the
+continuum's own input: ``not run`` rows say so.  The realised k_u, k_v of ``boundary`` are not
+extracted (with a free sprocket ``boundary`` is then the paper's model): named as open in the
+findings.  The budget table is ``tables/error_budget.csv``.
 """
 from __future__ import annotations
 
