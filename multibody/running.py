@@ -1446,9 +1446,10 @@ class _RunningStep:
         rec["ar"].append(float(self.ra_r(t)))
         if self.sites is not None:
             from .sites import site_readings
-            b, lab = site_readings(self.sites, pins)
+            b, lab, along = site_readings(self.sites, pins, q[self.idx_w[:, :2]])
             rec.setdefault("site_b", []).append(b)
             rec.setdefault("site_lab", []).append(lab)
+            rec.setdefault("site_t", []).append(along)
             # transport of the material (m): the sprocket angle of this state in pitches x L_run
             rec.setdefault("site_x", []).append(float(_ramp_angle(max(0.0, t - self.t_sp), self.v, self.t_ramp)))
         if dev > p.pin_path_band_m:
@@ -1464,7 +1465,7 @@ class _RunningStep:
         sites = {}
         if self.sites is not None and "site_b" in arr:
             from .sites import site_motion
-            sv, su = site_motion(self.sites, arr["site_b"], arr["site_lab"], arr["site_x"])
+            sv, su = site_motion(self.sites, arr["site_b"], arr["site_lab"], arr["site_x"], arr["site_t"])
             sites = dict(site_transverse_m=sv, site_longitudinal_m=su)
         return RunningResult(time_s=arr["t"], midspan_transverse_m=arr["v"], station_tension_n=arr["ten"],
                              mean_span_tension_n=arr["tmean"], kinetic_energy_j=arr["ke"],

@@ -16,14 +16,21 @@ and the point where it meets wheel i+1 (``S_i = L_i``, ``"end"``), in the order
 (upwards: towards the centre of curvature of the sagged span), the frame of
 :mod:`continuum.inputs`.
 
-Definitions (measured at points fixed in the hull frame; the chain moves through them)
---------------------------------------------------------------------------------------
-* **Transverse** ``V(site, t)`` (m): the normal coordinate ``b`` along ``n_i`` of the chain polygon
-  (pins joined by straight pitches) where it crosses the line through the site along ``n_i``, minus
-  its value in the static equilibrium.  This is the continuum's ``V_i`` at that span end (positive
-  upwards; to first order in the motion a translation ``d`` of a smooth pin path gives
-  ``V = d . n_i``, the ``k_v alpha`` of eqs 17-18, and the pin polygon on a wheel gives the
-  chordal rise and fall of eqs 19-22 directly).
+Definitions (measured at points carried by the wheel centres; the chain moves through them)
+-------------------------------------------------------------------------------------------
+Each site moves with the centre of the wheel it lies on (``d_w(t)``, the roadwheels on their
+roadarms, the idler during the running tensioner; fixed otherwise), its frame ``t_i``, ``n_i``
+fixed: it stays at the tangent point of a translated wheel, so a roadwheel lifted by 10-15 cm on
+the bump course is read at its span end and not on its wrap arc (a fixed site would add the arc's
+``d_t^2 / 2R``, ~2 cm there).
+
+* **Transverse** ``V(site, t)`` (m): ``d_w . n_i`` plus the normal coordinate ``b`` along ``n_i``,
+  relative to the carried site, of the chain polygon (pins joined by straight pitches) where it
+  crosses the line through the carried site along ``n_i``, minus its static value.  This is the
+  continuum's ``V_i`` at that span end (positive upwards; a translation ``d`` of a smooth pin path
+  gives ``V = d . n_i``, the ``k_v alpha`` of eqs 17-18, and the pin polygon on a wheel gives the
+  chordal rise and fall of eqs 19-22 directly; on a chord at angle beta to ``t_i`` a shift ``s``
+  of the chain along itself reads ``-tan(beta) s``).
 * **Longitudinal** ``U(site, t)`` (m): the continuum's ``U_i`` at that span end, the displacement
   along ``t_i`` of the material at the site with the steady transport removed.  The material
   label at the crossing is ``sigma = (j + f) L_run`` (pin j, fraction f of the crossing along pitch
@@ -32,11 +39,11 @@ Definitions (measured at points fixed in the hull frame; the chain moves through
   (upper run forward), so the material at a fixed site satisfies ``sigma(t) = S_site + X(t) - U``
   with ``X(t)`` the prescribed transport (the sprocket advances one pin per pitch angle:
   ``X = sprocket angle / phi_s * L_run``, the speed ramp included):
-  ``U = X(t) - (sigma(t) - sigma_static)``, with ``sigma`` unwrapped over the 78-pin loop.  The
-  transport is removed in pin counts (exact), so the label scale ``L_run`` only multiplies the
-  small deviation.  A translation ``d`` of the path gives ``U = d . t_i`` (``k_u alpha``); a roadwheel
-  rolling on the lower run adds the track it pays out (the ``"rolling"`` k_u of
-  :func:`comparisons.realised.roadwheel_kinematics`).
+  ``U = d_w . t_i + X(t) - (sigma(t) - sigma_static)``, with ``sigma`` (read at the carried site)
+  unwrapped over the 78-pin loop.  The transport is removed in pin counts (exact), so the label
+  scale ``L_run`` only multiplies the small deviation.  A translation ``d`` of the path gives
+  ``U = d . t_i`` (``k_u alpha``); a roadwheel rolling on the lower run adds the track it pays out
+  (the ``"rolling"`` k_u of :func:`comparisons.realised.roadwheel_kinematics`).
 
 The continuum's inputs (:func:`continuum_inputs`): ``U``/``V`` at the two roadwheel sites (span 1
 start, span 5 end); at a wheel between two spans (idler, rollers, sprocket) the continuum has ONE
@@ -62,9 +69,10 @@ from continuum.shared.layout import LAYOUT
 SITES = tuple((span, end) for span in LAYOUT.spans for end in ("start", "end"))
 #: Site names (``span1_start`` ...).
 SITE_NAMES = tuple(f"span{s}_{e}" for s, e in SITES)
-#: Half-width (m) of the band about a site in which a chain crossing of its normal line counts
-#: (keeps the far side of a wheel out: the smallest wheel diameter, 0.26 m at the rollers).
-CROSSING_BAND_M = 0.12
+#: Half-width (m) of the band about a (carried) site in which a chain crossing of its normal line
+#: counts: keeps the far side of the wrapped wheels out (diameters 0.64-0.68 m; the rollers, 0.26 m,
+#: carry no track on their far side) and the slack-span lift-off at the idler and rollers in.
+CROSSING_BAND_M = 0.30
 
 
 @dataclass(frozen=True)
@@ -82,6 +90,10 @@ class SiteFrame:
     pitch_m : float
         Static pin spacing L_run, m.
     n_pins : int
+    wheels : ndarray (10,) int
+        Loop index of the wheel each site lies on (its centre carries the site).
+    static_along_m : ndarray (10,)
+        ``d_w . t`` of the static state (the idler's static tensioner offset), m.
     """
 
     points_m: np.ndarray
@@ -91,6 +103,8 @@ class SiteFrame:
     static_label_pitches: np.ndarray
     pitch_m: float
     n_pins: int
+    wheels: np.ndarray = None
+    static_along_m: np.ndarray = None
 
 
 def site_geometry(track) -> tuple:
@@ -140,21 +154,49 @@ def site_frame(track, q=None) -> SiteFrame:
         If the static chain does not cross a site's normal line within :data:`CROSSING_BAND_M`.
     """
     pts, tan, nrm = site_geometry(track)
+    if q is None:
+        q = np.asarray(track.mbs.systemData.GetODE2Coordinates())
     pins = track.pin_positions(q)
-    normal, label = _crossings(pts, tan, nrm, pins)
+    wheels = np.array([w for k in range(LAYOUT.n_spans) for w in (k, k + 1)])   # span k+1: wheel k -> k+1
+    d = np.asarray(q)[track.indices()["wheel"][:, :2]][wheels]
+    normal, label = _crossings(pts + d, tan, nrm, pins)
     if not np.all(np.isfinite(normal)):
         bad = [SITE_NAMES[i] for i in np.nonzero(~np.isfinite(normal))[0]]
         raise TrackvibError(f"running track sites: the static chain does not cross site(s) {', '.join(bad)} "
                             f"within +-{CROSSING_BAND_M} m")
-    return SiteFrame(pts, tan, nrm, normal, label, float(track.running_pitch_m), int(len(pins)))
+    normal = normal + np.einsum("sk,sk->s", d, nrm)
+    return SiteFrame(pts, tan, nrm, normal, label, float(track.running_pitch_m), int(len(pins)), wheels,
+                     np.einsum("sk,sk->s", d, tan))
 
 
-def site_readings(frame: SiteFrame, pins) -> tuple:
-    """Raw readings of one state: (normal coordinate (10,) in m, material label (10,) in pitches)."""
-    return _crossings(frame.points_m, frame.tangents, frame.normals, pins)
+def site_readings(frame: SiteFrame, pins, wheel_displacements_m=None) -> tuple:
+    """Raw readings of one state at the sites carried by the wheel centres.
+
+    Parameters
+    ----------
+    pins : array (n_pins, 2)
+    wheel_displacements_m : array (n_wheels, 2), optional
+        Centre displacement of every loop wheel from the static state, m (None: none).
+
+    Returns
+    -------
+    normal_m : ndarray (10,)
+        ``d_w . n`` plus the chain's normal coordinate relative to the carried site, m.
+    label_pitches : ndarray (10,)
+        Material label at the crossing, pitches.
+    along_m : ndarray (10,)
+        ``d_w . t``, m.
+    """
+    if wheel_displacements_m is None or frame.wheels is None:
+        d = np.zeros_like(frame.points_m)
+    else:
+        d = np.asarray(wheel_displacements_m, float)[frame.wheels]
+    normal, label = _crossings(frame.points_m + d, frame.tangents, frame.normals, pins)
+    return (normal + np.einsum("sk,sk->s", d, frame.normals), label,
+            np.einsum("sk,sk->s", d, frame.tangents))
 
 
-def site_motion(frame: SiteFrame, normal_m, label_pitches, transport_m) -> tuple:
+def site_motion(frame: SiteFrame, normal_m, label_pitches, transport_m, along_m=None) -> tuple:
     """Transverse and longitudinal site motion from a record of raw readings (module docstring).
 
     Parameters
@@ -163,6 +205,8 @@ def site_motion(frame: SiteFrame, normal_m, label_pitches, transport_m) -> tuple
         :func:`site_readings` per sample (NaN where the chain left the band).
     transport_m : array (T,)
         Prescribed transport X(t) of the material along -S (sprocket angle / phi_s * L_run), m.
+    along_m : array (T, 10), optional
+        The carried sites' displacement along ``t`` (:func:`site_readings`), m (None: 0).
 
     Returns
     -------
@@ -183,6 +227,9 @@ def site_motion(frame: SiteFrame, normal_m, label_pitches, transport_m) -> tuple
     ang = np.unwrap(filled * (2.0 * np.pi / n), axis=0) * (n / (2.0 * np.pi))
     ang[~finite] = np.nan
     longitudinal = (x[:, None] / frame.pitch_m - ang) * frame.pitch_m
+    if along_m is not None:
+        static = 0.0 if frame.static_along_m is None else frame.static_along_m[None, :]
+        longitudinal = longitudinal + (np.asarray(along_m, float) - static)
     return transverse, longitudinal
 
 

@@ -8,15 +8,16 @@
 * Kinematics (static roadwheel offset, the lower run held as in the running track: the
   ``"rolling"`` condition of :func:`comparisons.realised.roadwheel_kinematics`): at the front
   roadwheel both pins of the crossing pitch are seated, so the site moves rigidly with the wheel;
-  the polygon's first-order reading of a rigid motion delta (chord angle beta at the site) is
-  ``V = delta.n - tan(beta) delta.t``, ``U = delta.t / cos(beta)``, checked to 2 % with the
-  realised centre motion and rotation; against the smooth-path rolling map (eqs 17-18 with the
-  rolling k_u1 = 0.313, k_v1 = 0.441 m/rad) the reading differs by the chord slope: at most
-  ``tan(phi/2)`` (phi the roadwheel's pitch angle, tan(phi/2) = 0.33) times the other component.
-  Measured (alpha = +-0.002 rad): V 0.532, U 0.294 m/rad.  The rear roadwheel carries one seated
-  pin; its site pitch joins a free span pin and the wheel pivots about the first lower-run pin
-  (rotation 1.12 rad/rad against rolling 0.70): measured k_v5 0.158, k_u5 -0.092 m/rad against
-  rolling 0.079 / -0.218 (a finding on the running track's rear boundary, not checked here).
+  the site is carried by the centre (d_c), so the polygon's first-order reading (chord angle beta
+  at the site) sees the rotation r alone: ``V = (d_c + r).n - tan(beta) r.t``,
+  ``U = d_c.t + r.t / cos(beta)``, checked to 2 % with the realised centre motion and rotation;
+  against the smooth-path rolling map (eqs 17-18 with the rolling k_u1 = 0.313, k_v1 = 0.441
+  m/rad) the reading differs by the chord slope, at most ``tan(phi/2)`` (phi the roadwheel's pitch
+  angle, tan(phi/2) = 0.33), times the rolled-in track (0.225 m/rad): 0.073 m/rad.  Measured
+  (alpha = +-0.002 rad): the wheel turns 0.664 rad/rad (continuous rolling 0.703).  The rear
+  roadwheel carries one seated pin; its site pitch joins a free span pin and the wheel pivots about
+  the first lower-run pin (rotation 1.12 rad/rad against rolling 0.70): its site motion is not the
+  rolling map (a finding on the running track's rear boundary, not checked here).
 * ``sample_sites`` reads the state only: a short run with and without it gives identical outputs.
 """
 import math
@@ -53,7 +54,7 @@ def test_translation_and_transport_closed_form():
     pts = np.array([pins[3] * 0.5 + pins[4] * 0.5, 0.3 * pins[12] + 0.7 * pins[13]])
     fr = _frame(pts, t, nrm, pins)
     d = rng.normal(size=2) * 1e-4
-    b, lab = sites.site_readings(fr, pins + d)
+    b, lab, _ = sites.site_readings(fr, pins + d)
     v, u = sites.site_motion(fr, b[None], lab[None], np.zeros(1))
     # first order in d: V = d.n - tan(beta) d.t, U = d.t / cos(beta); beta = chord angle to t
     for i in range(2):
@@ -62,9 +63,15 @@ def test_translation_and_transport_closed_form():
         beta = math.atan2(e @ nrm[i], e @ t[i])
         assert v[0, i] == pytest.approx(d @ nrm[i] - math.tan(beta) * (d @ t[i]), abs=1e-9)
         assert u[0, i] == pytest.approx((d @ t[i]) / math.cos(beta), abs=1e-9)
+    # sites carried by their wheel: a rigid translation of chain and wheel reads V = d.n, U = d.t exactly
+    fr_w = sites.SiteFrame(fr.points_m, fr.tangents, fr.normals, fr.static_normal_m, fr.static_label_pitches, 0.2,
+                           n, np.array([0, 0]), np.zeros(2))
+    b3, lab3, along3 = sites.site_readings(fr_w, pins + 1e-2 * d, np.array([1e-2 * d]))
+    v3, u3 = sites.site_motion(fr_w, b3[None], lab3[None], np.zeros(1), along3[None])
+    assert np.allclose(v3[0], 1e-2 * nrm @ d, atol=1e-14) and np.allclose(u3[0], 1e-2 * t @ d, atol=1e-14)
     # the material moves 3 pitches along -S (pins renumbered) with transport X = 3 pitches: U = 0
     moved = np.roll(pins, 3, axis=0)
-    b2, lab2 = sites.site_readings(fr, moved)
+    b2, lab2, _ = sites.site_readings(fr, moved)
     v2, u2 = sites.site_motion(fr, np.vstack([fr.static_normal_m, b2]),
                                np.vstack([fr.static_label_pitches, lab2]), np.array([0.0, 3 * pitch]))
     assert np.allclose(v2, 0.0, atol=1e-12) and np.allclose(u2, 0.0, atol=1e-12)
@@ -105,8 +112,8 @@ def _static_reading(tr, fr, alpha):
         mbs.SetObjectParameter(tr.axle_constraints[w][1], "offset", float(d[1]))
     solve_statics(mbs, relative_tolerance=1e-10)
     q = np.asarray(mbs.systemData.GetODE2Coordinates())
-    b, lab = sites.site_readings(fr, tr.pin_positions(q))
-    v, u = sites.site_motion(fr, b[None], lab[None], np.zeros(1))
+    b, lab, along = sites.site_readings(fr, tr.pin_positions(q), q[tr.indices()["wheel"][:, :2]])
+    v, u = sites.site_motion(fr, b[None], lab[None], np.zeros(1), along[None])
     return v[0], u[0], q
 
 
@@ -135,15 +142,19 @@ def test_front_roadwheel_offset_against_rigid_and_rolling_kinematics(held_track)
     assert tr.state.wheel[k] == w and tr.state.wheel[(k + 1) % fr.n_pins] == w   # the crossing pitch is seated
     e = pins[(k + 1) % fr.n_pins] - pins[k]
     beta = math.atan2(e @ n, e @ t)
-    delta = dc + dphi * np.array([-(p - c)[1], (p - c)[0]])   # rigid motion of the wheel at the site
-    assert v[i] == pytest.approx(delta @ n - math.tan(beta) * (delta @ t), rel=0.02)
-    assert u[i] == pytest.approx((delta @ t) / math.cos(beta), rel=0.02)
-    # against the smooth-path rolling map: the chord slope at the site, at most tan(phi / 2)
+    rot = dphi * np.array([-(p - c)[1], (p - c)[0]])          # the wheel's rotation at the site
+    # the site moves with the centre: the chain on the wheel, rigid with it, is read at the carried
+    # site after the rotation alone (the chord at angle beta reads a shift s as -tan(beta) s)
+    assert v[i] == pytest.approx((dc + rot) @ n - math.tan(beta) * (rot @ t), rel=0.02)
+    assert u[i] == pytest.approx(dc @ t + (rot @ t) / math.cos(beta), rel=0.02)
+    # against the smooth-path rolling map: the chord slope at the site, at most tan(phi / 2), times
+    # the rolled-in track (the rolling part of k_u, 0.225 m/rad)
     k_roll = roadwheel_kinematics(tr_geometry(), roadwheels="rolling")
-    slope = math.tan(math.asin(tr.running_pitch_m / (2 * tr.wheel_radii_m[w])))
-    assert abs(v[i] - k_roll["k_v1"]) <= slope * abs(k_roll["k_u1"])
-    assert abs(u[i] - k_roll["k_u1"]) <= slope * abs(k_roll["k_v1"])
     k_held = roadwheel_kinematics(tr_geometry(), roadwheels="held")
+    slope = math.tan(math.asin(tr.running_pitch_m / (2 * tr.wheel_radii_m[w])))
+    rolled = abs(k_roll["k_u1"] - k_held["k_u1"])
+    assert abs(v[i] - k_roll["k_v1"]) <= slope * rolled
+    assert abs(u[i] - k_roll["k_u1"]) <= slope * rolled
     assert abs(u[i] - k_roll["k_u1"]) < abs(u[i] - k_held["k_u1"])   # rolling, not held
 
 
