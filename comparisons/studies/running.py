@@ -269,17 +269,24 @@ def _site_series(res, t_all, about, rate_hz) -> dict:
     (:func:`multibody.sites.continuum_inputs`, 8 rows, m) over the WHOLE run (from the static start,
     so that a continuum driven by it starts from rest), times relative to the bump window start,
     resampled at ``rate_hz``; about the mean of the last second before the window with
-    ``about = "running"`` (as the mid-span displacement), else about the static state."""
+    ``about = "running"`` (as the mid-span displacement), else about the static state.  Samples where
+    a site lost the chain are bridged linearly (``site_gap_fraction``); above 1 % of them:
+    ``site_error`` instead."""
     from multibody.sites import continuum_inputs
     q = continuum_inputs(res.site_transverse_m, res.site_longitudinal_m, rollers=True)
-    if not np.all(np.isfinite(q)):
-        return {}
+    gaps = ~np.isfinite(q)
+    if gaps.any():      # a site lost the chain (crossing outside multibody.sites.CROSSING_BAND_M): bridge it
+        if gaps.mean() > 0.01 or gaps.all(axis=1).any():
+            return {"site_error": f"a boundary site lost the chain in {100 * gaps.mean():.1f} % of the samples"}
+        for row, bad in zip(q, gaps):
+            row[bad] = np.interp(t_all[bad], t_all[~bad], row[~bad])
     if about == "running":
         pre = (t_all >= -1.0) & (t_all < -1e-9)
         q = q - q[:, pre].mean(axis=1, keepdims=True)
     t_out = np.arange(t_all[0], t_all[-1] + 0.5 / rate_hz, 1.0 / rate_hz)
     t_out = t_out[t_out <= t_all[-1] + 1e-12]
-    return {"site_time_s": t_out.tolist(), "site_inputs_m": [np.interp(t_out, t_all, row).tolist() for row in q]}
+    return {"site_time_s": t_out.tolist(), "site_inputs_m": [np.interp(t_out, t_all, row).tolist() for row in q],
+            "site_gap_fraction": float(gaps.mean())}
 
 
 def band(values) -> dict:
