@@ -326,15 +326,7 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     # single matrix product (as continuum.timeresponse.simulate); the modal coordinates only on request
     xs = np.empty((n_s + 2 * n_k + n_a + n_h, n_t))
     xs[:n_s] = s
-    u = np.empty(n_t, dtype=complex)                                 # one mode's input, reused
-    for j in range(n_k):
-        u.real = left[j].real @ s
-        u.imag = left[j].imag @ s
-        bj = np.array([g1[j] / h, g0[j] - g1[j] / h])
-        aj = np.array([1.0, -e[j]])
-        zj, _ = scipy.signal.lfilter(bj, aj, u, zi=[z0[j] - bj[0] * u[0]])
-        xs[n_s + j] = zj.real
-        xs[n_s + n_k + j] = zj.imag
+    _modal_recursions(e, g1 / h, g0 - g1 / h, left, s, z0, xs[n_s:n_s + n_k], xs[n_s + n_k:n_s + 2 * n_k])
     top = x[:n, keep] * weight                                       # beta = Re(top z), y1 = b + G q
     rows_y = [m.static_output @ mix - m.modal_output @ g + m.modal_output @ static_fast, m.modal_output @ top.real,
               -(m.modal_output @ top.imag)]
@@ -351,6 +343,36 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     y = _blocked_product(np.hstack(rows_y), xs)
     rows_beta = np.hstack([static_fast, top.real, -top.imag, np.zeros((n, n_a + n_h))])
     return _CoupledResponse(t, y, _Deferred(rows_beta, xs), s, g, m.output_names)
+
+
+def _modal_recursions(e, b0, b1, left, s, z0, out_re, out_im):
+    """The complex first-order recursions ``z_k = e z_(k-1) + b0 u_k + b1 u_(k-1)``, ``z_0 = z0``,
+    with ``u = left @ s`` (s real), of every kept mode, into ``out_re`` / ``out_im`` (n_k, T).
+
+    Each mode is run as a REAL second-order recursion: multiplying by ``1 - conj(e) q^-1`` gives
+    ``z_k - 2 Re(e) z_(k-1) + |e|^2 z_(k-2) = p_k`` with the real denominator, so Re z and Im z are
+    one real :func:`scipy.signal.lfilter` call on two rows (about half the time of the complex
+    first-order call); ``p = c0 u_k + c1 u_(k-1) + c2 u_(k-2)`` of every mode comes from one real
+    product with the lagged inputs (no complex input array per mode).  Same numbers to ~1e-12.
+    """
+    n_k, n_t = len(e), s.shape[1]
+    u0, u1 = left @ s[:, 0], left @ s[:, 1]
+    z1 = e * z0 + b0 * u1 + b1 * u0
+    out_re[:, 0], out_im[:, 0] = z0.real, z0.imag
+    out_re[:, 1], out_im[:, 1] = z1.real, z1.imag
+    if n_t <= 2:
+        return
+    ec = np.conj(e)
+    c = np.hstack([b0[:, None] * left, (b1 - ec * b0)[:, None] * left, (-ec * b1)[:, None] * left])  # (n_k, 3 n_s)
+    lagged = np.vstack([s[:, 2:], s[:, 1:-1], s[:, :-2]])                                            # (3 n_s, T-2)
+    p = _blocked_product(np.vstack([c.real, c.imag]), lagged)                                       # (2 n_k, T-2)
+    for j in range(n_k):
+        a = np.array([1.0, -2.0 * e[j].real, abs(e[j]) ** 2])
+        zi = np.vstack([scipy.signal.lfiltic([1.0], a, [z1[j].real, z0[j].real]),
+                        scipy.signal.lfiltic([1.0], a, [z1[j].imag, z0[j].imag])])
+        zz, _ = scipy.signal.lfilter([1.0], a, p[[j, n_k + j]], axis=-1, zi=zi)
+        out_re[j, 2:] = zz[0]
+        out_im[j, 2:] = zz[1]
 
 
 def _blocked_product(a, xs, block: int = 2048) -> np.ndarray:
