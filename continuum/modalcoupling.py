@@ -352,8 +352,8 @@ def _modal_recursions(e, b0, b1, left, s, z0, out_re, out_im):
     Each mode is run as a REAL second-order recursion: multiplying by ``1 - conj(e) q^-1`` gives
     ``z_k - 2 Re(e) z_(k-1) + |e|^2 z_(k-2) = p_k`` with the real denominator, so Re z and Im z are
     one real :func:`scipy.signal.lfilter` call on two rows (about half the time of the complex
-    first-order call); ``p = c0 u_k + c1 u_(k-1) + c2 u_(k-2)`` of every mode comes from one real
-    product with the lagged inputs (no complex input array per mode).  Same numbers to ~1e-12.
+    first-order call); ``p = c0 u_k + c1 u_(k-1) + c2 u_(k-2)`` from a real (2, 3 n_s) product with
+    the lagged inputs (no complex input array per mode).  Same numbers to ~1e-12.
     """
     n_k, n_t = len(e), s.shape[1]
     u0, u1 = left @ s[:, 0], left @ s[:, 1]
@@ -364,13 +364,15 @@ def _modal_recursions(e, b0, b1, left, s, z0, out_re, out_im):
         return
     ec = np.conj(e)
     c = np.hstack([b0[:, None] * left, (b1 - ec * b0)[:, None] * left, (-ec * b1)[:, None] * left])  # (n_k, 3 n_s)
+    c2 = np.stack([c.real, c.imag], axis=1)                                                          # (n_k, 2, 3 n_s)
     lagged = np.vstack([s[:, 2:], s[:, 1:-1], s[:, :-2]])                                            # (3 n_s, T-2)
-    p = _blocked_product(np.vstack([c.real, c.imag]), lagged)                                       # (2 n_k, T-2)
+    a1, a2 = -2.0 * e.real, np.abs(e) ** 2
     for j in range(n_k):
-        a = np.array([1.0, -2.0 * e[j].real, abs(e[j]) ** 2])
-        zi = np.vstack([scipy.signal.lfiltic([1.0], a, [z1[j].real, z0[j].real]),
-                        scipy.signal.lfiltic([1.0], a, [z1[j].imag, z0[j].imag])])
-        zz, _ = scipy.signal.lfilter([1.0], a, p[[j, n_k + j]], axis=-1, zi=zi)
+        a = np.array([1.0, a1[j], a2[j]])
+        # transposed direct form II state from the past outputs z_1, z_0 (no past input)
+        y1, y0 = np.array([z1[j].real, z1[j].imag]), np.array([z0[j].real, z0[j].imag])
+        zi = np.column_stack([-a1[j] * y1 - a2[j] * y0, -a2[j] * y1])
+        zz, _ = scipy.signal.lfilter([1.0], a, c2[j] @ lagged, axis=-1, zi=zi)
         out_re[j, 2:] = zz[0]
         out_im[j, 2:] = zz[1]
 
