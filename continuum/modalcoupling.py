@@ -372,7 +372,7 @@ def _modal_recursions(e, b0, b1, left, s, z0, out_re, out_im):
         # transposed direct form II state from the past outputs z_1, z_0 (no past input)
         y1, y0 = np.array([z1[j].real, z1[j].imag]), np.array([z0[j].real, z0[j].imag])
         zi = np.column_stack([-a1[j] * y1 - a2[j] * y0, -a2[j] * y1])
-        zz, _ = scipy.signal.lfilter([1.0], a, c2[j] @ lagged, axis=-1, zi=zi)
+        zz, _ = scipy.signal.lfilter([1.0], a, _blocked_product(c2[j], lagged), axis=-1, zi=zi)
         out_re[j, 2:] = zz[0]
         out_im[j, 2:] = zz[1]
 
