@@ -8,6 +8,17 @@
 * ``continuum_bump_90s_uncorrected_s``: the same run uncorrected (the ratio's denominator).
 * ``continuum_corrected_model_build_s`` (no target): building that corrected model (dynamic
   modes cached, projections, liftings).
+
+Measured (December 2026, one interleaved run of 41 repeats, medians, load average 4.6 on the
+2 cores): uncorrected 45.3 ms; corrected 79.9 ms before / 52.9 ms after the
+:func:`continuum.modalcoupling.simulate_coupled` speed-up (ratio to uncorrected 1.76 -> 1.17,
+1.51x; outputs within 1.4e-12).  cProfile before: the 8 complex first-order ``lfilter`` calls
+~40 %, the one output product over 90 001 columns ~30 % (two BLAS threads contending under
+load), the complex input array and cos/sin ~25 %.  After: each complex mode one real
+second-order ``lfilter`` on (Re, Im), the products in cache-sized column blocks, the steady
+harmonic from an exp table, the modal coordinates on first access.  The floor is two real
+recursions per complex mode (the uncorrected model: one per real mode), i.e. ~1.2x uncorrected:
+~13 ms on an idle machine if the uncorrected keeps its 11.4 ms (benchmarks/README.md).
 """
 from __future__ import annotations
 
