@@ -233,14 +233,23 @@ def site_motion(frame: SiteFrame, normal_m, label_pitches, transport_m, along_m=
     return transverse, longitudinal
 
 
+def input_names(rollers: bool = False) -> tuple:
+    """Names of the continuum's boundary inputs in its order (``continuum.inputs.INPUTS``, built
+    here from the loop layout: the multibody imports only the shared layer), then the rollers'."""
+    front, rear = LAYOUT.roadwheels
+    inner = [w for w in (site.replace("-", "_") for site in LAYOUT.polygonal_sites) if w not in LAYOUT.roadwheels]
+    names = (f"{front}_longitudinal_m", f"{front}_transverse_m", *(f"{w}_transverse_m" for w in inner),
+             f"{rear}_longitudinal_m", f"{rear}_transverse_m")
+    return names + (tuple(f"{r}_transverse_m" for r in LAYOUT.rollers) if rollers else ())
+
+
 def continuum_inputs(transverse_m, longitudinal_m, rollers: bool = False) -> np.ndarray:
-    """The continuum's boundary inputs (:data:`continuum.inputs.INPUTS` order, then the rollers'
-    transverse inputs when ``rollers``) from the site motion, (n_inputs, T) in m.
+    """The continuum's boundary inputs (:func:`input_names` order = ``continuum.inputs.INPUTS``,
+    then the rollers' transverse inputs when ``rollers``) from the site motion, (n_inputs, T) in m.
 
     Roadwheels: U and V of their site (span 1 start, span 5 end).  A wheel between two spans: the
     mean of the transverse motion of the arriving span's end and the leaving span's start.
     """
-    from continuum.inputs import INPUTS
     v = np.asarray(transverse_m, float)
     u = np.asarray(longitudinal_m, float)
     col = {name: i for i, name in enumerate(SITES)}
@@ -252,7 +261,7 @@ def continuum_inputs(transverse_m, longitudinal_m, rollers: bool = False) -> np.
         return 0.5 * (v[:, col[(a, "end")]] + v[:, col[(b, "start")]])
 
     rows = []
-    for name in INPUTS:
+    for name in input_names(rollers):
         wheel, direction = name[:-2].rsplit("_", 1)
         if wheel == front:
             rows.append((u if direction == "longitudinal" else v)[:, col[(first, "start")]])
@@ -260,13 +269,11 @@ def continuum_inputs(transverse_m, longitudinal_m, rollers: bool = False) -> np.
             rows.append((u if direction == "longitudinal" else v)[:, col[(last, "end")]])
         else:
             rows.append(between(wheel))
-    if rollers:
-        rows += [between(r) for r in LAYOUT.rollers]
     return np.array(rows)
 
 
 __all__ = ["SITES", "SITE_NAMES", "SiteFrame", "site_frame", "site_geometry", "site_readings", "site_motion",
-           "continuum_inputs", "harmonic_phasors"]
+           "continuum_inputs", "input_names", "harmonic_phasors"]
 
 
 def harmonic_phasors(time_s, signals, frequency_hz: float, start_s: float | None = None) -> np.ndarray:

@@ -82,6 +82,7 @@ def test_continuum_inputs_map():
     v = np.arange(10.0)[None, :] + np.zeros((3, 1))
     u = 100 + np.arange(10.0)[None, :] + np.zeros((3, 1))
     q = sites.continuum_inputs(v, u, rollers=True)
+    assert sites.input_names() == INPUTS                      # the continuum's order, from the layout
     assert q.shape == (len(INPUTS) + 2, 3)
     # U1(0), V1(0), idler (span1 end, span2 start), sprocket (4 end, 5 start), U5(L5), V5(L5), rollers
     assert q[:, 0].tolist() == [100.0, 0.0, 1.5, 7.5, 109.0, 9.0, 3.5, 5.5]
