@@ -51,6 +51,21 @@ transverse input ``V_a(L_a) = V_b(0)``: the mean of the two measured sites (the 
 and the leaving span's start).  The longitudinal motion at the inner sites is the wheel rotation
 ``r theta``, a degree of freedom of the continuum, not an input: measured, not fed.
 
+Measured (December 2026)
+------------------------
+* Fig 9 resonance runs (1.7-4.2 mph): first-harmonic site amplitudes 6.4-8.4 mm at the four
+  wrapped wheels against (A11) 7.3-7.8 mm; 0.2-0.5 mm of U at the front, 1.2-1.3 mm at the rear
+  roadwheel (none in eqs 19-23); phases relative to V_1(0), the same in all five runs within
+  ~10 deg: idler -100, sprocket -173, rear roadwheel -104 deg against the fractional-pitch phases
+  +82 / -159 / -168 deg; roller sites 0.03-0.08 mm (eqs 19-22: none; ``roller-sites``: 2.0-2.1 mm).
+* The rear roadwheel holds one seated pin statically: its site pitch joins a free span-5 pin, so
+  the "boundary" motion read there is partly span 5's own response, and the wheel pivots about
+  the first lower-run pin (1.12 rad/rad against rolling 0.70).
+* At rest (1e-6 m/s, tensioner off) the running model leaves its static state in the first
+  steps: site motion up to 4.8 mm (sprocket), 2.9 mm (idler), 3.2 mm (rear roadwheel) and 6 mm at
+  the mid-span stations within 0.5 s (seat switching at the first pre-steps, not the extractor:
+  the re-solved static state reads zero to 1e-9 m).
+
 Cost: one vectorised crossing of the 78-pitch polygon with the 10 site normals per output sample
 (:func:`site_readings`), inside the running track's existing sampler (``simulate(...,
 sample_sites=True)``); the unwrapping and transport removal is vectorised over the whole record
