@@ -57,7 +57,9 @@ Measured (December 2026)
   wrapped wheels against (A11) 7.3-7.8 mm; 0.2-0.5 mm of U at the front, 1.2-1.3 mm at the rear
   roadwheel (none in eqs 19-23); phases relative to V_1(0), the same in all five runs within
   ~10 deg: idler -100, sprocket -173, rear roadwheel -104 deg against the fractional-pitch phases
-  +82 / -159 / -168 deg; roller sites 0.03-0.08 mm (eqs 19-22: none; ``roller-sites``: 2.0-2.1 mm).
+  +82 / -159 / -168 deg; roller sites 0.03-0.08 mm (eqs 19-22: none; ``roller-sites``: 2.0-2.1 mm):
+  the pitch resting on a roller does not move at the tangent points, the pin-on-top / link-on-top
+  height change shows half a pitch away, so the measured input under-feeds the rollers.
 * The rear roadwheel holds one seated pin statically: its site pitch joins a free span-5 pin, so
   the "boundary" motion read there is partly span 5's own response, and the wheel pivots about
   the first lower-run pin (1.12 rad/rad against rolling 0.70).
