@@ -45,6 +45,7 @@ import scipy.signal
 from .inputs import N_SPANS
 from .modal import ModalBasis, ModalForcedModel
 from .shared.errors import TrackvibError, check_finite, check_nonnegative
+from .timeresponse import TimeResponse
 
 
 # ----------------------------------------------------------------------------- derivatives
@@ -279,7 +280,7 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     at no cost per step: the enlarged projection basis of ``transport`` then costs no more per step
     than its requested modes).
     """
-    from .timeresponse import TimeResponse, second_derivative
+    from .timeresponse import second_derivative
     m, cp = model.base, model.coupling
     s = np.asarray(inputs_m, dtype=float)
     mix = np.eye(len(m.input_names)) if input_matrix is None else np.asarray(input_matrix, dtype=float)
@@ -310,9 +311,6 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     lam, weight = lam[keep], np.where(lam[keep].imag > 0, 2.0, 1.0)
     left = xinv[keep] @ b_mat                                        # (n_kept, k)
     n_k, n_t, n_s = len(lam), s.shape[1], s.shape[0]
-    u = np.empty((n_k, n_t), dtype=complex)
-    u.real = left.real @ s
-    u.imag = left.imag @ s
     y1_0 = np.linalg.solve(k, c0 @ s[:, 0])
     z0 = xinv[keep] @ np.concatenate([y1_0, -c1 @ s[:, 0]])
     e = np.exp(lam * h)
@@ -324,18 +322,12 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
         acc = second_derivative(s, h) if accelerations_m_s2 is None else np.asarray(accelerations_m_s2, float)
     n_a = 0 if acc is None else acc.shape[0]
     n_h = 0 if steady_harmonic is None else 2
-    # one stacked operand X = [q-signals; Re z; Im z; accelerations; cos; sin]: every output and
-    # the modal coordinates from a single matrix product (as continuum.timeresponse.simulate)
+    # one stacked operand X = [q-signals; Re z; Im z; accelerations; cos; sin]: every output from a
+    # single matrix product (as continuum.timeresponse.simulate); the modal coordinates only on request
     xs = np.empty((n_s + 2 * n_k + n_a + n_h, n_t))
     xs[:n_s] = s
-    for j in range(n_k):
-        bj = np.array([g1[j] / h, g0[j] - g1[j] / h])
-        aj = np.array([1.0, -e[j]])
-        zj, _ = scipy.signal.lfilter(bj, aj, u[j], zi=[z0[j] - bj[0] * u[j, 0]])
-        xs[n_s + j] = zj.real
-        xs[n_s + n_k + j] = zj.imag
+    _modal_recursions(e, g1 / h, g0 - g1 / h, left, s, z0, xs[n_s:n_s + n_k], xs[n_s + n_k:n_s + 2 * n_k])
     top = x[:n, keep] * weight                                       # beta = Re(top z), y1 = b + G q
-    rows_beta = np.hstack([static_fast, top.real, -top.imag, np.zeros((n, n_a + n_h))])
     rows_y = [m.static_output @ mix - m.modal_output @ g + m.modal_output @ static_fast, m.modal_output @ top.real,
               -(m.modal_output @ top.imag)]
     if acc is not None:
@@ -344,9 +336,88 @@ def simulate_coupled(model: CoupledForcedModel, time_step_s: float, inputs_m, in
     t = np.arange(n_t) * h
     if steady_harmonic is not None:
         amp, omega = np.asarray(steady_harmonic[0], dtype=complex), float(steady_harmonic[1])
-        xs[-2] = np.cos(omega * t)
-        xs[-1] = np.sin(omega * t)
+        rot = _rotation(omega, h, n_t)
+        xs[-2] = rot.real
+        xs[-1] = rot.imag
         rows_y.append(np.column_stack([amp.real, -amp.imag]))
-    out = np.vstack([np.hstack(rows_y), rows_beta]) @ xs
-    y, beta = out[:len(m.output_names)], out[len(m.output_names):]
-    return TimeResponse(t, y, beta, s, g, m.output_names)
+    y = _blocked_product(np.hstack(rows_y), xs)
+    rows_beta = np.hstack([static_fast, top.real, -top.imag, np.zeros((n, n_a + n_h))])
+    return _CoupledResponse(t, y, _Deferred(rows_beta, xs), s, g, m.output_names)
+
+
+def _modal_recursions(e, b0, b1, left, s, z0, out_re, out_im):
+    """The complex first-order recursions ``z_k = e z_(k-1) + b0 u_k + b1 u_(k-1)``, ``z_0 = z0``,
+    with ``u = left @ s`` (s real), of every kept mode, into ``out_re`` / ``out_im`` (n_k, T).
+
+    Each mode is run as a REAL second-order recursion: multiplying by ``1 - conj(e) q^-1`` gives
+    ``z_k - 2 Re(e) z_(k-1) + |e|^2 z_(k-2) = p_k`` with the real denominator, so Re z and Im z are
+    one real :func:`scipy.signal.lfilter` call on two rows (about half the time of the complex
+    first-order call); ``p = c0 u_k + c1 u_(k-1) + c2 u_(k-2)`` from a real (2, 3 n_s) product with
+    the lagged inputs (no complex input array per mode).  Same numbers to ~1e-12.
+    """
+    n_k, n_t = len(e), s.shape[1]
+    u0, u1 = left @ s[:, 0], left @ s[:, 1]
+    z1 = e * z0 + b0 * u1 + b1 * u0
+    out_re[:, 0], out_im[:, 0] = z0.real, z0.imag
+    out_re[:, 1], out_im[:, 1] = z1.real, z1.imag
+    if n_t <= 2:
+        return
+    ec = np.conj(e)
+    c = np.hstack([b0[:, None] * left, (b1 - ec * b0)[:, None] * left, (-ec * b1)[:, None] * left])  # (n_k, 3 n_s)
+    c2 = np.stack([c.real, c.imag], axis=1)                                                          # (n_k, 2, 3 n_s)
+    lagged = np.vstack([s[:, 2:], s[:, 1:-1], s[:, :-2]])                                            # (3 n_s, T-2)
+    a1, a2 = -2.0 * e.real, np.abs(e) ** 2
+    for j in range(n_k):
+        a = np.array([1.0, a1[j], a2[j]])
+        # transposed direct form II state from the past outputs z_1, z_0 (no past input)
+        y1, y0 = np.array([z1[j].real, z1[j].imag]), np.array([z0[j].real, z0[j].imag])
+        zi = np.column_stack([-a1[j] * y1 - a2[j] * y0, -a2[j] * y1])
+        zz, _ = scipy.signal.lfilter([1.0], a, _blocked_product(c2[j], lagged), axis=-1, zi=zi)
+        out_re[j, 2:] = zz[0]
+        out_im[j, 2:] = zz[1]
+
+
+def _blocked_product(a, xs, block: int = 2048) -> np.ndarray:
+    """``a @ xs`` for a long ``xs`` (k, T), in column blocks that stay in cache (measured 2-4x faster
+    than one product over 90 001 columns on the 2-core machine; equal to ~1e-15 relative)."""
+    out = np.empty((a.shape[0], xs.shape[1]))
+    for i in range(0, xs.shape[1], block):
+        np.matmul(a, xs[:, i:i + block], out=out[:, i:i + block])
+    return out
+
+
+def _rotation(omega_rad_s: float, h: float, n_t: int, block: int = 512) -> np.ndarray:
+    """``exp(i omega k h)`` for k = 0 .. n_t-1 from two short tables (one complex product per
+    sample instead of a cosine and a sine; within 1e-11 of ``exp(i omega t)`` over 90 s, whose own
+    argument ``omega t`` rounds by ~2e-12 there)."""
+    i = np.arange(block)
+    nb = -(-n_t // block)
+    inner = np.exp(1j * omega_rad_s * h * i)
+    outer = np.exp(1j * omega_rad_s * h * block * np.arange(nb))
+    return (outer[:, None] * inner[None, :]).ravel()[:n_t]
+
+
+class _Deferred:
+    """A product ``rows @ xs`` computed when first asked for (the modal coordinates of a coupled run)."""
+
+    def __init__(self, rows, xs):
+        self.rows, self.xs = rows, xs
+
+    def value(self):
+        return _blocked_product(self.rows, self.xs)
+
+
+class _CoupledResponse(TimeResponse):
+    """:class:`continuum.timeresponse.TimeResponse` whose ``filtered_coordinates`` (N x T, rarely
+    used: not by the forced responses) are computed on first access instead of in every run."""
+
+    @property
+    def filtered_coordinates(self):
+        v = self.__dict__["_filtered"]
+        if isinstance(v, _Deferred):
+            v = self.__dict__["_filtered"] = v.value()
+        return v
+
+    @filtered_coordinates.setter
+    def filtered_coordinates(self, value):
+        self.__dict__["_filtered"] = value
