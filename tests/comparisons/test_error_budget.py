@@ -178,7 +178,7 @@ def test_bump_measured_input_rows_run_or_say_why(setup):
             (("peak_m", 0.01), ("rms_m", 0.003), ("tension_p01_n", 4e4), ("tension_p99_n", 9e4))}
     ensemble = {str(s): band for s in range(1, 6)}
     measured = [("alone", eb.MEASURED, frozenset([eb.MEASURED]))]
-    ev0 = eb.Evaluator(circuit, real, circuit.modal_damping_ratio, True, damping, hist, 1.5, {"time_s": hist.time_s})
+    ev0 = eb.Evaluator(circuit, real, circuit.modal_damping_ratio, True, damping, hist, 1.5, mb_bump={"time_s": hist.time_s})
     rows = eb.bump_rows(ev0, [], ensemble, measured=measured)
     assert {r["status"] for r in rows if r["configuration"] == eb.MEASURED} == {
         "not run: the bump-course member has no measured boundary-site motion (bump_cases(..., sample_sites=True))"}
@@ -188,7 +188,7 @@ def test_bump_measured_input_rows_run_or_say_why(setup):
     g = forcing.roadarm_matrix_from_geometry()
     q = g @ np.vstack([hist.alpha_front_rad, hist.alpha_rear_rad])
     mb = {"time_s": hist.time_s, "site_time_s": hist.time_s, "site_inputs_m": np.vstack([q, np.zeros((2, q.shape[1]))])}
-    ev1 = eb.Evaluator(circuit, real, circuit.modal_damping_ratio, True, damping, hist, 1.5, mb)
+    ev1 = eb.Evaluator(circuit, real, circuit.modal_damping_ratio, True, damping, hist, 1.5, mb_bump=mb)
     out = ev1("bump", frozenset([eb.MEASURED]), True)
     model, _, _ = ev1._bump_model(frozenset(), True, hist.speed_m_s)
     ref = forcing.roadarm_time_response(circuit, hist.time_s, hist.alpha_front_rad, hist.alpha_rear_rad, None,

@@ -37,7 +37,7 @@ def test_running_track_rows_carry_their_conditions(quick_report):
     simulated duration, the lead-in discarded and its 5-95 % band (issue 14 item 6)."""
     out, _ = quick_report
     res = json.loads((out / "results.json").read_text())
-    fields = (f"N = {TEST_QUICK_MEMBERS} members", "dt = 0.0005 s", "s simulated", "s lead-in discarded",
+    fields = (f"N = {TEST_QUICK_MEMBERS} members", "dt = 0.00025 s", "s simulated", "s lead-in discarded",
               "band = 5-95 %")
     bump = next(r for r in res["summary"]["validity"] if r["key"] == "bump")
     head = next(h for h in res["summary"]["headlines"] if h["quantity"].startswith("bump-course"))
