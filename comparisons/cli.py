@@ -89,6 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--damping", type=float, default=damping, metavar="ZETA",
                    help=f"modal damping ratio of both models, fraction (default {damping:g})")
     _corrections_arg(p)
+    _sprocket_arg(p)
     p.add_argument("--speed-mph", type=float, default=None, metavar="V",
                    help="continuum --corrections transport: track speed relative to the hull, mph (default at rest)")
     _common(p, plot=True)
@@ -108,6 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"modal damping ratio, fraction (default {damping:g})")
     _execution_args(p)
     _corrections_arg(p)
+    _sprocket_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("bump", help=f"{cases.bump_duration_s():g} s bump-course response",
@@ -122,6 +124,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="multibody: ensemble members, a count with >= 3 usable (default: none, one deterministic run)")
     _execution_args(p)
     _corrections_arg(p)
+    _sprocket_arg(p)
     _common(p, plot=True)
 
     p = sub.add_parser("export", help="N-mode continuum model as a state-space .npz",
@@ -167,6 +170,13 @@ def _execution_args(p):
                         "installed, else serial)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="multibody: address of an existing Dask scheduler (default: none, local)")
+
+
+def _sprocket_arg(p):
+    p.add_argument("--sprocket", choices=("free", "driven"), default=None,
+                   help="continuum: sprocket condition, free (its inertia, the paper) or driven (rotation held, as the "
+                        "running multibody track's prescribed-speed sprocket); default free, or the realised circuit's "
+                        "under --corrections boundary (driven for polygonal/bump)")
 
 
 def _corrections_arg(p):
@@ -218,9 +228,11 @@ def _fmt(v) -> str:
 
 def run(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    for flag, attr in (("--corrections", "corrections"), ("--speed-mph", "speed_mph"), ("--like", "like")):
+    for flag, attr in (("--corrections", "corrections"), ("--speed-mph", "speed_mph"), ("--like", "like"),
+                       ("--sprocket", "sprocket")):
         if getattr(args, attr, None) is not None and getattr(args, "model", None) != "continuum":
-            raise TrackvibError(f"{flag} applies to --model continuum only (the multibody is the reference)")
+            raise TrackvibError(f"{flag} applies to --model continuum only (the multibody is the reference; its "
+                                f"sprocket is free in the circuit, driven in the running track)")
     module = _command_module(args)
     result = module.run(args)
     plot_path = getattr(args, "plot", None)

@@ -45,11 +45,13 @@ def run(args) -> dict:
     hist = _histories(duration, internal)
     from comparisons.realised import corrections_flag
     cs, realised = corrections_flag(args)
+    from continuum.corrections import sprocket_condition
+    sprocket = sprocket_condition(cs, realised, args.sprocket)
     r = forcing.roadarm_time_response(
         params.load_circuit(), hist.time_s, hist.alpha_front_rad, hist.alpha_rear_rad,
         speed_m_s=hist.speed_m_s, alpha_front_accel_rad_s2=hist.alpha_front_accel_rad_s2,
         alpha_rear_accel_rad_s2=hist.alpha_rear_accel_rad_s2, modes=modes,
-        damping=params.load_circuit().modal_damping_ratio, corrections=cs, realised=realised)
+        damping=params.load_circuit().modal_damping_ratio, corrections=cs, realised=realised, sprocket=args.sprocket)
     t_out = np.arange(0.0, hist.time_s[-1] + 0.5 / rate, 1.0 / rate)
     t_out = t_out[t_out <= hist.time_s[-1] + 1e-12]
 
@@ -60,6 +62,7 @@ def run(args) -> dict:
     out = {
         "model": "continuum",
         "modes": int(modes),
+        "sprocket": sprocket,
         "duration_s": duration,
         "sample_rate_hz": rate,
         "speed_m_s": float(hist.speed_m_s),

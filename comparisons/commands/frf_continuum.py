@@ -46,8 +46,9 @@ def run(args) -> dict:
     damping = forcing.check_damping(args.damping)
     modes = check_int("--modes", args.modes, 1)
     if case == "test-span":
-        if getattr(args, "corrections", None) or getattr(args, "speed_mph", None) is not None:
-            raise TrackvibError("--corrections and --speed-mph apply to --case circuit only")
+        if getattr(args, "corrections", None) or getattr(args, "speed_mph", None) is not None \
+                or getattr(args, "sprocket", None) is not None:
+            raise TrackvibError("--corrections, --speed-mph and --sprocket apply to --case circuit only")
         check_choice("--input for --case test-span", inp, ("actuator",))
         if args.direction != "longitudinal":
             raise TrackvibError("--direction for --case test-span must be longitudinal (the actuator moves along the span)")
@@ -56,18 +57,21 @@ def run(args) -> dict:
     circuit, _ = cases.circuit_from_flags(args)
     from comparisons.realised import corrections_flag
     cs, realised = corrections_flag(args)
+    from continuum.corrections import sprocket_condition
+    sprocket = sprocket_condition(cs, realised, args.sprocket)
     speed = None
     if getattr(args, "speed_mph", None) is not None:
         from continuum.shared import params
         speed = params.MPH * check_nonnegative("--speed-mph", args.speed_mph, "mph")
     r = forcing.harmonic_response(circuit, f, inp, args.direction, amplitude, modes, damping,
-                                  corrections=cs, track_speed_m_s=speed, realised=realised)
+                                  corrections=cs, track_speed_m_s=speed, realised=realised,
+                                  sprocket=args.sprocket)
     if cs:
         from continuum.corrections import corrected_model, ordered
         cm = corrected_model(circuit, cs, modes, damping, speed, realised=realised)
         basis_w = cm.model.base.frequencies_rad_s if hasattr(cm.model, "base") else cm.model.frequencies_rad_s
     else:
-        basis_w = forcing.circuit_basis(circuit, modes).frequencies_rad_s
+        basis_w = forcing.circuit_basis(circuit, modes, sprocket=sprocket).frequencies_rad_s
     out = {
         "model": "continuum",
         "case": "circuit",
@@ -76,6 +80,7 @@ def run(args) -> dict:
         "amplitude_m": amplitude,
         "modes": int(modes),
         "damping": damping,
+        "sprocket": sprocket,
         "mode_frequencies_hz": [float(w / (2 * np.pi)) for w in basis_w],
         "frequency_hz": [float(x) for x in f],
         "midspan_transverse_amplitude_m": _spanmap(np.abs(r.midspan_transverse_m)),

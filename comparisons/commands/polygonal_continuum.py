@@ -38,13 +38,17 @@ def run(args) -> dict:
     damping = forcing.check_damping(args.damping)
     from comparisons.realised import corrections_flag
     cs, realised = corrections_flag(args)
+    from continuum.corrections import sprocket_condition
+    sprocket = sprocket_condition(cs, realised, args.sprocket)
     r = forcing.polygonal_response(params.load_circuit(), speeds_mph * params.MPH, modes, damping,
-                                   pitch_band_fraction=PITCH_BAND, corrections=cs, realised=realised)
+                                   pitch_band_fraction=PITCH_BAND, corrections=cs, realised=realised,
+                                   sprocket=args.sprocket)
     sites = forcing.polygonal_sites_from_geometry()
     out = {
         "model": "continuum",
         "modes": int(modes),
         "damping": damping,
+        "sprocket": sprocket,
         "pitch_length_m": float(r.pitch_length_m),
         "pitch_band_fraction": PITCH_BAND,
         "site_amplitudes_m": [float(x) for x in sites.amplitudes_m()],
