@@ -51,7 +51,7 @@ def test_running_track_rows_carry_their_conditions(quick_report):
     with open(out / "tables" / "forced_bump_peaks.csv") as fh:
         rows = list(csv.DictReader(fh))
     for r in rows:
-        assert int(r["ensemble_members"]) == TEST_QUICK_MEMBERS and float(r["multibody_time_step_s"]) == 5e-4
+        assert int(r["ensemble_members"]) == TEST_QUICK_MEMBERS and float(r["multibody_time_step_s"]) == 2.5e-4   # the 11 mph step
         assert float(r["multibody_lead_in_discarded_s"]) == 4.5 and float(r["multibody_simulated_s"]) > 4.5
         assert r["band_percentiles"] == "5-95" and float(r["multibody_peak_p05_m"]) <= float(r["multibody_peak_p95_m"])
 

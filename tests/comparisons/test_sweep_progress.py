@@ -1,7 +1,7 @@
 """Step-level progress of long cases reaches the client while they run (serial and 2 Dask workers).
 
-Reference: a short running-track bump ensemble (2 members, 1.1 s simulated at the default 5e-4 s
-step = 2 200 steps each; the step hook reports every 200 steps, published every >= 1 % of them).
+Reference: a short running-track bump ensemble (2 members, 1.1 s simulated at the 11 mph production
+step of 2.5e-4 s = 4 400 steps each; the step hook reports every 200 steps, published every >= 1 % of them).
 Checks: intermediate events (0 < fraction < 1) arrive before the first case completes, fractions
 of a case never decrease, every case ends with a completion event, and the member outputs with
 progress on are bit-identical between serial and 2 workers (the bit-identity with progress off is
