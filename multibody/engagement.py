@@ -7,10 +7,9 @@ rise and fall of the free spans then follows from the polygon geometry of the se
 Seat model (the no-slip / traction mechanism)
 ---------------------------------------------
 Traction is given by **seat springs that engage and release as pitches wrap** (an equivalent of
-sprocket teeth / no-slip wrap).  (``ObjectContactCurveCircles`` does have Coulomb friction,
-``dynamicFriction`` with ``frictionProportionalZone``, in exudyn 1.13.6: the experimental
-``engagement = "contact"`` of :mod:`multibody.running` uses it, with the curves of
-:func:`rim_segments` / :func:`sprocket_segments`.)  The seat model:
+sprocket teeth / no-slip wrap).  (The alternative, physical contact with friction in exudyn's C++,
+is ``engagement = "contact"`` of :mod:`multibody.running`, built by :mod:`multibody.contact`.)
+The seat model:
 
 * **Engage** (contact): a free pin whose distance to a wheel centre drops to the pitch radius R
   while approaching (radial velocity <= 0) is seated: an isotropic spring-damper (stiffness
@@ -38,8 +37,7 @@ Public API
 ----------
 ``BeltPath`` (``point(s)``, ``length_m``, ``arcs``, ``lines``, ``distance_to_path(points)``),
 ``belt_path(centres, radii) -> BeltPath``, ``polygon_pins(path, chord_m, n_pins, s0_m=0.0)``,
-``SeatState`` and ``update_seats(...)`` (the per-step decision, pure numpy);
-``rim_segments(radius, n)``, ``sprocket_segments(...)`` (contact curves for ``ObjectContactCurveCircles``).
+``SeatState`` and ``update_seats(...)`` (the per-step decision, pure numpy).
 Units: SI (m, rad, N).
 """
 from __future__ import annotations
@@ -352,58 +350,3 @@ def link_contacts(active, left, right, centres, radii, release_deflection_m):
     engage = [(int(i), int(k)) for i, k in zip(*np.nonzero(touching & (active == 0)))]
     release = [(int(i), int(k)) for i, k in zip(*np.nonzero((active == 1) & (dist > radii[None, :] + release_deflection_m)))]
     return engage, release, local_x
-
-
-# ----------------------------------------------------------------------------- contact curves
-def rim_segments(radius_m: float, n_segments: int) -> np.ndarray:
-    """Closed polygon of a wheel rim for ``ObjectContactCurveCircles`` (wheel-frame, m).
-
-    Rows [x0, y0, x1, y1], counter-clockwise (exudyn: the exterior lies on the right of p0 -> p1),
-    vertices on a circle of radius ``radius_m / cos(pi / n)`` so that the mean of the polygon's
-    inradius and circumradius is ``radius_m`` (ripple +-radius (1 - cos(pi/n)) / 2).
-    """
-    n = int(n_segments)
-    a = radius_m * 2.0 / (1.0 + math.cos(math.pi / n))
-    th = np.linspace(0.0, TWO_PI, n + 1)
-    pts = a * np.column_stack([np.cos(th), np.sin(th)])
-    return np.column_stack([pts[:-1], pts[1:]])
-
-
-def sprocket_segments(pitch_radius_m: float, pin_radius_m: float, teeth: int, seat_half_width_rad: float,
-                      flank_width_rad: float, height_m: float, phase_rad: float = 0.0,
-                      points_per_tooth: int = 24) -> np.ndarray:
-    """Closed tooth profile of the sprocket for ``ObjectContactCurveCircles`` (wheel frame, m).
-
-    Gap k is centred at angle ``phase_rad + 2 pi k / teeth``; its bottom (|u| <= seat half width) is
-    at radius ``pitch_radius - pin_radius`` (a pin of ``pin_radius`` seated there has its centre on
-    the pitch circle); the flanks rise linearly in radius by ``height_m`` over ``flank_width_rad``
-    to the tooth tip.  Counter-clockwise rows [x0, y0, x1, y1].
-    """
-    half = math.pi / teeth
-    if seat_half_width_rad + flank_width_rad >= half:
-        raise TrackvibError("sprocket profile: gap bottom + flank wider than half a tooth spacing")
-    r0 = pitch_radius_m - pin_radius_m
-    m = int(points_per_tooth)
-    u = np.concatenate([np.linspace(-half, -seat_half_width_rad - flank_width_rad, m // 4, endpoint=False),
-                        np.linspace(-seat_half_width_rad - flank_width_rad, -seat_half_width_rad, m // 4,
-                                    endpoint=False),
-                        np.linspace(-seat_half_width_rad, seat_half_width_rad, m // 4, endpoint=False),
-                        np.linspace(seat_half_width_rad, seat_half_width_rad + flank_width_rad, m // 4,
-                                    endpoint=False),
-                        np.linspace(seat_half_width_rad + flank_width_rad, half, 2, endpoint=False)])
-    au = np.abs(u)
-    rise = np.clip((au - seat_half_width_rad) / flank_width_rad, 0.0, 1.0)
-    rho = r0 + height_m * rise
-    th, rr = [], []
-    for k in range(teeth):
-        th.append(phase_rad + TWO_PI * k / teeth + u)
-        rr.append(rho)
-    th, rr = np.concatenate(th), np.concatenate(rr)
-    pts = rr[:, None] * np.column_stack([np.cos(th), np.sin(th)])
-    # resample at equal arclength (exudyn's contact stiffness is per unit segment length): chords
-    # are equal except across the flank corners (shorter there by up to ~10 %)
-    closed = np.vstack([pts, pts[:1]])
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
-    se = np.linspace(0.0, s[-1], len(pts) + 1)
-    eq = np.column_stack([np.interp(se, s, closed[:, 0]), np.interp(se, s, closed[:, 1])])
-    return np.column_stack([eq[:-1], eq[1:]])

@@ -41,22 +41,27 @@ Model
   zeta omega_i / omega.
 * Integration: exudyn generalized-alpha, fixed step, spectral radius 0.8.
 
-Physical contact (``engagement = "contact"``, default off, EXPERIMENTAL)
------------------------------------------------------------------------
-Instead of the seat springs, exudyn ``ObjectContactCurveCircles`` (C++) carry the engagement
-(:func:`_add_physical_contacts`): every pin is a circle (``pin_contact_radius_m``) against the
-sprocket's tooth profile (``sprocket_teeth`` gaps, :func:`multibody.engagement.sprocket_segments`),
-the rim polygons of idler and roadwheels, and a terrain line on two ground bodies that move
-rearward at the track speed (:func:`_ground_pose`, ground height and slope from the end-of-step
-roadwheel centres, no lag); each pitch's link segment is a curve against the two rollers; all with
-regularised Coulomb friction.  The statics are the seat statics (so the static tension and sag are
-the circuit's); the contacts replace the seats after the damping calibration.  The Python pre-step
-keeps only the drive, the terrain poses, the region dampers (every 8th step), the running
-tensioner and the sampling.  Status (exudyn 1.13.6, dt = 5e-4 s): frictionless and undamped
-contact runs (full Newton, ~4 iterations per step, tooth stiffness 2e6 N/m); with friction
-(mu = 0.5, regularisation 0.1 or 1 m/s) or with contact damping the Newton iteration fails within
-the first 5-40 steps, so this option is not usable for results yet (see the findings in
-benchmarks/README.md, running track).
+Physical contact (``engagement = "contact"``, default off)
+---------------------------------------------------------
+Instead of the seat springs, exudyn's C++ contact carries the engagement
+(:func:`_add_physical_contacts`, :mod:`multibody.contact`): every pin is a circle
+(``pin_contact_radius_m``) with one ``ObjectContactSphereSphere`` per partner: the rims (R - r_p) of
+idler and roadwheels and the sprocket gap bottom, the ``sprocket_teeth`` tooth circles between the pin
+seats (the drive passes through the tooth normal forces), and a ground circle of
+``ground_sphere_radius_m`` whose top is the lower run's pin-centre line and which turns at V / R_g
+(its surface moves rearward at the track speed; centre and slope from the end-of-step roadwheel
+centres, no lag); each pitch's link is an ``ObjectContactCurveCircles`` segment on the rollers.
+Normal force k (-g) - d dg/dt, regularised Coulomb friction (``friction_regularisation_m_s``: see
+data/running.toml for why it is large).  A broad phase in the pre-step (every 2nd step,
+:class:`multibody.contact.CandidatePairs`) keeps active only pairs within
+``contact_activation_band_m`` (exudyn differentiates every active contact numerically); it decides
+no contact (``late`` counts activations of already-touching pairs and stays 0).  Statics: the seat
+statics, then the contacts on and the statics again with the contacts (wheels locked, a tangential
+holder at one sprocket pin during the statics only, the tensioner to P0), so the static tension and
+sag are the contact equilibrium's.  The Python pre-step keeps the drive, the ground pose, the broad
+phase, the region dampers (every 8th step; the lower run has no longitudinal dashpot, friction holds
+it), the running tensioner and the sampling.  Measured in benchmarks/README.md (running track,
+contact section).
 
 Measurements
 ------------
@@ -153,20 +158,19 @@ class RunningParameters:
     sample_rate_hz: float
     pin_path_band_m: float
     engagement: str = "seats"
-    pin_contact_radius_m: float = 0.025
+    pin_contact_radius_m: float = 0.005
     rim_contact_stiffness_n_per_m: float = 2.0e6
     rim_contact_damping_n_s_per_m: float = 4.0e3
     tooth_contact_stiffness_n_per_m: float = 2.0e7
     tooth_contact_damping_n_s_per_m: float = 2.0e3
     friction_coefficient: float = 0.5
-    friction_regularisation_m_s: float = 0.1
+    friction_regularisation_m_s: float = 2.0
     sprocket_teeth: int = 11
-    tooth_seat_half_width_rad: float = 0.13
-    tooth_flank_width_rad: float = 0.06
-    tooth_height_m: float = 0.04
-    rim_segments: int = 120
-    sprocket_profile: str = "teeth"
-    ground_segment_half_length_m: float = 100.0
+    tooth_radius_m: float = 0.07
+    tooth_friction_coefficient: float = 0.0
+    roller_friction_coefficient: float = 0.5
+    ground_sphere_radius_m: float = 1.0e5
+    contact_activation_band_m: float = 0.05
 
     def __post_init__(self):
         for name in ("roadwheel_inertia_kg_m2", "wheel_translational_mass_kg", "seat_stiffness_factor",
@@ -182,16 +186,14 @@ class RunningParameters:
             check_nonnegative(name, getattr(self, name))
         check_int("tensioner_max_iterations", self.tensioner_max_iterations, 1)
         check_choice("engagement", self.engagement, ENGAGEMENTS)
-        check_choice("sprocket_profile", self.sprocket_profile, ("teeth", "rim"))
         for name in ("pin_contact_radius_m", "rim_contact_stiffness_n_per_m", "tooth_contact_stiffness_n_per_m",
-                     "friction_regularisation_m_s", "tooth_flank_width_rad", "tooth_height_m",
-                     "ground_segment_half_length_m"):
+                     "friction_regularisation_m_s", "tooth_radius_m", "ground_sphere_radius_m",
+                     "contact_activation_band_m"):
             check_positive(name, getattr(self, name))
         for name in ("rim_contact_damping_n_s_per_m", "tooth_contact_damping_n_s_per_m", "friction_coefficient",
-                     "tooth_seat_half_width_rad"):
+                     "tooth_friction_coefficient", "roller_friction_coefficient"):
             check_nonnegative(name, getattr(self, name))
         check_int("sprocket_teeth", self.sprocket_teeth, 3)
-        check_int("rim_segments", self.rim_segments, 8)
         check_range("damping_ratio", self.damping_ratio, 0.0, 0.5)
         check_range("spectral_radius", self.spectral_radius, 0.0, 1.0)
         d = np.asarray(self.tensioner_direction, float)
@@ -217,7 +219,7 @@ def load_running_parameters() -> RunningParameters:
     tab = table(_FILE, "running").require(*names)
     values = {n: tab[n] for n in names}
     values["tensioner_direction"] = tuple(float(v) for v in values["tensioner_direction"])
-    for n in ("sprocket_teeth", "rim_segments"):
+    for n in ("sprocket_teeth",):
         values[n] = int(values[n])
     return RunningParameters(**values)
 
@@ -447,107 +449,169 @@ def build_running_track(circuit: CircuitParameters | None = None, params: Runnin
 
 def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> dict:
     """The physical contacts of ``engagement = "contact"`` (inactive until
-    :func:`_activate_physical_contacts`): ``ObjectContactCurveCircles`` of
+    :func:`_activate_physical_contacts`), one ``ObjectContactSphereSphere`` per (pin, partner) pair
+    (:mod:`multibody.contact`; a pin is a circle of ``pin_contact_radius_m`` at its pin point):
 
-    * the sprocket tooth profile (:func:`multibody.engagement.sprocket_segments`, ``sprocket_teeth`` gaps,
-      the first gap on the static pin nearest the middle of the sprocket wrap) with every pin,
-    * the rim polygon (radius R - r_pin) of the idler and both roadwheels with every pin,
-    * each pitch's link (its pin-to-pin segment, inner side) with both support rollers (radius R),
-    * a ground line (pin-centre line y = 0) on a prescribed ground body (x moves at -V with the
-      terrain in the hull frame, y and slope follow the roadwheel centres) with every pin,
-
-    all with regularised Coulomb friction (``friction_coefficient``).  exudyn's (contactModel 0)
-    normal force is l_seg (k_c p + d_c dp/dt) for a circle penetrating a segment of length l_seg by p
-    (checked: a circle on a 2 m segment deflects by F / (2 k_c)), so every curve has segments of one
-    length and gets k_c = k / l_seg, d_c = d / l_seg for the stated point stiffness k and damping d.
+    * the rims (radius R - r_p) of the idler and both roadwheels, ``rim_contact_*``, friction
+      ``friction_coefficient``;
+    * the sprocket: its gap bottom (radius R_s - r_p) and ``sprocket_teeth`` teeth (circles of
+      ``tooth_radius_m`` on the pitch circle midway between the pin seats, the seats centred on the
+      static pins of the wrap), ``tooth_contact_*``, friction ``tooth_friction_coefficient``;
+    * the ground: a circle of ``ground_sphere_radius_m`` whose top is the pin-centre line y = 0
+      minus r_p, on a body whose centre and rotation are prescribed per step (it turns at V / R_g,
+      so its surface moves rearward at the track speed), ``rim_contact_*`` and friction;
+    * the support rollers: each pitch's link segment (inner side) against both rollers
+      (``ObjectContactCurveCircles``, one segment per pitch, so one circle at a time), ``rim_contact_*``,
+      ``roller_friction_coefficient``.
     """
     import exudyn as exu
     import exudyn.itemInterface as ei
-    from .engagement import rim_segments, sprocket_segments
+    from . import contact as ct
     n = chain.n_pitches
     half = 0.5 * chain.pitch_length_m
     rp = p.pin_contact_radius_m
     mu, vreg = p.friction_coefficient, p.friction_regularisation_m_s
     pin_m = [mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=chain.bodies[j], localPosition=[-half, 0.0, 0.0]))
              for j in range(n)]
+
+    def centre_marker(body, local=(0.0, 0.0)):
+        return mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[float(local[0]), float(local[1]), 0.0]))
+
+    pairs = dict(objects=[], pins=[], partners=[], local=[], radii=[])
+
+    def pin_contacts(marker, radius, k, d, friction, partner, local=(0.0, 0.0)):
+        objs = [ct.add_sphere_contact(mbs, marker, pin_m[j], radius, rp, k, d, friction, vreg, active=False)
+                for j in range(n)]
+        pairs["objects"] += objs
+        pairs["pins"] += list(range(n))
+        pairs["partners"] += [partner] * n
+        pairs["local"] += [list(local)] * n
+        pairs["radii"] += [radius + rp] * n
+        return objs
+
     objects = {}
-
-    def contact(curve_marker, circles, radii_c, segs, k, d):
-        segs = np.ascontiguousarray(segs, dtype=float)
-        ell = np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1])
-        if np.ptp(ell) > 0.15 * ell.mean():
-            raise TrackvibError("contact curve: segments of unequal length (the stiffness is per unit length)")
-        ell = np.array([ell.mean()])
-        gd = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[-1.0, 0.0, 0.0] * len(segs),
-                                            numberOfDataCoordinates=3 * len(segs)))
-        return mbs.AddObject(ei.ObjectContactCurveCircles(
-            markerNumbers=[curve_marker] + list(circles), nodeNumber=gd, circlesRadii=list(radii_c),
-            segmentsData=exu.MatrixContainer(segs), contactStiffness=k / ell[0], contactDamping=d / ell[0],
-            dynamicFriction=mu, frictionProportionalZone=vreg, activeConnector=False,
-            visualization={"show": False, "color": [-1.0, -1.0, -1.0, -1.0]}))
-
     for w in (FRONT_RW, IDLER, REAR_RW):
-        mw = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=wh["bodies"][w], localPosition=[0.0, 0.0, 0.0]))
-        objects[w] = contact(mw, pin_m, [rp] * n, rim_segments(radii[w] - rp, p.rim_segments),
-                             p.rim_contact_stiffness_n_per_m, p.rim_contact_damping_n_s_per_m)
-    rel = pins - centres[SPROCKET]
-    rel = rel[np.hypot(rel[:, 0], rel[:, 1]) < radii[SPROCKET] + 0.01]      # pins in the wrap
-    ang = np.unwrap(np.arctan2(rel[:, 1], rel[:, 0]))
-    tooth = 2.0 * math.pi / p.sprocket_teeth
-    phase = float(np.mean(ang - np.round((ang - ang.min()) / tooth) * tooth))   # gaps on the seated pins
-    ms = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=wh["bodies"][SPROCKET], localPosition=[0.0, 0.0, 0.0]))
-    if p.sprocket_profile == "rim":
-        objects[SPROCKET] = contact(ms, pin_m, [rp] * n, rim_segments(radii[SPROCKET] - rp, p.rim_segments),
-                                    p.tooth_contact_stiffness_n_per_m, p.tooth_contact_damping_n_s_per_m)
-    else:
-        objects[SPROCKET] = contact(ms, pin_m, [rp] * n, sprocket_segments(
-            radii[SPROCKET], rp, p.sprocket_teeth, p.tooth_seat_half_width_rad, p.tooth_flank_width_rad,
-            p.tooth_height_m, phase_rad=phase), p.tooth_contact_stiffness_n_per_m, p.tooth_contact_damping_n_s_per_m)
-    roller_m = [mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=wh["bodies"][w], localPosition=[0.0, 0.0, 0.0]))
-                for w in ROLLERS]
+        objects[w] = pin_contacts(centre_marker(wh["bodies"][w]), radii[w] - rp, p.rim_contact_stiffness_n_per_m,
+                                  p.rim_contact_damping_n_s_per_m, mu, w)
+    ks, ds, mus = p.tooth_contact_stiffness_n_per_m, p.tooth_contact_damping_n_s_per_m, p.tooth_friction_coefficient
+    rs = float(radii[SPROCKET])
+    ct.tooth_clearance_m(rs, p.sprocket_teeth, rp, p.tooth_radius_m)
+    phase = ct.seat_phase_rad(pins, centres[SPROCKET], rs, p.sprocket_teeth)
+    objects[SPROCKET] = pin_contacts(centre_marker(wh["bodies"][SPROCKET]), rs - rp, ks, ds, mus, SPROCKET)
+    teeth = []
+    for a in ct.tooth_angles_rad(phase, p.sprocket_teeth):
+        local = (rs * math.cos(a), rs * math.sin(a))
+        teeth += pin_contacts(centre_marker(wh["bodies"][SPROCKET], local), p.tooth_radius_m, ks, ds, mus, SPROCKET,
+                              local)
+    # rollers: link segment of each pitch against both rollers (contactModel 0: force per unit
+    # segment length, so k_c = k / L_b)
+    roller_m = [centre_marker(wh["bodies"][w]) for w in ROLLERS]
     link_seg = np.array([[half, 0.0, -half, 0.0]])     # rollers lie on the left (inside) of the pitch
+    ell = 2.0 * half
     links = []
     for i in range(n):
-        ml = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=chain.bodies[i], localPosition=[0.0, 0.0, 0.0]))
-        links.append(contact(ml, roller_m, [float(radii[w]) for w in ROLLERS], link_seg,
-                             p.rim_contact_stiffness_n_per_m, p.rim_contact_damping_n_s_per_m))
-    # terrain: two ground bodies leapfrog under the lower run (exudyn's contact needs segments of
-    # moderate length: a 4 km segment failed the Newton iteration, +-250 m ran); each body's x, y and
-    # rotation are held by coordinate constraints (offsets prescribed per step, :func:`_ground_pose`)
+        ml = centre_marker(chain.bodies[i])
+        gd = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[-1.0, 0.0, 0.0], numberOfDataCoordinates=3))
+        links.append(mbs.AddObject(ei.ObjectContactCurveCircles(
+            markerNumbers=[ml] + roller_m, nodeNumber=gd, circlesRadii=[float(radii[w]) for w in ROLLERS],
+            segmentsData=exu.MatrixContainer(link_seg), contactStiffness=p.rim_contact_stiffness_n_per_m / ell,
+            contactDamping=p.rim_contact_damping_n_s_per_m / ell, dynamicFriction=p.roller_friction_coefficient,
+            frictionProportionalZone=vreg, activeConnector=False,
+            visualization={"show": False, "color": [-1.0, -1.0, -1.0, -1.0]})))
+    # ground: a large circle on a body held by coordinate constraints (offsets prescribed per step)
     gm = ground_coordinate_markers(mbs)
-    big = p.ground_segment_half_length_m
-    bodies = []
-    for _ in range(2):
-        gnode = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[0.0, 0.0, 0.0], visualization=_hidden()))
-        gbody = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=gnode, mass=1.0, inertia=1.0,
-                                                   visualization={"show": False, "graphicsDataUserFunction": 0,
-                                                                  "graphicsData": []}))
-        gcons = []
-        for cc in range(3):
-            mk = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=cc))
-            gcons.append(mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[cc], mk], offset=0.0,
-                                                                    visualization=_hidden())))
-        mg = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=gbody, localPosition=[0.0, 0.0, 0.0]))
-        # one object per pin (a segment may carry only one circle at a time)
-        objs = [contact(mg, [pin_m[j]], [rp], np.array([[big, -rp, -big, -rp]]),
-                        p.rim_contact_stiffness_n_per_m, p.rim_contact_damping_n_s_per_m) for j in range(n)]
-        bodies.append(dict(constraints=gcons, objects=objs))
-    ground = bodies[0]["objects"]
-    return dict(objects=objects, links=links + ground, ground_bodies=bodies, ground_active=0, pin_markers=pin_m)
+    rg = p.ground_sphere_radius_m
+    c0 = ct.ground_sphere_centre([0.5 * (centres[REAR_RW, 0] + centres[FRONT_RW, 0]), 0.0], 0.0, rp, rg)
+    gnode = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[float(c0[0]), float(c0[1]), 0.0],
+                                           visualization=_hidden()))
+    gbody = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=gnode, mass=1.0, inertia=1.0,
+                                               visualization={"show": False, "graphicsDataUserFunction": 0,
+                                                              "graphicsData": []}))
+    gcons = []
+    for cc in range(3):
+        mk = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=cc))
+        gcons.append(mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[cc], mk], offset=0.0,
+                                                                visualization=_hidden())))
+    ground = pin_contacts(centre_marker(gbody), rg, p.rim_contact_stiffness_n_per_m,
+                          p.rim_contact_damping_n_s_per_m, mu, -1)
+    # statics hold: frictionless at rest, the chain could slide around the loop inside the tooth
+    # clearance (singular statics); a tangential distance spring (lever ``damper_lever_m``) from the
+    # sprocket to its middle static pin holds it there during the contact statics only
+    on_s = np.nonzero(state.wheel == SPROCKET)[0]
+    j_h = int(on_s[len(on_s) // 2])
+    rel = pins[j_h] - centres[SPROCKET]
+    tang = np.array([-rel[1], rel[0]]) / math.hypot(*rel)
+    mh = centre_marker(wh["bodies"][SPROCKET], rel + p.damper_lever_m * tang)
+    mp = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=chain.bodies[j_h], localPosition=[-half, 0.0, 0.0]))
+    holder = mbs.AddObject(ei.ObjectConnectorSpringDamper(
+        markerNumbers=[mh, mp], referenceLength=p.damper_lever_m, stiffness=chain.bushing.radial_stiffness_n_per_m,
+        damping=0.0, activeConnector=False, visualization=_hidden()))
+    return dict(objects=objects, teeth=teeth, links=links, ground=ground, ground_constraints=gcons,
+                ground_centre=c0, ground_body=gbody, seat_phase_rad=phase, pin_markers=pin_m, static_holder=holder,
+                candidates=ct.CandidatePairs(pairs["objects"], pairs["pins"], pairs["partners"], pairs["local"],
+                                             pairs["radii"], p.contact_activation_band_m),
+                links_active=np.ones(n, dtype=bool))
+
+
+def _contact_gaps_to_data(mbs, cont):
+    """:func:`multibody.contact.gaps_to_data` for every sphere contact (not the roller links)."""
+    from .contact import gaps_to_data
+    links = set(cont["links"])
+    gaps_to_data(mbs, [o for o in _contact_objects(cont) if o not in links])
+
+
+def _contact_candidates(tr, q, pins):
+    """Broad phase (:class:`multibody.contact.CandidatePairs`): keep active only the sphere contacts
+    within ``contact_activation_band_m`` and the roller-link contacts of pitches within it of a roller."""
+    cont = tr.contact
+    idx_w = tr.indices()["wheel"]
+    centres = tr.wheel_centres_m + q[idx_w[:, :2]]
+    ig = tr.mbs.systemData.GetObjectLTGODE2(cont["ground_body"])
+    cg = cont["ground_centre"] + q[list(ig[:2])]
+    cand = cont["candidates"]
+    cand.update(tr.mbs, cand.gaps(pins, centres, q[idx_w[:, 2]], cg))
+    mid = 0.5 * (pins + np.roll(pins, -1, axis=0))
+    band = cand.band_m + 0.5 * tr.chain.pitch_length_m
+    d = np.hypot(*(mid[:, None, :] - centres[None, list(ROLLERS), :]).transpose(2, 0, 1))
+    want = np.any(d < tr.wheel_radii_m[list(ROLLERS)][None, :] + band, axis=1)
+    for i in np.nonzero(want != cont["links_active"])[0]:
+        tr.mbs.SetObjectParameter(int(cont["links"][i]), "activeConnector", bool(want[i]))
+    cont["links_active"] = want
+
+
+def _contact_objects(cont) -> list:
+    """Every contact object of ``engagement = "contact"``."""
+    out = [o for objs in cont["objects"].values() for o in objs]
+    return out + cont["teeth"] + cont["links"] + cont["ground"]
 
 
 def _activate_physical_contacts(tr):
-    """Switch from the static seat springs to the physical contacts (after statics and damping
-    calibration): seat, ground and roller-link springs off, contacts on; the state (static
-    equilibrium of the seated chain) is unchanged, the pins then settle into the contacts."""
+    """Switch from the static seat springs to the physical contacts (after the seat statics and the
+    damping calibration): seat, ground and roller-link springs off, contacts on, then the statics
+    again with the contacts (free wheels locked: friction carries no force at rest, the sprocket
+    teeth hold the chain along its path) and the static tensioner to P0, so that the running track
+    starts from the contact equilibrium (its static tension and sag are those of the contacts)."""
     mbs = tr.mbs
     for con in np.concatenate([tr.seat_connectors[tr.seat_connectors >= 0].ravel(), tr.ground_connectors,
                                tr.link_connectors.ravel()]):
         mbs.SetObjectParameter(int(con), "activeConnector", False)
-    for obj in list(tr.contact["objects"].values()) + tr.contact["links"]:
+    for obj in _contact_objects(tr.contact):
         mbs.SetObjectParameter(int(obj), "activeConnector", True)
     tr.link_active[...] = 0
-    _update_dampers(tr, tr.pin_positions(), force=True)
+    q = np.asarray(mbs.systemData.GetODE2Coordinates())
+    _contact_regions(tr, q, tr.pin_positions(q))
+    _contact_gaps_to_data(mbs, tr.contact)
+    holder = tr.contact["static_holder"]
+    mbs.SetObjectParameter(holder, "activeConnector", True)
+    tr.idler_offset_m -= float(tr.idler_axle_offset_m @ np.asarray(tr.params.tensioner_direction))
+    _static_tensioner(tr, tr.circuit.static_tension_n, tr.circuit.track.ea_n, lock_all=True)
+    mbs.SetObjectParameter(holder, "activeConnector", False)
+    _contact_gaps_to_data(mbs, tr.contact)
+    q = np.asarray(mbs.systemData.GetODE2Coordinates())
+    pins = tr.pin_positions(q)
+    _contact_regions(tr, q, pins)
+    _contact_candidates(tr, q, pins)
+    _update_dampers(tr, pins, force=True)
 
 
 def _add_wheels(mbs, p, centres, inertias):
@@ -742,13 +806,14 @@ def _span_mean_tension(track, q, pins) -> float:
 
 
 # ----------------------------------------------------------------------------- statics
-def _static_tensioner(tr, p0, ea):
-    """Tension the static chain to P0 (:func:`multibody.tensioner.tension_to_target`), then free the wheels."""
+def _static_tensioner(tr, p0, ea, lock_all=False):
+    """Tension the static chain to P0 (:func:`multibody.tensioner.tension_to_target`), then free the wheels
+    (``lock_all``: every lockable wheel locked during the statics, as with frictional contact)."""
     mbs = tr.mbs
     p = tr.params
     # lock wheels that carry no pin (free rotation would be singular in statics)
     for w, con in tr.static_locks.items():
-        mbs.SetObjectParameter(con, "activeConnector", not np.any(tr.state.wheel == w))
+        mbs.SetObjectParameter(con, "activeConnector", lock_all or not np.any(tr.state.wheel == w))
     cx, cy = tr.axle_constraints[IDLER]
     tdir = np.array(p.tensioner_direction)
     k_est = 2.0 * ea / (tr.chain.n_pitches * tr.chain.pitch_length_m)  # idler slide -> tension, N/m
@@ -912,22 +977,6 @@ def _update_dampers(tr, pins, force=False):
             mbs.SetObjectParameter(con, "velocityOffset", float(-tr.transport_speed_m_s))
             mbs.SetObjectParameter(con, "activeConnector", True)
         tr.long_region[j] = s
-
-
-def _ground_pose(travel_m: float, body: int, half_length_m: float):
-    """x offset (m) of ground body ``body`` (0, 1) after a track travel of ``travel_m`` and whether it
-    carries the lower run.  Body 0 carries it for travel in [-H/2, H/2) mod 2H (x = -travel: the
-    terrain moves rearward at the track speed), body 1 for [H/2, 3H/2) (x = H - travel); while not
-    carrying, a body returns by 2H with zero relative velocity at both ends (smooth, C1 in travel), so
-    the hand-over happens between two coincident moving lines."""
-    h = half_length_m
-    s = travel_m - body * h + 0.5 * h                   # 0 .. h: carrying, h .. 2h: returning
-    k, r = divmod(s, 2.0 * h)
-    x = -(travel_m - body * h) + 2.0 * h * k
-    if r >= h:
-        tau = (r - h) / h
-        x += 2.0 * h * (tau - math.sin(2.0 * math.pi * tau) / (2.0 * math.pi))
-    return float(x), bool(r < h)
 
 
 def _contact_regions(tr, q, pins, band_m: float = 0.02):
@@ -1179,8 +1228,8 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     mbs.SetPreStepUserFunction(stepper)
     s = _simulation_settings(exu, p, n_steps, dt, newton_tolerance)
     if track.contact is not None:
-        # exudyn's contact: full Newton converges in ~4 iterations per step, modified Newton needs ~12
-        s.timeIntegration.newton.useModifiedNewton = False
+        # fixed step: exudyn's contact would otherwise stop at its recommended (smaller) step size
+        s.timeIntegration.discontinuous.useRecommendedStepSize = False
     t0 = time.perf_counter()
     try:
         with quiet_exudyn():
@@ -1237,7 +1286,6 @@ class _RunningStep:
         r_s = track.wheel_radii_m[SPROCKET]
         phi_s = 2.0 * math.asin(self.ell / (2.0 * r_s))
         self.contact = track.contact is not None
-        self.ground_switches = 0
         if self.contact:
             phi_s = 2.0 * math.pi / p.sprocket_teeth   # one pitch per tooth
         self.omega = -v * phi_s / self.ell      # clockwise: upper run forward, lower run rearward
@@ -1267,8 +1315,10 @@ class _RunningStep:
         self._drive(mbs_, t, k)
         if self.contact:
             pins = None
-            if k % 8 == 0:
+            if k % 2 == 0:
                 pins = _pin_points(self.track, q)
+                _contact_candidates(self.track, q, pins)
+            if k % 8 == 0:
                 _contact_regions(self.track, q, pins)
                 _update_dampers(self.track, pins)
         else:
@@ -1302,30 +1352,24 @@ class _RunningStep:
                 mbs_.SetObjectParameter(track.axle_constraints[w][0], "offset", float(d[0]))
                 mbs_.SetObjectParameter(track.axle_constraints[w][1], "offset", float(d[1]))
         if self.contact:
-            # the terrain under the lower run, in the hull frame: moves rearward by the track travel,
-            # its pin-centre line through the end-of-step roadwheel-centre heights (no lag)
+            # the terrain under the lower run, in the hull frame: the ground circle turns by the track
+            # travel / R_g (its top moves rearward at the track speed) and its top follows the
+            # pin-centre line through the end-of-step roadwheel-centre heights (no lag)
+            cont, rg = track.contact, track.params.ground_sphere_radius_m
             travel = float(_ramp_angle(t_drive, self.v, self.t_ramp))
-            slope, h_r, x_r = 0.0, 0.0, 0.0
+            gx, gy, gr = cont["ground_constraints"]
+            mbs_.SetObjectParameter(gr, "offset", travel / rg)
             if self.moving_arms:
+                from .contact import ground_sphere_centre
                 c = track.wheel_centres_m
                 x_r, x_f = c[REAR_RW, 0] + disp[REAR_RW][0], c[FRONT_RW, 0] + disp[FRONT_RW][0]
                 h_r, h_f = disp[REAR_RW][1], disp[FRONT_RW][1]
                 slope = (h_f - h_r) / (x_f - x_r)
-            cont = track.contact
-            for i, body in enumerate(cont["ground_bodies"]):
-                x_b, active = _ground_pose(travel, i, track.params.ground_segment_half_length_m)
-                gx, gy, gr = body["constraints"]
-                mbs_.SetObjectParameter(gx, "offset", x_b)
-                if self.moving_arms:
-                    mbs_.SetObjectParameter(gy, "offset", float(h_r + (x_b - x_r) * slope))
-                    mbs_.SetObjectParameter(gr, "offset", float(math.atan(slope)))
-                if active and cont["ground_active"] != i:
-                    for j, obj in enumerate(body["objects"]):
-                        mbs_.SetObjectParameter(int(obj), "activeConnector", True)
-                        mbs_.SetObjectParameter(int(cont["ground_bodies"][1 - i]["objects"][j]), "activeConnector",
-                                                False)
-                    cont["ground_active"] = i
-                    self.ground_switches += 1
+                x_m = 0.5 * (x_r + x_f)
+                cg = ground_sphere_centre([x_m, h_r + (x_m - x_r) * slope], slope, track.params.pin_contact_radius_m,
+                                          rg) - cont["ground_centre"]
+                mbs_.SetObjectParameter(gx, "offset", float(cg[0]))
+                mbs_.SetObjectParameter(gy, "offset", float(cg[1]))
 
     def _seats(self, mbs_, q, qd):
         """Seat and ground engagement switched from the start-of-step state; returns (pins,

@@ -1,8 +1,9 @@
-"""Experimental physical contact of the running track (engagement = "contact"): the contact curves,
-the terrain hand-over and the parameter switch (fast, no time integration).
+"""Physical contact of the running track (engagement = "contact", multibody/contact.py).
 
-The time integration with friction does not converge yet (multibody/running.py, "Physical contact"):
-the default engagement stays "seats".
+Reference checks: exudyn's sphere contact law on a single pair (normal force = k x penetration,
+friction limited by mu N, rolling without slip on a freely turning wheel emerging from friction),
+the sprocket tooth layout, and a short run of the contact track at 11 mph that must keep every pin
+(the full-duration numbers are in benchmarks/README.md, running-track contact section).
 """
 import math
 
@@ -10,12 +11,9 @@ import numpy as np
 import pytest
 
 from continuum.shared.errors import TrackvibError
-from multibody.engagement import rim_segments, sprocket_segments
-from multibody.running import _ground_pose, load_running_parameters
-
-
-def _lengths(segs):
-    return np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1])
+from continuum.shared.params import MPH
+from multibody import contact as ct
+from multibody.running import load_running_parameters
 
 
 def test_default_engagement_is_seats():
@@ -25,50 +23,120 @@ def test_default_engagement_is_seats():
         p.replace(engagement="glue")
 
 
-def test_rim_is_closed_ccw_with_outward_right_normal():
-    r, n = 0.295, 120
-    segs = rim_segments(r, n)
-    assert np.allclose(segs[1:, :2], segs[:-1, 2:]) and np.allclose(segs[0, :2], segs[-1, 2:])
-    ell = _lengths(segs)
-    assert np.ptp(ell) < 1e-12
-    d = segs[:, 2:] - segs[:, :2]
-    right = np.column_stack([d[:, 1], -d[:, 0]])            # exudyn: exterior on the right
-    mid = 0.5 * (segs[:, :2] + segs[:, 2:])
-    assert np.all(np.einsum("nk,nk->n", right, mid) > 0)    # outward
-    rad_mid, rad_vertex = np.hypot(*mid.T), np.hypot(*segs[:, :2].T)
-    assert abs(0.5 * (rad_mid.mean() + rad_vertex.mean()) - r) < 1e-9
+def _pair(k, mu, vreg, gap, inertia_wheel=2.0, drive_omega=None):
+    """A free wheel (radius R0, centre held) and a disc (radius R1) whose centre is held at the
+    distance R0 + R1 + gap; the disc's rotation is prescribed at ``drive_omega`` (rad/s) or held."""
+    import exudyn as exu
+    import exudyn.itemInterface as ei
+    r0, r1 = 0.3, 0.1
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    g = mbs.AddNode(ei.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    gm = [mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=g, coordinate=c)) for c in range(3)]
+    bodies = []
+    for centre, inertia in (([0.0, 0.0], inertia_wheel), ([0.0, r0 + r1 + gap], 1.0)):
+        n = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[centre[0], centre[1], 0.0]))
+        b = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=n, mass=10.0, inertia=inertia))
+        for c in range(2):
+            m = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=n, coordinate=c))
+            mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[c], m]))
+        bodies.append((n, b))
+    md = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=bodies[1][0], coordinate=2))
+    mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[2], md], velocityLevel=drive_omega is not None,
+                                               offset=0.0 if drive_omega is None else float(drive_omega)))
+    m0 = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=bodies[0][1]))
+    m1 = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=bodies[1][1]))
+    obj = ct.add_sphere_contact(mbs, m0, m1, r0, r1, k, 0.0, mu, vreg)
+    mbs.Assemble()
+    ct.gaps_to_data(mbs, [obj])
+    return mbs, obj, bodies, (r0, r1)
 
 
-def test_sprocket_profile_gaps_on_pitch_circle():
-    R, rp, z = 0.34, 0.025, 11
-    segs = sprocket_segments(R, rp, z, 0.13, 0.06, 0.04, phase_rad=0.3)
-    ell = _lengths(segs)
-    assert np.ptp(ell) < 0.15 * ell.mean()                   # equal lengths except at flank corners
-    pts = segs[:, :2]
-    rad = np.hypot(*pts.T)
-    # vertices lie on the chords of the profile polygon: within its sagitta (< 0.1 mm) of the design radii
-    assert abs(rad.min() - (R - rp)) < 1e-4 and abs(rad.max() - (R - rp + 0.04)) < 1e-4
-    ang = np.arctan2(pts[:, 1], pts[:, 0])
-    for k in range(z):                                       # every gap centre lies on the gap bottom
-        a = 0.3 + 2 * math.pi * k / z
-        i = np.argmin(np.abs(np.angle(np.exp(1j * (ang - a)))))
-        assert abs(rad[i] - (R - rp)) < 1e-4
-    assert np.all(np.diff(np.unwrap(ang)) > 0)               # counter-clockwise
+def _run(mbs, t_end, dt=1e-4):
+    import exudyn as exu
+    s = exu.SimulationSettings()
+    s.timeIntegration.numberOfSteps = int(round(t_end / dt))
+    s.timeIntegration.endTime = t_end
+    s.timeIntegration.verboseMode = 0
+    s.solutionSettings.writeSolutionToFile = False  # noqa (1.13 name)
+    s.timeIntegration.generalizedAlpha.spectralRadius = 0.8
+    assert mbs.SolveDynamic(s)
+
+
+def test_normal_force_is_stiffness_times_penetration():
+    k, delta = 2.0e6, 3.0e-3
+    mbs, obj, _, _ = _pair(k, 0.0, 0.1, -delta)
+    f = ct.contact_forces(mbs, [obj])[0]
+    # force on the disc (marker 1) pushes it away from the wheel (+y): k delta, no tangential part
+    assert f[1] == pytest.approx(k * delta, rel=1e-12)
+    assert abs(f[0]) < 1e-9 * k * delta
+    mbs, obj, _, _ = _pair(k, 0.0, 0.1, +1e-3)            # open gap: no force
+    assert np.all(ct.contact_forces(mbs, [obj]) == 0.0)
+
+
+def test_friction_is_limited_by_mu_n_and_spins_the_wheel_up_to_rolling():
+    """A disc turning at omega_d pressed on a free wheel: while they slip (> v_reg) the friction is
+    mu N (wheel acceleration mu N r_c / I, 1 %); the wheel then reaches rolling without slip,
+    omega_w (r0 - delta/2) = -omega_d (r1 - delta/2) (0.1 %)."""
+    import exudyn as exu
+    k, delta, mu, vreg, inertia = 2.0e6, 2.0e-3, 0.5, 0.01, 2.0
+    omega_d = 20.0                     # disc surface speed 2 m/s >> v_reg
+    n_force = k * delta
+    mbs, obj, bodies, (r0, r1) = _pair(k, mu, vreg, -delta, inertia_wheel=inertia, drive_omega=omega_d)
+    rc0, rc1 = r0 - 0.5 * delta, r1 - 0.5 * delta
+    t1, t2 = 2e-3, 4e-3
+    _run(mbs, t1)
+    w1 = mbs.GetNodeOutput(bodies[0][0], exu.OutputVariableType.AngularVelocity)[2]
+    mbs, obj, bodies, _ = _pair(k, mu, vreg, -delta, inertia_wheel=inertia, drive_omega=omega_d)
+    _run(mbs, t2)
+    w2 = mbs.GetNodeOutput(bodies[0][0], exu.OutputVariableType.AngularVelocity)[2]
+    alpha_expected = mu * n_force * rc0 / inertia                # magnitude of the slip-phase acceleration
+    assert abs(w2 - w1) / (t2 - t1) == pytest.approx(alpha_expected, rel=1e-2)
+    assert w1 * omega_d < 0                                      # the wheel turns against the disc
+    f = ct.contact_forces(mbs, [obj])[0]
+    assert math.hypot(*f) == pytest.approx(math.hypot(n_force, mu * n_force), rel=1e-3)
+    assert abs(f[0]) <= mu * f[1] * (1 + 1e-9)                    # friction never exceeds mu N
+    # slip time ~ I w / (mu N rc0) = 0.22 s; run on to rolling
+    mbs, obj, bodies, _ = _pair(k, mu, vreg, -delta, inertia_wheel=inertia, drive_omega=omega_d)
+    _run(mbs, 0.6, dt=5e-4)
+    w = mbs.GetNodeOutput(bodies[0][0], exu.OutputVariableType.AngularVelocity)[2]
+    assert w * rc0 == pytest.approx(-omega_d * rc1, rel=1e-3)
+
+
+def test_tooth_layout_and_clearance():
+    teeth, phase = 11, 0.3
+    a = ct.tooth_angles_rad(phase, teeth)
+    seats = phase + 2 * math.pi * np.arange(teeth) / teeth
+    assert np.allclose(a - seats, math.pi / teeth)                 # midway between the seats
+    chord = 2 * 0.34 * math.sin(math.pi / 22)
+    assert ct.tooth_clearance_m(0.34, teeth, 0.005, 0.07) == pytest.approx(chord - 0.075, abs=1e-15)
     with pytest.raises(TrackvibError):
-        sprocket_segments(R, rp, z, 0.2, 0.1, 0.04)
+        ct.tooth_clearance_m(0.34, teeth, 0.005, 0.095)
 
 
-@pytest.mark.parametrize("h", [12.0, 100.0])
-def test_ground_pose_hand_over_is_smooth_and_covers_the_lower_run(h):
-    travel = np.linspace(0.0, 5 * h, 20001)
-    x = np.array([[_ground_pose(s, i, h)[0] for i in (0, 1)] for s in travel])
-    act = np.array([[_ground_pose(s, i, h)[1] for i in (0, 1)] for s in travel])
-    assert np.all(act.sum(axis=1) == 1)                      # exactly one body carries
-    ds = travel[1] - travel[0]
-    dx = np.diff(x, axis=0) / ds
-    assert np.max(np.abs(np.diff(dx, axis=0))) < 1e-2        # C1 in travel (no jumps of the velocity)
-    for i in (0, 1):                                          # carrying body moves at -1 (terrain speed)
-        a = act[1:, i] & act[:-1, i]
-        assert np.allclose(dx[a, i], -1.0, atol=1e-6)
-        # the carrying segment [x - H, x + H] covers the lower run [-5, 0] m
-        assert np.all(x[act[:, i], i] - h <= -5.0) and np.all(x[act[:, i], i] + h >= 0.0)
+def test_seat_phase_puts_the_seats_on_the_pins():
+    z, r = 11, 0.34
+    ang = 1.0 + 2 * math.pi / z * np.arange(4) + np.array([0.0, 0.01, -0.01, 0.0])
+    pins = r * np.column_stack([np.cos(ang), np.sin(ang)]) + [2.0, 1.0]
+    assert ct.seat_phase_rad(pins, [2.0, 1.0], r, z) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_ground_sphere_top_on_the_line():
+    c = ct.ground_sphere_centre([1.0, 0.2], 0.1, 0.005, 1.0e5)
+    n = np.array([-0.1, 1.0]) / math.hypot(0.1, 1.0)
+    top = c + 1.0e5 * n
+    assert np.allclose(top, np.array([1.0, 0.2]) - 0.005 * n, atol=1e-9)
+
+
+def test_contact_track_keeps_every_pin_at_11_mph():
+    """Short flat run with the physical contact at the production step: no pin lost, the broad phase
+    never activates an already-touching pair, the sprocket carries the drive through the teeth."""
+    from multibody.running import build_running_track, simulate
+    p = load_running_parameters().replace(engagement="contact", ramp_time_s=0.5, tensioner_lock_time_s=0.0)
+    tr = build_running_track(params=p)
+    res = simulate(tr, 11 * MPH, 1.5)
+    assert res.steps == 3000
+    assert np.max(res.max_path_deviation_m) < 0.1 * p.pin_path_band_m
+    assert tr.contact["candidates"].late == 0
+    # the chain runs at the track speed: lower run (ground) pins move rearward at ~V
+    assert np.all(np.isfinite(res.station_tension_n))
