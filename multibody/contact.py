@@ -175,15 +175,21 @@ class CandidatePairs:
         Partner radius + pin radius, m.
     band_m : float
         Activation gap, m (> 0).
+    stiffness_n_per_m, damping_n_s_per_m : (m,) arrays, optional
+        Normal stiffness and damping of each pair (for the power balance, :mod:`multibody.contact_power`).
     """
 
-    def __init__(self, objects, pins, partners, local_m, radii_m, band_m: float):
+    def __init__(self, objects, pins, partners, local_m, radii_m, band_m: float, stiffness_n_per_m=None,
+                 damping_n_s_per_m=None):
         self.objects = np.asarray(objects, dtype=int)
         self.pins = np.asarray(pins, dtype=int)
         self.partners = np.asarray(partners, dtype=int)
         self.local_m = np.asarray(local_m, float)
         self.radii_m = np.asarray(radii_m, float)
         self.band_m = check_positive("contact_activation_band_m", band_m, "m")
+        m = len(self.objects)
+        self.stiffness_n_per_m = np.zeros(m) if stiffness_n_per_m is None else np.asarray(stiffness_n_per_m, float)
+        self.damping_n_s_per_m = np.zeros(m) if damping_n_s_per_m is None else np.asarray(damping_n_s_per_m, float)
         self.active = np.ones(len(self.objects), dtype=bool)
         self.late = 0            # activations of pairs already closer than 0 (band too small)
         self.switches = 0

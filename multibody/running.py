@@ -116,6 +116,8 @@ from .wheels import add_wheel, ground_coordinate_markers
 _FILE = "running.toml"
 #: engagement models (RunningParameters.engagement)
 ENGAGEMENTS = ("seats", "contact")
+#: lower run of engagement = "contact" (RunningParameters.ground_contact)
+GROUND_CONTACTS = ("held", "friction")
 #: free spans 1..n (data/layout.toml)
 SPANS = LAYOUT.spans
 #: loop wheels (data/layout.toml order = data/geometry.toml order); line i of the belt runs from
@@ -171,6 +173,7 @@ class RunningParameters:
     roller_friction_coefficient: float = 0.5
     ground_sphere_radius_m: float = 1.0e5
     contact_activation_band_m: float = 0.05
+    ground_contact: str = "held"
 
     def __post_init__(self):
         for name in ("roadwheel_inertia_kg_m2", "wheel_translational_mass_kg", "seat_stiffness_factor",
@@ -186,6 +189,7 @@ class RunningParameters:
             check_nonnegative(name, getattr(self, name))
         check_int("tensioner_max_iterations", self.tensioner_max_iterations, 1)
         check_choice("engagement", self.engagement, ENGAGEMENTS)
+        check_choice("ground_contact", self.ground_contact, GROUND_CONTACTS)
         for name in ("pin_contact_radius_m", "rim_contact_stiffness_n_per_m", "tooth_contact_stiffness_n_per_m",
                      "friction_regularisation_m_s", "tooth_radius_m", "ground_sphere_radius_m",
                      "contact_activation_band_m"):
@@ -477,7 +481,7 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> di
     def centre_marker(body, local=(0.0, 0.0)):
         return mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[float(local[0]), float(local[1]), 0.0]))
 
-    pairs = dict(objects=[], pins=[], partners=[], local=[], radii=[])
+    pairs = dict(objects=[], pins=[], partners=[], local=[], radii=[], k=[], d=[])
 
     def pin_contacts(marker, radius, k, d, friction, partner, local=(0.0, 0.0)):
         objs = [ct.add_sphere_contact(mbs, marker, pin_m[j], radius, rp, k, d, friction, vreg, active=False)
@@ -487,6 +491,8 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> di
         pairs["partners"] += [partner] * n
         pairs["local"] += [list(local)] * n
         pairs["radii"] += [radius + rp] * n
+        pairs["k"] += [k] * n
+        pairs["d"] += [d] * n
         return objs
 
     objects = {}
@@ -533,7 +539,7 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> di
         gcons.append(mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[cc], mk], offset=0.0,
                                                                 visualization=_hidden())))
     ground = pin_contacts(centre_marker(gbody), rg, p.rim_contact_stiffness_n_per_m,
-                          p.rim_contact_damping_n_s_per_m, mu, -1)
+                          p.rim_contact_damping_n_s_per_m, mu if p.ground_contact == "friction" else 0.0, -1)
     # statics hold: frictionless at rest, the chain could slide around the loop inside the tooth
     # clearance (singular statics); a tangential distance spring (lever ``damper_lever_m``) from the
     # sprocket to its middle static pin holds it there during the contact statics only
@@ -549,7 +555,7 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> di
     return dict(objects=objects, teeth=teeth, links=links, ground=ground, ground_constraints=gcons,
                 ground_centre=c0, ground_body=gbody, seat_phase_rad=phase, pin_markers=pin_m, static_holder=holder,
                 candidates=ct.CandidatePairs(pairs["objects"], pairs["pins"], pairs["partners"], pairs["local"],
-                                             pairs["radii"], p.contact_activation_band_m),
+                                             pairs["radii"], p.contact_activation_band_m, pairs["k"], pairs["d"]),
                 links_active=np.ones(n, dtype=bool))
 
 
@@ -966,7 +972,8 @@ def _update_dampers(tr, pins, force=False):
     for j in changed:
         s = int(reg[j])
         con = int(tr.long_connectors[j])
-        if s == 0 or (s == 6 and tr.contact is not None):   # contact: ground friction holds the lower run
+        if s == 0 or (s == 6 and tr.contact is not None and tr.params.ground_contact == "friction"):
+            # contact with ground friction: the friction holds the lower run
             mbs.SetObjectParameter(con, "activeConnector", False)
         else:
             c, t = tr.region_origin[s - 1], tr.region_tangent[s - 1]
@@ -1217,6 +1224,10 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     t_ra = check_nonnegative("roadarm_delay_s", roadarm_delay_s, "s")
     scale = check_positive("roadarm_scale", roadarm_scale, "")
     n_steps = int(round(t_end / dt))
+    if track.contact is not None and p.ground_contact == "friction" and (roadarm_front or roadarm_rear):
+        raise TrackvibError("running track: ground_contact = 'friction' needs flat ground (a tilting ground circle "
+                            "of ground_sphere_radius_m swings its centre by R_g dtheta/dt, which the slip velocity "
+                            "cannot resolve); use ground_contact = 'held' with roadarm histories")
     stepper = _RunningStep(track, v, dt, t_ramp, t_lock, t_sp, fs,
                            _perturbed_input(roadarm_front, t_ra, scale), _perturbed_input(roadarm_rear, t_ra, scale),
                            moving_arms=roadarm_front is not None or roadarm_rear is not None)
@@ -1354,22 +1365,26 @@ class _RunningStep:
         if self.contact:
             # the terrain under the lower run, in the hull frame: the ground circle turns by the track
             # travel / R_g (its top moves rearward at the track speed) and its top follows the
-            # pin-centre line through the end-of-step roadwheel-centre heights (no lag)
+            # pin-centre line through the end-of-step roadwheel-centre heights (no lag); when the
+            # line tilts by theta the circle turns by theta as well (its centre swings by R_g theta:
+            # without the turn its surface would slide along the line at R_g dtheta/dt)
             cont, rg = track.contact, track.params.ground_sphere_radius_m
             travel = float(_ramp_angle(t_drive, self.v, self.t_ramp))
             gx, gy, gr = cont["ground_constraints"]
-            mbs_.SetObjectParameter(gr, "offset", travel / rg)
-            if self.moving_arms:
+            if not self.moving_arms:
+                mbs_.SetObjectParameter(gr, "offset", travel / rg)
+            else:
                 from .contact import ground_sphere_centre
                 c = track.wheel_centres_m
                 x_r, x_f = c[REAR_RW, 0] + disp[REAR_RW][0], c[FRONT_RW, 0] + disp[FRONT_RW][0]
                 h_r, h_f = disp[REAR_RW][1], disp[FRONT_RW][1]
                 slope = (h_f - h_r) / (x_f - x_r)
-                x_m = 0.5 * (x_r + x_f)
+                x_m = float(cont["ground_centre"][0])     # a hull-fixed x: no sliding of the line point
                 cg = ground_sphere_centre([x_m, h_r + (x_m - x_r) * slope], slope, track.params.pin_contact_radius_m,
                                           rg) - cont["ground_centre"]
                 mbs_.SetObjectParameter(gx, "offset", float(cg[0]))
                 mbs_.SetObjectParameter(gy, "offset", float(cg[1]))
+                mbs_.SetObjectParameter(gr, "offset", travel / rg + math.atan(slope))
 
     def _seats(self, mbs_, q, qd):
         """Seat and ground engagement switched from the start-of-step state; returns (pins,

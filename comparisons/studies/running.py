@@ -329,6 +329,104 @@ def verdict(value, stats: dict) -> dict:
             "error_vs_median": float(value / med - 1.0) if med else float("nan")}
 
 
+# ============================================================================= contact sensitivity
+#: variants of running_contact_sensitivity: (name, contact stiffness factor, friction factor)
+CONTACT_VARIANTS = (("stiffness x0.3", 0.3, 1.0), ("nominal", 1.0, 1.0), ("stiffness x3", 3.0, 1.0),
+                    ("friction -50 %", 1.0, 0.5), ("friction +50 %", 1.0, 1.5))
+
+
+def contact_sensitivity_case(case: dict) -> dict:
+    """One steady flat-ground run with ``engagement = "contact"`` (module-level, picklable).
+
+    Parameters
+    ----------
+    case : dict
+        ``speed_mph``, ``stiffness_factor`` (scales rim and tooth contact stiffness and damping
+        together, so their time constants stay), ``friction_factor`` (scales the rim, ground and
+        roller friction coefficients); optional ``time_step_s``.
+
+    Returns
+    -------
+    dict
+        ``speed_mph``, the two factors, ``amplitude_m`` (5,) (pitch-passing harmonic at the span
+        stations), ``tension_amplitude_n`` (5,), ``mean_span_tension_n``, ``wall_time_s``; or
+        ``error`` when the run failed.
+    """
+    from multibody import running as rn
+    from continuum.shared.params import MPH
+    p = rn.load_running_parameters()
+    ks = check_positive("stiffness_factor", case["stiffness_factor"], "")
+    kf = check_positive("friction_factor", case["friction_factor"], "")
+    over = dict(engagement="contact",
+                rim_contact_stiffness_n_per_m=ks * p.rim_contact_stiffness_n_per_m,
+                rim_contact_damping_n_s_per_m=ks * p.rim_contact_damping_n_s_per_m,
+                tooth_contact_stiffness_n_per_m=ks * p.tooth_contact_stiffness_n_per_m,
+                tooth_contact_damping_n_s_per_m=ks * p.tooth_contact_damping_n_s_per_m,
+                friction_coefficient=kf * p.friction_coefficient,
+                roller_friction_coefficient=kf * p.roller_friction_coefficient)
+    if "time_step_s" in case:
+        over["time_step_s"] = float(case["time_step_s"])
+    p = p.replace(**over)
+    speed = check_positive("speed_mph", case["speed_mph"], "mph") * MPH
+    out = {"speed_mph": float(case["speed_mph"]), "stiffness_factor": ks, "friction_factor": kf}
+    try:
+        tr = rn.build_running_track(params=p)
+        duration, start = rn.case_duration_s(speed, p, tr.running_pitch_m)
+        res = rn.simulate(tr, speed, duration)
+        st = rn.steady_amplitudes(res, start)
+    except TrackvibError as exc:
+        return dict(out, error=str(exc))
+    return dict(out, amplitude_m=[float(x) for x in st["midspan_transverse_amplitude_m"]],
+                tension_amplitude_n=[float(x) for x in st["tension_amplitude_n"]],
+                mean_span_tension_n=float(st["mean_span_tension_n"]), wall_time_s=float(res.wall_time_s))
+
+
+def running_contact_sensitivity(speeds_mph=(4.2, 11.0), sweeper=None, variants=CONTACT_VARIANTS) -> "pandas.DataFrame":
+    """Fig 9 steady amplitudes of the contact engagement at contact stiffness x0.3, x1, x3 and
+    friction -/+50 % (issue 15, results.json key ``running_contact_sensitivity``).
+
+    Parameters
+    ----------
+    speeds_mph : sequence of float
+        Track speeds, mph.
+    sweeper : continuum.shared.sweep.Sweeper, optional
+        Execution (default serial).
+    variants : sequence of (name, stiffness factor, friction factor)
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (speed, variant): ``speed_mph``, ``variant``, ``stiffness_factor``,
+        ``friction_factor``, ``amplitude_span1_m`` .. ``amplitude_span5_m``, ``mean_span_tension_n``,
+        ``change_vs_nominal`` (largest span-amplitude change relative to the nominal variant's largest
+        span amplitude at that speed), ``wall_time_s``, ``error`` (empty when the run succeeded).
+    """
+    import pandas as pd
+    from continuum.shared.sweep import run_cases
+    cases = [{"speed_mph": float(v), "stiffness_factor": float(ks), "friction_factor": float(kf)}
+             for v in speeds_mph for _, ks, kf in variants]
+    names = [name for _ in speeds_mph for name, _, _ in variants]
+    results = run_cases(contact_sensitivity_case, cases, sweeper, desc="contact sensitivity")
+    rows = []
+    for name, r in zip(names, results):
+        amp = r.get("amplitude_m", [float("nan")] * len(SPANS))
+        rows.append({"speed_mph": r["speed_mph"], "variant": name, "stiffness_factor": r["stiffness_factor"],
+                     "friction_factor": r["friction_factor"], **span_columns("amplitude", amp),
+                     "mean_span_tension_n": r.get("mean_span_tension_n", float("nan")),
+                     "wall_time_s": r.get("wall_time_s", float("nan")), "error": r.get("error", "")})
+    df = pd.DataFrame(rows)
+    cols = [f"amplitude_span{i}_m" for i in SPANS]
+    change = np.full(len(df), np.nan)
+    for v, g in df.groupby("speed_mph"):
+        nom = g[(g["stiffness_factor"] == 1.0) & (g["friction_factor"] == 1.0)]
+        if len(nom) == 1 and np.all(np.isfinite(nom[cols].to_numpy())):
+            a0 = nom[cols].to_numpy()[0]
+            for i in g.index:
+                change[i] = float(np.max(np.abs(df.loc[i, cols].to_numpy(float) - a0)) / np.max(np.abs(a0)))
+    df["change_vs_nominal"] = change
+    return df
+
+
 # ============================================================================= command line
 def main(argv=None):
     import argparse

@@ -140,3 +140,13 @@ def test_contact_track_keeps_every_pin_at_11_mph():
     assert tr.contact["candidates"].late == 0
     # the chain runs at the track speed: lower run (ground) pins move rearward at ~V
     assert np.all(np.isfinite(res.station_tension_n))
+
+
+def test_friction_ground_is_refused_on_moving_roadarms():
+    from multibody.running import build_running_track, simulate
+    p = load_running_parameters().replace(engagement="contact", ground_contact="friction")
+    tr = build_running_track(params=p)
+    with pytest.raises(TrackvibError, match="ground_contact"):
+        simulate(tr, 11 * MPH, 0.01, roadarm_front=lambda t: 0.0)
+    with pytest.raises(TrackvibError):
+        p.replace(ground_contact="glue")
