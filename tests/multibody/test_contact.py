@@ -150,3 +150,22 @@ def test_friction_ground_is_refused_on_moving_roadarms():
         simulate(tr, 11 * MPH, 0.01, roadarm_front=lambda t: 0.0)
     with pytest.raises(TrackvibError):
         p.replace(ground_contact="glue")
+
+
+def test_contact_sensitivity_table_change_vs_nominal(monkeypatch):
+    """The table of comparisons.studies.running.running_contact_sensitivity (runs replaced by a
+    stand-in: the real runs are minutes each): one row per variant, change relative to nominal."""
+    import comparisons.studies.running as study
+
+    def fake(case):
+        a = [0.01 * case["stiffness_factor"], 0.02, 0.03 * case["friction_factor"], 0.01, 0.005]
+        return dict(speed_mph=case["speed_mph"], stiffness_factor=case["stiffness_factor"],
+                    friction_factor=case["friction_factor"], amplitude_m=a, tension_amplitude_n=[1.0] * 5,
+                    mean_span_tension_n=6e4, wall_time_s=1.0)
+    monkeypatch.setattr(study, "contact_sensitivity_case", fake)
+    df = study.running_contact_sensitivity(speeds_mph=(4.2,))
+    assert list(df["variant"]) == [v[0] for v in study.CONTACT_VARIANTS]
+    ch = dict(zip(df["variant"], df["change_vs_nominal"]))
+    assert ch["nominal"] == 0.0
+    assert ch["stiffness x3"] == pytest.approx(0.02 / 0.03)       # span 1: 0.03 - 0.01 over the largest 0.03
+    assert ch["friction +50 %"] == pytest.approx(0.015 / 0.03)
