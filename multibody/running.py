@@ -170,7 +170,7 @@ class RunningParameters:
     sprocket_teeth: int = 11
     tooth_radius_m: float = 0.07
     tooth_friction_coefficient: float = 0.0
-    roller_friction_coefficient: float = 0.5
+    roller_friction_coefficient: float = 0.0
     ground_sphere_radius_m: float = 1.0e5
     contact_activation_band_m: float = 0.05
     ground_contact: str = "held"
@@ -466,7 +466,8 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> di
       so its surface moves rearward at the track speed), ``rim_contact_*`` and friction;
     * the support rollers: each pitch's link segment (inner side) against both rollers
       (``ObjectContactCurveCircles``, one segment per pitch, so one circle at a time), ``rim_contact_*``,
-      ``roller_friction_coefficient``.
+      ``roller_friction_coefficient`` (0: exudyn's curve contact applies no friction torque to its
+      circles, so friction would make the rollers skids).
     """
     import exudyn as exu
     import exudyn.itemInterface as ei
