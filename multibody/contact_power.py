@@ -18,7 +18,9 @@ every term at the current exudyn state:
 * ``longitudinal_damper_w``: d (dL/dt - dL_0/dt) dL/dt, the power the co-moving longitudinal dashpots
   (spans, and the lower run with ``ground_contact = "held"``) take out of the track (exudyn
   f = k (L - L0) + d (dL/dt - dL_0/dt), here k = 0; dL_0/dt = -V, so this includes the work the
-  moving reference does).
+  moving reference does); split into ``longitudinal_dissipation_w`` = d (dL/dt - dL_0/dt)^2 and
+  ``longitudinal_reference_input_w`` = -d (dL/dt - dL_0/dt) dL_0/dt (the work of the co-moving
+  reference: on the lower run, the ground's traction).
 
 The roller-link contacts (``ObjectContactCurveCircles``, no force output per pair) are not
 measured: their dissipation is part of the residual of the balance.
@@ -97,7 +99,7 @@ def power_terms(track, q=None, qd=None) -> dict:
         s = track.damper_span[j] - 1
         e = pins[j] - (track.stations_m[s] + lever * track.span_normals[s])
         span += track.span_damper_n_s_per_m[s] * float(pv[j] @ e / np.hypot(*e)) ** 2
-    longi = 0.0
+    longi = longi_diss = 0.0
     if track.long_region is not None and track.longitudinal_damper_n_s_per_m > 0:
         v_off = -track.transport_speed_m_s
         for j in np.nonzero(track.long_region > 0)[0]:
@@ -108,10 +110,12 @@ def power_terms(track, q=None, qd=None) -> dict:
             e = pins[j] - (track.region_origin[s] - lever * track.region_tangent[s])
             ldot = float(pv[j] @ e / np.hypot(*e))
             longi += c * (ldot - v_off) * ldot
+            longi_diss += c * (ldot - v_off) ** 2
     tau = float(np.ravel(mbs.GetObjectOutput(track.sprocket_constraint, exu.OutputVariableType.Force))[0])
     w_s = qd[track.indices()["wheel"][SPROCKET, 2]]
     return dict(drive_w=drive, drive_constraint_w=tau * w_s, ground_w=ground, friction_w=friction,
-                contact_damping_w=damping, bushing_w=bushing, span_damper_w=span, longitudinal_damper_w=longi)
+                contact_damping_w=damping, bushing_w=bushing, span_damper_w=span, longitudinal_damper_w=longi,
+                longitudinal_dissipation_w=longi_diss, longitudinal_reference_input_w=longi_diss - longi)
 
 
 def mechanical_energy_j(track, q=None, qd=None) -> float:

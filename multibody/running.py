@@ -49,8 +49,8 @@ Instead of the seat springs, exudyn's C++ contact carries the engagement
 idler and roadwheels and the sprocket gap bottom, the ``sprocket_teeth`` tooth circles between the pin
 seats (the drive passes through the tooth normal forces), and a ground circle of
 ``ground_sphere_radius_m`` whose top is the lower run's pin-centre line and which turns at V / R_g
-(its surface moves rearward at the track speed; centre and slope from the end-of-step roadwheel
-centres, no lag); each pitch's link is an ``ObjectContactCurveCircles`` segment on the rollers.
+(it turns with the track travel and the ground tilt; centre and slope from the end-of-step
+roadwheel centres, no lag); each pitch's link is an ``ObjectContactCurveCircles`` segment on the rollers.
 Normal force k (-g) - d dg/dt, regularised Coulomb friction (``friction_regularisation_m_s``: see
 data/running.toml for why it is large).  A broad phase in the pre-step (every 2nd step,
 :class:`multibody.contact.CandidatePairs`) keeps active only pairs within
@@ -59,9 +59,12 @@ no contact (``late`` counts activations of already-touching pairs and stays 0). 
 statics, then the contacts on and the statics again with the contacts (wheels locked, a tangential
 holder at one sprocket pin during the statics only, the tensioner to P0), so the static tension and
 sag are the contact equilibrium's.  The Python pre-step keeps the drive, the ground pose, the broad
-phase, the region dampers (every 8th step; the lower run has no longitudinal dashpot, friction holds
-it), the running tensioner and the sampling.  Measured in benchmarks/README.md (running track,
-contact section).
+phase, the region dampers (every 8th step), the running tensioner and the sampling.  Lower run
+(``ground_contact``): ``"held"`` (default) = frictionless ground circle plus the seat model's co-moving
+longitudinal dashpots on the lower-run pins (flat and bump course); ``"friction"`` = Coulomb friction
+against the turning ground circle, flat ground only.  The roller links are frictionless (exudyn's
+curve contact gives its circles no friction torque).  Measured in benchmarks/README.md (running
+track, contact section).
 
 Measurements
 ------------
@@ -463,7 +466,8 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> di
       static pins of the wrap), ``tooth_contact_*``, friction ``tooth_friction_coefficient``;
     * the ground: a circle of ``ground_sphere_radius_m`` whose top is the pin-centre line y = 0
       minus r_p, on a body whose centre and rotation are prescribed per step (it turns at V / R_g,
-      so its surface moves rearward at the track speed), ``rim_contact_*`` and friction;
+      so its surface moves rearward at the track speed), ``rim_contact_*``, friction only with
+      ``ground_contact = "friction"``;
     * the support rollers: each pitch's link segment (inner side) against both rollers
       (``ObjectContactCurveCircles``, one segment per pitch, so one circle at a time), ``rim_contact_*``,
       ``roller_friction_coefficient`` (0: exudyn's curve contact applies no friction torque to its
