@@ -40,3 +40,10 @@ def test_step_halves_above_and_bounds_the_advance(p):
 def test_bad_speed_is_refused(p):
     with pytest.raises(TrackvibError, match="speed"):
         rn.production_time_step_s(p, 0.0)
+
+
+def test_contact_engagement_keeps_the_data_step(p):
+    # the rule is the seat engagement's (decided once per step); the contact engagement was
+    # converged at time_step_s at 11 mph (benchmarks/README.md)
+    c = p.replace(engagement="contact")
+    assert rn.production_time_step_s(c, 11.0 * MPH) == c.time_step_s
