@@ -19,6 +19,12 @@ second-order ``lfilter`` on (Re, Im), the products in cache-sized column blocks,
 harmonic from an exp table, the modal coordinates on first access.  The floor is two real
 recursions per complex mode (the uncorrected model: one per real mode), i.e. ~1.2x uncorrected:
 ~13 ms on an idle machine if the uncorrected keeps its 11.4 ms (benchmarks/README.md).
+
+Measured again 2026-12-21 with one core free (load average 1.3: a full report on the other), 21
+interleaved repeats after a warm-up, medians: **corrected 17.3 ms (min 16.7), uncorrected 8.6 ms
+(min 8.2), ratio 2.0** -- within the 20 ms target.  ``geometry`` and ``boundary`` change the
+model's parameters and sprocket condition, not the stepping, so they are left out of the timed
+set (they need the multibody statics: ~2 s, outside the continuum's cost).
 """
 from __future__ import annotations
 
