@@ -1204,7 +1204,7 @@ def _running_time_step(speed_mph=None) -> str:
     from multibody import running as rn
     p = rn.load_running_parameters()
     if speed_mph is not None:
-        return f"{rn.production_time_step_s(p, float(speed_mph) * params.MPH):g}"
+        return f"{_running_time_step_s(speed_mph):g}"
     v_max = p.max_advance_per_step_m / p.time_step_s / params.MPH
     return (f"{p.time_step_s:g} (up to {v_max:.2f} mph; halved above, <= "
             f"{1e3 * p.max_advance_per_step_m:g} mm of track advance per step)")
