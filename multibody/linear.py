@@ -111,7 +111,7 @@ def solve_statics(mbs, *, load_steps: int = 1, stabilizer: float = 0.0, relative
             ok = mbs.SolveStatic(s, showHints=False, showCausingItems=False)
     except Exception as exc:  # exudyn raises on singular Jacobians
         raise TrackvibError(f"multibody static solve failed ({str(exc).splitlines()[0] if str(exc) else exc!r}): "
-                            "singular stiffness, is every pitch supported?") from None
+                            "Newton stalled above the tolerance or the stiffness is singular (is every pitch supported?)") from None
     if not ok:
         raise TrackvibError("multibody static solve did not converge (Newton failed)")
     q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current)

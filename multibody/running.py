@@ -178,6 +178,7 @@ class RunningParameters:
     ground_sphere_radius_m: float = 1.0e5
     contact_activation_band_m: float = 0.05
     ground_contact: str = "held"
+    rim_reference_stiffness_n_per_m: float = 2.0e6
 
     def __post_init__(self):
         for name in ("roadwheel_inertia_kg_m2", "wheel_translational_mass_kg", "seat_stiffness_factor",
@@ -196,7 +197,7 @@ class RunningParameters:
         check_choice("ground_contact", self.ground_contact, GROUND_CONTACTS)
         for name in ("pin_contact_radius_m", "rim_contact_stiffness_n_per_m", "tooth_contact_stiffness_n_per_m",
                      "friction_regularisation_m_s", "tooth_radius_m", "ground_sphere_radius_m",
-                     "contact_activation_band_m"):
+                     "contact_activation_band_m", "rim_reference_stiffness_n_per_m"):
             check_positive(name, getattr(self, name))
         for name in ("rim_contact_damping_n_s_per_m", "tooth_contact_damping_n_s_per_m", "friction_coefficient",
                      "tooth_friction_coefficient", "roller_friction_coefficient"):
@@ -443,7 +444,7 @@ def build_running_track(circuit: CircuitParameters | None = None, params: Runnin
     track_rw = _add_wheels(mbs, p, centres, _wheel_inertias(c, p))
     tr = _add_contacts(mbs, p, chain, track_rw, path, pins, s_pins, radii, centres, geo)
     if p.engagement == "contact":
-        tr.contact = _add_physical_contacts(mbs, p, chain, track_rw, pins, radii, centres, tr.state)
+        tr.contact = _add_physical_contacts(mbs, p, chain, track_rw, pins, radii, centres, tr.state, p0)
     tr.system_container = SC
     tr.circuit = c
     tr.idler_offset_m = float(offset)
@@ -455,13 +456,15 @@ def build_running_track(circuit: CircuitParameters | None = None, params: Runnin
     return tr
 
 
-def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> dict:
+def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state, tension_n) -> dict:
     """The physical contacts of ``engagement = "contact"`` (inactive until
     :func:`_activate_physical_contacts`), one ``ObjectContactSphereSphere`` per (pin, partner) pair
     (:mod:`multibody.contact`; a pin is a circle of ``pin_contact_radius_m`` at its pin point):
 
-    * the rims (radius R - r_p) of the idler and both roadwheels, ``rim_contact_*``, friction
-      ``friction_coefficient``;
+    * the rims (radius R - r_p + delta_R) of the idler and both roadwheels, ``rim_contact_*``,
+      friction ``friction_coefficient``; delta_R = F_pin (1 / k - 1 / k_ref) (:func:`rim_raise_m`)
+      is 0 at the reference stiffness ``rim_reference_stiffness_n_per_m`` and keeps the loaded
+      wrap where the reference stiffness puts it at another stiffness k (contact sensitivity);
     * the sprocket: its gap bottom (radius R_s - r_p) and ``sprocket_teeth`` teeth (circles of
       ``tooth_radius_m`` on the pitch circle midway between the pin seats, the seats centred on the
       static pins of the wrap), ``tooth_contact_*``, friction ``tooth_friction_coefficient``;
@@ -503,8 +506,9 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> di
 
     objects = {}
     for w in (FRONT_RW, IDLER, REAR_RW):
-        objects[w] = pin_contacts(centre_marker(wh["bodies"][w]), radii[w] - rp, p.rim_contact_stiffness_n_per_m,
-                                  p.rim_contact_damping_n_s_per_m, mu, w)
+        raise_m = rim_raise_m(p, tension_n, chain.pitch_length_m, float(radii[w]))
+        objects[w] = pin_contacts(centre_marker(wh["bodies"][w]), radii[w] - rp + raise_m,
+                                  p.rim_contact_stiffness_n_per_m, p.rim_contact_damping_n_s_per_m, mu, w)
     ks, ds, mus = p.tooth_contact_stiffness_n_per_m, p.tooth_contact_damping_n_s_per_m, p.tooth_friction_coefficient
     rs = float(radii[SPROCKET])
     ct.tooth_clearance_m(rs, p.sprocket_teeth, rp, p.tooth_radius_m)
@@ -563,6 +567,29 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state) -> di
                 candidates=ct.CandidatePairs(pairs["objects"], pairs["pins"], pairs["partners"], pairs["local"],
                                              pairs["radii"], p.contact_activation_band_m, pairs["k"], pairs["d"]),
                 links_active=np.ones(n, dtype=bool))
+
+
+def rim_raise_m(params: RunningParameters, tension_n: float, pitch_m: float, radius_m: float) -> float:
+    """Raise of a rim contact circle above R - r_p, m: F_pin (1 / k - 1 / k_ref).
+
+    A pin wrapped on a rim of radius R at tension T presses on it with F_pin = T L / R (the chord
+    turn 2 T sin(L / 2R)); at the rim stiffness k it sinks F_pin / k.  The rim circle is placed so
+    that it sinks as far as at the reference stiffness k_ref (``rim_reference_stiffness_n_per_m``):
+    0 at k = k_ref, and at stiffness x0.3 / x3 of the sensitivity study the loaded wrap, the belt
+    length and with them the static geometry stay those of the reference (without it, x0.3 sinks
+    the idler wrap ~7 cm and the static tensioner would have to move the idler +0.22 m: the study
+    would measure a geometry change, not the contact stiffness).
+
+    Parameters
+    ----------
+    params : RunningParameters
+    tension_n : float
+        Static track tension T (P0), N.
+    pitch_m, radius_m : float
+        Pitch length L and wheel pitch radius R, m.
+    """
+    f_pin = 2.0 * tension_n * math.sin(0.5 * pitch_m / radius_m)
+    return f_pin * (1.0 / params.rim_contact_stiffness_n_per_m - 1.0 / params.rim_reference_stiffness_n_per_m)
 
 
 def _contact_gaps_to_data(mbs, cont):
@@ -818,6 +845,11 @@ def _span_mean_tension(track, q, pins) -> float:
 
 
 # ----------------------------------------------------------------------------- statics
+#: static-solve settings of :func:`_static_tensioner`, tried in order
+STATIC_FALLBACKS = (dict(relative_tolerance=1e-9), dict(relative_tolerance=1e-8),
+                    dict(relative_tolerance=1e-8, stabilizer=1e2, load_steps=4))
+
+
 def _static_tensioner(tr, p0, ea, lock_all=False):
     """Tension the static chain to P0 (:func:`multibody.tensioner.tension_to_target`), then free the wheels
     (``lock_all``: every lockable wheel locked during the statics, as with frictional contact)."""
@@ -834,7 +866,20 @@ def _static_tensioner(tr, p0, ea, lock_all=False):
     def tension_at(x):
         mbs.SetObjectParameter(cx, "offset", float(x * tdir[0]))
         mbs.SetObjectParameter(cy, "offset", float(x * tdir[1]))
-        solve_statics(mbs, relative_tolerance=1e-9)
+        # stiff contacts (tooth x3: 6e7 N/m) put the residual's round-off floor (~3e-4 N) above 1e-9
+        # of the initial residual: the Newton stalls there, converged, so 1e-8 is accepted; a start
+        # with open rim gaps (rims lowered by rim_raise_m < 0) needs the stabilised Newton.  The
+        # first setting that converged is kept for the later slide positions.
+        for level, kw in enumerate(STATIC_FALLBACKS):
+            if level < last.get("level", 0):
+                continue
+            try:
+                solve_statics(mbs, **kw)
+                last["level"] = level
+                break
+            except TrackvibError:
+                if level == len(STATIC_FALLBACKS) - 1:
+                    raise
         q = np.asarray(mbs.systemData.GetODE2Coordinates())
         pins = tr.pin_positions(q)
         t_mean, means = _span_mean_tension(tr, q, pins)

@@ -169,3 +169,33 @@ def test_contact_sensitivity_table_change_vs_nominal(monkeypatch):
     assert ch["nominal"] == 0.0
     assert ch["stiffness x3"] == pytest.approx(0.02 / 0.03)       # span 1: 0.03 - 0.01 over the largest 0.03
     assert ch["friction +50 %"] == pytest.approx(0.015 / 0.03)
+
+
+def test_rim_raise_is_the_extra_static_deflection_of_a_wrapped_pin():
+    """rim_raise_m = F_pin (1/k - 1/k_ref), F_pin = 2 T sin(L / 2R): zero at the reference stiffness."""
+    from multibody.running import rim_raise_m
+    p = load_running_parameters()
+    assert p.rim_reference_stiffness_n_per_m == p.rim_contact_stiffness_n_per_m    # nominal: unraised
+    assert rim_raise_m(p, 6e4, 0.2, 0.3) == 0.0
+    soft = p.replace(rim_contact_stiffness_n_per_m=1e6, rim_reference_stiffness_n_per_m=2e6)
+    f_pin = 2 * 6e4 * math.sin(0.1 / 0.3)
+    assert rim_raise_m(soft, 6e4, 0.2, 0.3) == pytest.approx(f_pin * (1e-6 - 0.5e-6), rel=1e-12)
+    with pytest.raises(TrackvibError, match="rim_reference_stiffness"):
+        p.replace(rim_reference_stiffness_n_per_m=0.0)
+
+
+@pytest.mark.parametrize("factor", [0.3, 3.0])
+def test_contact_stiffness_variants_keep_the_static_geometry(factor):
+    """The contact-sensitivity variants (rim and tooth stiffness x0.3 / x3) build, and their rest state
+    is the nominal's: idler within 1.5 cm (x0.3 would need +0.22 m unraised) and the mean span tension
+    within 1 % (the tensioner's target P0); the span-to-span spread is the wrap friction's and the
+    build bounds it (span_tension_spread); measured at x0.3 span 5 is 6 % below the nominal's."""
+    from multibody.running import build_running_track
+    base = load_running_parameters().replace(engagement="contact")
+    nominal = build_running_track(params=base)
+    p = base.replace(**{n: factor * getattr(base, n) for n in (
+        "rim_contact_stiffness_n_per_m", "rim_contact_damping_n_s_per_m", "tooth_contact_stiffness_n_per_m",
+        "tooth_contact_damping_n_s_per_m")})
+    tr = build_running_track(params=p)
+    assert abs(tr.idler_offset_m - nominal.idler_offset_m) < 0.015
+    assert np.mean(tr.static_tension_n) == pytest.approx(np.mean(nominal.static_tension_n), rel=0.01)
