@@ -179,6 +179,8 @@ class RunningParameters:
     contact_activation_band_m: float = 0.05
     ground_contact: str = "held"
     rim_reference_stiffness_n_per_m: float = 2.0e6
+    contact_broad_phase_steps: int = 2
+    contact_newton_contractivity: float = 0.5
 
     def __post_init__(self):
         for name in ("roadwheel_inertia_kg_m2", "wheel_translational_mass_kg", "seat_stiffness_factor",
@@ -203,6 +205,8 @@ class RunningParameters:
                      "tooth_friction_coefficient", "roller_friction_coefficient"):
             check_nonnegative(name, getattr(self, name))
         check_int("sprocket_teeth", self.sprocket_teeth, 3)
+        check_int("contact_broad_phase_steps", self.contact_broad_phase_steps, 1)
+        check_range("contact_newton_contractivity", self.contact_newton_contractivity, 0.0, 1.0)
         check_range("damping_ratio", self.damping_ratio, 0.0, 0.5)
         check_range("spectral_radius", self.spectral_radius, 0.0, 1.0)
         d = np.asarray(self.tensioner_direction, float)
@@ -228,7 +232,7 @@ def load_running_parameters() -> RunningParameters:
     tab = table(_FILE, "running").require(*names)
     values = {n: tab[n] for n in names}
     values["tensioner_direction"] = tuple(float(v) for v in values["tensioner_direction"])
-    for n in ("sprocket_teeth",):
+    for n in ("sprocket_teeth", "contact_broad_phase_steps"):
         values[n] = int(values[n])
     return RunningParameters(**values)
 
@@ -1364,12 +1368,18 @@ def _simulation_settings(exu, p, n_steps, dt, newton_tolerance):
     s.timeIntegration.adaptiveStep = False
     s.timeIntegration.verboseMode = 0
     s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    if p.engagement == "contact":
+        s.timeIntegration.newton.modifiedNewtonContractivity = float(p.contact_newton_contractivity)
     return s
 
 
 class _RunningStep:
-    """The pre-step function of :func:`simulate` (called by exudyn once per step, at the step's
-    start time t), in named steps: :meth:`_drive` (prescribed sprocket angle, transport speed of
+    """The pre-step function of :func:`simulate`, called by exudyn once per step with the state
+    at the start of the step and the time argument t already advanced to the step's end (exudyn
+    ``CSolverBase::InitializeStep``: ``UpdateCurrentTime`` precedes the pre-step call).  The model's
+    clock is that argument: prescribed motions are set for t + dt and samples carry the start-of-step
+    state with the label t, so inputs and outputs share one clock that runs one step (dt) ahead of
+    exudyn's -- a shift of the whole record, no lag between input and response.  In named steps: :meth:`_drive` (prescribed sprocket angle, transport speed of
     the co-moving dampers, roadarm wheel centres, all at the end of the step), :meth:`_seats`
     (seat and ground engagement from the start-of-step state), :meth:`_rollers` (roller link
     contacts), dampers to the pins' regions, :meth:`_tensioner` (integral on the mean free-span
@@ -1385,6 +1395,7 @@ class _RunningStep:
         r_s = track.wheel_radii_m[SPROCKET]
         phi_s = 2.0 * math.asin(self.ell / (2.0 * r_s))
         self.contact = track.contact is not None
+        self.broad_phase_every = int(p.contact_broad_phase_steps)
         if self.contact:
             phi_s = 2.0 * math.pi / p.sprocket_teeth   # one pitch per tooth
         self.omega = -v * phi_s / self.ell      # clockwise: upper run forward, lower run rearward
@@ -1415,7 +1426,7 @@ class _RunningStep:
         self._drive(mbs_, t, k)
         if self.contact:
             pins = None
-            if k % 2 == 0:
+            if k % self.broad_phase_every == 0:
                 pins = _pin_points(self.track, q)
                 _contact_candidates(self.track, q, pins)
             if k % 8 == 0:
@@ -1451,6 +1462,7 @@ class _RunningStep:
                 disp[w] = d
                 mbs_.SetObjectParameter(track.axle_constraints[w][0], "offset", float(d[0]))
                 mbs_.SetObjectParameter(track.axle_constraints[w][1], "offset", float(d[1]))
+        self.disp = disp
         if self.contact:
             # the terrain under the lower run, in the hull frame: the ground circle turns by the track
             # travel / R_g (its top moves rearward at the track speed) and its top follows the
@@ -1497,9 +1509,13 @@ class _RunningStep:
         gh = None
         if self.moving_arms:
             # the ground under the lower run moves with the roadwheels relative to the hull: linear
-            # between the rear and front roadwheel-centre heights (no middle roadwheels modelled)
-            dy_r, dy_f = q[idx_w[REAR_RW, 1]], q[idx_w[FRONT_RW, 1]]
-            gh = dy_r + np.clip((pins[:, 0] - x_lo) / (x_hi - x_lo), 0.0, 1.0) * (dy_f - dy_r)
+            # between the rear and front roadwheel-centre heights (no middle roadwheels modelled), at
+            # the end of the step (the prescribed axle positions of :meth:`_drive`), as the ground
+            # circle of the contact engagement: no lag of a step behind the wheels
+            (dx_r, dy_r), (dx_f, dy_f) = self.disp[REAR_RW], self.disp[FRONT_RW]
+            xg_r = track.wheel_centres_m[REAR_RW, 0] + dx_r
+            xg_f = track.wheel_centres_m[FRONT_RW, 0] + dx_f
+            gh = dy_r + np.clip((pins[:, 0] - xg_r) / (xg_f - xg_r), 0.0, 1.0) * (dy_f - dy_r)
         p = track.params
         engage, release, g_on, g_off = update_seats(
             state, pins, pvel, centres, cvel, track.wheel_radii_m, ang, anchors_world, track.sectors, (x_lo, x_hi),

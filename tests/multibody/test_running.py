@@ -200,3 +200,37 @@ def test_damping_like_for_like_continuum_gets_the_running_zeta(static_track):
     fc = model.frequencies_rad_s / (2 * np.pi)
     for fk, zk in zip(fc, zc):
         assert zk == z[np.argmin(np.abs(f - fk))]
+
+
+def test_ground_under_the_lower_run_follows_the_end_of_step_roadwheels():
+    """Seats on moving roadarms: the engaged ground connectors' heights are the line between the
+    rear and front roadwheel centres where the step ENDS (the prescribed axle positions of the same
+    step), not where it started (review finding: a staircase one step behind the wheels).  The front
+    arm turns at 2 rad/s, so a one-step lag would be ~0.4 mm at the front; the test allows 1 % of the
+    lag (the pins' x, taken at the start of the step, moves by V dt = 0.45 mm within it)."""
+    rate, dt, n = 2.0, 5e-4, 40
+    tr = R.build_running_track()
+    R.simulate(tr, 2 * MPH, n * dt, time_step_s=dt, roadarm_front=lambda t: rate * t, roadarm_rear=lambda t: 0.0)
+    q = np.asarray(tr.mbs.systemData.GetODE2Coordinates())
+    pins = tr.pin_positions(q)
+    c = tr.wheel_centres_m
+    y_front = q[tr.indices()["wheel"][R.FRONT_RW, 1]]          # end of the last step
+    y_rear = q[tr.indices()["wheel"][R.REAR_RW, 1]]
+    assert abs(y_rear) < 1e-12
+
+    x_front = c[R.FRONT_RW, 0] + q[tr.indices()["wheel"][R.FRONT_RW, 0]]
+
+    def line(dy_front):
+        s = np.clip((pins[:, 0] - c[R.REAR_RW, 0]) / (x_front - c[R.REAR_RW, 0]), 0.0, 1.0)
+        return s * dy_front
+
+    on = np.nonzero(tr.state.ground)[0]
+    assert len(on) > 5
+    offset = np.array([tr.mbs.GetObjectParameter(int(tr.ground_connectors[j]), "offset")[1] for j in on])
+    # where the front wheel was one step earlier: the largest arm angle before the last one
+    y_before = max((R._roadwheel_centre(tr, 0, rate * k * dt)[1] for k in range(n + 2)
+                    if R._roadwheel_centre(tr, 0, rate * k * dt)[1] < y_front - 1e-12), key=abs)
+    now = line(y_front)[on]
+    lag = np.max(np.abs(now - line(y_before)[on]))
+    assert lag > 1e-4
+    assert np.max(np.abs(offset - now)) < 0.01 * lag
