@@ -1,9 +1,13 @@
 """Benchmarks of the running multibody track and the 90 s bump course in both models (issues 6, 7, 9).
 
-* ``multibody_rtf`` (target 5): wall time per simulated second of the running track
-  (:func:`multibody.running.simulate`: 78 pitches, seat engagement switched every step, the step
-  of data/running.toml) at 4 mph from its static state; the build (statics, tensioner, damping
-  calibration) is outside the figure.  2 s simulated in ``--quick``, 6 s otherwise.
+* ``multibody_rtf`` (target 1.5, issue 15; goal 1.0): wall time per simulated second of the running
+  track (:func:`multibody.running.simulate`: 78 pitches, seat engagement switched every step, the
+  production step :func:`multibody.running.production_time_step_s`, 5e-4 s) at 4 mph from its static
+  state; the build (statics, tensioner, damping calibration) is outside the figure.  2 s simulated
+  in ``--quick``, 6 s otherwise.  ``multibody_rtf_11mph``: the same at the bump course's 11 mph
+  (production step 2.5e-4 s); ``multibody_rtf_contact_11mph``: ``engagement = "contact"`` at 11 mph
+  (its converged step, 5e-4 s).  The machine's load average before and after the suite is in
+  ``machine``.
 * ``multibody_bump_90s_s``: the 90 s bump course on the running track: the settling lead-in of
   data/running.toml (ramp, running tensioner, decay), then the vehicle's roadarm histories
   alpha_1(t), alpha_5(t) prescribed on the front and rear roadwheels -- the report's own code
@@ -50,14 +54,15 @@ def _course():
     return truncated_histories(hist, QUICK_COURSE_S) if _STATE["quick"] else hist
 
 
-def _rtf():
+def _rtf(speed_mph=4.0, **overrides):
     from continuum.shared.params import MPH
     from multibody import running
     duration = 2.0 if _STATE["quick"] else 6.0
+    params = running.load_running_parameters().replace(**overrides)
 
     def run():
-        track = running.build_running_track()
-        return running.simulate(track, 4.0 * MPH, duration).wall_time_s / duration
+        track = running.build_running_track(params=params)
+        return running.simulate(track, speed_mph * MPH, duration).wall_time_s / duration
     return run
 
 
@@ -109,8 +114,12 @@ def _continuum_bump():
 def cases(quick):
     _STATE["quick"] = bool(quick)
     return [
-        {"key": "multibody_rtf", "setup": _rtf, "target_s": 5.0, "repeats": 1 if quick else 3,
+        {"key": "multibody_rtf", "setup": _rtf, "target_s": 1.5, "repeats": 1 if quick else 3,
          "warmup": False, "value": "returned"},
+        {"key": "multibody_rtf_11mph", "setup": lambda: _rtf(11.0), "target_s": 1.5, "repeats": 1 if quick else 3,
+         "warmup": False, "value": "returned"},
+        {"key": "multibody_rtf_contact_11mph", "setup": lambda: _rtf(11.0, engagement="contact"), "target_s": 1.5,
+         "repeats": 1 if quick else 3, "warmup": False, "value": "returned"},
         {"key": "multibody_bump_90s_s", "setup": _multibody_bump, "target_s": None, "repeats": 1, "warmup": False},
         {"key": "continuum_bump_course_90s_s", "setup": _continuum_bump, "target_s": None,
          "repeats": 3 if quick else 5},

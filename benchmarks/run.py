@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
 import platform
 import statistics
 import sys
@@ -46,6 +47,7 @@ def time_case(case) -> float:
 
 def run(quick=False, progress=True) -> dict:
     results, targets = {}, {}
+    load_before = os.getloadavg()
     mods = list(_modules())
     for mod in mods:
         for case in mod.cases(quick):
@@ -58,7 +60,10 @@ def run(quick=False, progress=True) -> dict:
             results.update(mod.extras(results))
     results["targets_s"] = targets
     results["machine"] = {"platform": platform.platform(), "python": platform.python_version(),
-                          "processor": platform.processor() or platform.machine()}
+                          "processor": platform.processor() or platform.machine(),
+                          "cores": os.cpu_count(),
+                          "load_average_1_5_15_min_before": [round(x, 2) for x in load_before],
+                          "load_average_1_5_15_min_after": [round(x, 2) for x in os.getloadavg()]}
     return results
 
 
