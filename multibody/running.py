@@ -180,7 +180,7 @@ class RunningParameters:
     ground_contact: str = "held"
     rim_reference_stiffness_n_per_m: float = 2.0e6
     contact_broad_phase_steps: int = 2
-    contact_newton_contractivity: float = 0.5
+    newton_contractivity: float = 0.1
 
     def __post_init__(self):
         for name in ("roadwheel_inertia_kg_m2", "wheel_translational_mass_kg", "seat_stiffness_factor",
@@ -206,7 +206,7 @@ class RunningParameters:
             check_nonnegative(name, getattr(self, name))
         check_int("sprocket_teeth", self.sprocket_teeth, 3)
         check_int("contact_broad_phase_steps", self.contact_broad_phase_steps, 1)
-        check_range("contact_newton_contractivity", self.contact_newton_contractivity, 0.0, 1.0)
+        check_range("newton_contractivity", self.newton_contractivity, 0.0, 1.0)
         check_range("damping_ratio", self.damping_ratio, 0.0, 0.5)
         check_range("spectral_radius", self.spectral_radius, 0.0, 1.0)
         d = np.asarray(self.tensioner_direction, float)
@@ -1356,7 +1356,8 @@ def production_time_step_s(params: RunningParameters, speed_m_s: float) -> float
 
 
 def _simulation_settings(exu, p, n_steps, dt, newton_tolerance):
-    """exudyn settings of the running simulation: fixed-step generalized-alpha, modified Newton."""
+    """exudyn settings of the running simulation: fixed-step generalized-alpha, modified Newton
+    (Jacobian renewed when an iteration contracts the residual by less than ``newton_contractivity``)."""
     s = exu.SimulationSettings()
     quiet_settings(s)
     s.timeIntegration.numberOfSteps = n_steps
@@ -1368,8 +1369,7 @@ def _simulation_settings(exu, p, n_steps, dt, newton_tolerance):
     s.timeIntegration.adaptiveStep = False
     s.timeIntegration.verboseMode = 0
     s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-    if p.engagement == "contact":
-        s.timeIntegration.newton.modifiedNewtonContractivity = float(p.contact_newton_contractivity)
+    s.timeIntegration.newton.modifiedNewtonContractivity = float(p.newton_contractivity)
     return s
 
 
