@@ -410,55 +410,166 @@ CONTACT_VARIANTS = (("stiffness x0.3", 0.3, 1.0), ("nominal", 1.0, 1.0), ("stiff
                     ("friction -50 %", 1.0, 0.5), ("friction +50 %", 1.0, 1.5))
 
 
-def contact_sensitivity_case(case: dict) -> dict:
-    """One steady flat-ground run with ``engagement = "contact"`` (module-level, picklable).
+def contact_overrides(stiffness_factor, friction_factor, params=None) -> dict:
+    """:class:`multibody.running.RunningParameters` replacements of one contact variant.
 
     Parameters
     ----------
-    case : dict
-        ``speed_mph``, ``stiffness_factor`` (scales rim and tooth contact stiffness and damping
-        together, so their time constants stay), ``friction_factor`` (scales the rim, ground and
-        roller friction coefficients); optional ``time_step_s``.
+    stiffness_factor : float
+        Scales the rim and tooth contact stiffness (N/m) and damping (N s/m) together, so their
+        time constants stay.
+    friction_factor : float
+        Scales ``friction_coefficient`` (rims, ground) and ``roller_friction_coefficient``.
+    params : RunningParameters, optional
+        The base (default: data/running.toml).
 
     Returns
     -------
     dict
-        ``speed_mph``, the two factors, ``amplitude_m`` (5,) (pitch-passing harmonic at the span
-        stations), ``tension_amplitude_n`` (5,), ``mean_span_tension_n``, ``wall_time_s``; or
-        ``error`` when the run failed.
+        ``engagement = "contact"`` and the six scaled fields (SI units).
     """
     from multibody import running as rn
-    from continuum.shared.params import MPH
-    p = rn.load_running_parameters()
-    ks = check_positive("stiffness_factor", case["stiffness_factor"], "")
-    kf = check_positive("friction_factor", case["friction_factor"], "")
-    over = dict(engagement="contact",
+    p = rn.load_running_parameters() if params is None else params
+    ks = check_positive("stiffness_factor", stiffness_factor, "")
+    kf = check_positive("friction_factor", friction_factor, "")
+    return dict(engagement="contact",
                 rim_contact_stiffness_n_per_m=ks * p.rim_contact_stiffness_n_per_m,
                 rim_contact_damping_n_s_per_m=ks * p.rim_contact_damping_n_s_per_m,
                 tooth_contact_stiffness_n_per_m=ks * p.tooth_contact_stiffness_n_per_m,
                 tooth_contact_damping_n_s_per_m=ks * p.tooth_contact_damping_n_s_per_m,
                 friction_coefficient=kf * p.friction_coefficient,
                 roller_friction_coefficient=kf * p.roller_friction_coefficient)
+
+
+def _case_parameters(case: dict, engagement: str):
+    """RunningParameters of one :func:`contact_sensitivity_case` (see there)."""
+    from multibody import running as rn
+    p = rn.load_running_parameters()
+    ks = check_positive("stiffness_factor", case["stiffness_factor"], "")
+    kf = check_positive("friction_factor", case["friction_factor"], "")
+    if engagement == "contact":
+        over = contact_overrides(ks, kf, p)
+    elif ks != 1.0 or kf != 1.0:
+        raise TrackvibError(f"contact_sensitivity_case: engagement 'seats' has no contact stiffness or friction; "
+                            f"stiffness_factor and friction_factor must be 1, got {ks:g}, {kf:g}")
+    else:
+        over = {"engagement": "seats"}
+    over.update(dict(case.get("overrides") or {}))
     if "time_step_s" in case:
         over["time_step_s"] = float(case["time_step_s"])
-    p = p.replace(**over)
+    return p.replace(**over), ks, kf
+
+
+def contact_sensitivity_case(case: dict) -> dict:
+    """One steady flat-ground run of a contact variant (module-level, picklable).
+
+    Parameters
+    ----------
+    case : dict
+        ``speed_mph``, ``stiffness_factor`` (scales rim and tooth contact stiffness and damping
+        together, so their time constants stay), ``friction_factor`` (scales the rim, ground and
+        roller friction coefficients); optional ``engagement`` (``"contact"``, default, or
+        ``"seats"``: the production engagement as a reference, both factors 1, run at its own
+        :func:`multibody.running.production_time_step_s`), ``time_step_s`` (replaces the base step
+        ``RunningParameters.time_step_s``), ``overrides`` (further RunningParameters fields, dict
+        or tuple of pairs, e.g. ``settle_time_s``, ``window_min_s`` for short tests).
+
+    Returns
+    -------
+    dict
+        ``speed_mph``, ``engagement``, the two factors, ``amplitude_m`` (5,) (pitch-passing
+        harmonic at the span stations), ``tension_amplitude_n`` (5,), ``mean_span_tension_n``,
+        ``idler_offset_m`` (static idler offset of the build, m), ``static_tension_n`` (5,) (static
+        span tensions, N), ``time_step_s``, ``simulated_s``, ``settle_time_s`` (discarded) and
+        ``window_s`` (steady window, s), ``wall_time_s``; or ``error`` when the build or run failed.
+    """
+    from multibody import running as rn
+    from continuum.shared.params import MPH
+    from continuum.shared.errors import check_choice
+    engagement = check_choice("engagement", case.get("engagement", "contact"), rn.ENGAGEMENTS)
+    p, ks, kf = _case_parameters(case, engagement)
     speed = check_positive("speed_mph", case["speed_mph"], "mph") * MPH
-    out = {"speed_mph": float(case["speed_mph"]), "stiffness_factor": ks, "friction_factor": kf}
+    out = {"speed_mph": float(case["speed_mph"]), "engagement": engagement, "stiffness_factor": ks,
+           "friction_factor": kf}
     try:
         tr = rn.build_running_track(params=p)
+        out.update(idler_offset_m=float(tr.idler_offset_m),
+                   static_tension_n=[float(x) for x in np.atleast_1d(tr.static_tension_n)])
         duration, start = rn.case_duration_s(speed, p, tr.running_pitch_m)
         res = rn.simulate(tr, speed, duration)
         st = rn.steady_amplitudes(res, start)
     except TrackvibError as exc:
         return dict(out, error=str(exc))
+    t0, t1 = st["window_s"]
     return dict(out, amplitude_m=[float(x) for x in st["midspan_transverse_amplitude_m"]],
                 tension_amplitude_n=[float(x) for x in st["tension_amplitude_n"]],
-                mean_span_tension_n=float(st["mean_span_tension_n"]), wall_time_s=float(res.wall_time_s))
+                mean_span_tension_n=float(st["mean_span_tension_n"]), time_step_s=float(res.time_step_s),
+                simulated_s=float(duration), settle_time_s=float(start), window_s=float(t1 - t0),
+                wall_time_s=float(res.wall_time_s))
 
 
-def running_contact_sensitivity(speeds_mph=(4.2, 11.0), sweeper=None, variants=CONTACT_VARIANTS) -> "pandas.DataFrame":
+#: the seat-engagement reference of the contact sensitivity (name, stiffness factor, friction factor)
+SEATS_REFERENCE = ("seats (production)", 1.0, 1.0)
+
+
+def contact_sensitivity_cases(speeds_mph, variants=CONTACT_VARIANTS, seats_reference=False) -> tuple:
+    """(cases, variant names) of :func:`contact_sensitivity_case` per speed and variant; with
+    ``seats_reference`` one more case per speed, ``engagement = "seats"`` (:data:`SEATS_REFERENCE`)."""
+    cases, names = [], []
+    for v in speeds_mph:
+        for name, ks, kf in variants:
+            cases.append({"speed_mph": float(v), "stiffness_factor": float(ks), "friction_factor": float(kf)})
+            names.append(name)
+        if seats_reference:
+            cases.append({"speed_mph": float(v), "stiffness_factor": 1.0, "friction_factor": 1.0,
+                          "engagement": "seats"})
+            names.append(SEATS_REFERENCE[0])
+    return cases, names
+
+
+def contact_sensitivity_table(names, results) -> "pandas.DataFrame":
+    """The table of :func:`running_contact_sensitivity` from variant names and case results."""
+    import pandas as pd
+    nan5 = [float("nan")] * len(SPANS)
+    rows = []
+    for name, r in zip(names, results):
+        rows.append({"speed_mph": r["speed_mph"], "variant": name, "engagement": r.get("engagement", "contact"),
+                     "stiffness_factor": r["stiffness_factor"], "friction_factor": r["friction_factor"],
+                     **span_columns("amplitude", r.get("amplitude_m", nan5)),
+                     "mean_span_tension_n": r.get("mean_span_tension_n", float("nan")),
+                     "idler_offset_m": r.get("idler_offset_m", float("nan")),
+                     **{f"static_tension_span{i}_n": x for i, x in zip(SPANS, r.get("static_tension_n", nan5))},
+                     "time_step_s": r.get("time_step_s", float("nan")),
+                     "simulated_s": r.get("simulated_s", float("nan")),
+                     "settle_discarded_s": r.get("settle_time_s", float("nan")),
+                     "window_s": r.get("window_s", float("nan")),
+                     "wall_time_s": r.get("wall_time_s", float("nan")), "error": r.get("error", "")})
+    df = pd.DataFrame(rows)
+    df["change_vs_nominal"] = change_vs_nominal(df)
+    return df
+
+
+def change_vs_nominal(df) -> np.ndarray:
+    """Per row: the largest span-amplitude change from the nominal contact variant (factors 1, 1,
+    engagement contact) at the same speed, relative to the nominal's largest span amplitude (NaN
+    where the row or the nominal has no amplitudes)."""
+    cols = [f"amplitude_span{i}_m" for i in SPANS]
+    change = np.full(len(df), np.nan)
+    eng = df["engagement"] if "engagement" in df else np.full(len(df), "contact")
+    for v, g in df.groupby("speed_mph"):
+        nom = g[(g["stiffness_factor"] == 1.0) & (g["friction_factor"] == 1.0) & (eng[g.index] == "contact")]
+        if len(nom) == 1 and np.all(np.isfinite(nom[cols].to_numpy(float))):
+            a0 = nom[cols].to_numpy(float)[0]
+            for i in g.index:
+                change[i] = float(np.max(np.abs(df.loc[i, cols].to_numpy(float) - a0)) / np.max(np.abs(a0)))
+    return change
+
+
+def running_contact_sensitivity(speeds_mph=(4.2, 11.0), sweeper=None, variants=CONTACT_VARIANTS,
+                                seats_reference=False) -> "pandas.DataFrame":
     """Fig 9 steady amplitudes of the contact engagement at contact stiffness x0.3, x1, x3 and
-    friction -/+50 % (issue 15, results.json key ``running_contact_sensitivity``).
+    friction -/+50 % (issue 15, results.json key ``running_contact_sensitivity``; the report section
+    is :mod:`comparisons.studies.contact_sensitivity`).
 
     Parameters
     ----------
@@ -467,39 +578,22 @@ def running_contact_sensitivity(speeds_mph=(4.2, 11.0), sweeper=None, variants=C
     sweeper : continuum.shared.sweep.Sweeper, optional
         Execution (default serial).
     variants : sequence of (name, stiffness factor, friction factor)
+    seats_reference : bool
+        Also one ``engagement = "seats"`` run per speed (variant :data:`SEATS_REFERENCE`).
 
     Returns
     -------
     pandas.DataFrame
-        One row per (speed, variant): ``speed_mph``, ``variant``, ``stiffness_factor``,
-        ``friction_factor``, ``amplitude_span1_m`` .. ``amplitude_span5_m``, ``mean_span_tension_n``,
-        ``change_vs_nominal`` (largest span-amplitude change relative to the nominal variant's largest
-        span amplitude at that speed), ``wall_time_s``, ``error`` (empty when the run succeeded).
+        One row per (speed, variant): ``speed_mph``, ``variant``, ``engagement``,
+        ``stiffness_factor``, ``friction_factor``, ``amplitude_span1_m`` .. ``amplitude_span5_m``,
+        ``mean_span_tension_n``, ``idler_offset_m``, ``static_tension_span1_n`` .., ``time_step_s``,
+        ``simulated_s``, ``settle_discarded_s``, ``window_s``, ``wall_time_s``, ``error`` (empty when
+        the run succeeded), ``change_vs_nominal`` (:func:`change_vs_nominal`).
     """
-    import pandas as pd
     from continuum.shared.sweep import run_cases
-    cases = [{"speed_mph": float(v), "stiffness_factor": float(ks), "friction_factor": float(kf)}
-             for v in speeds_mph for _, ks, kf in variants]
-    names = [name for _ in speeds_mph for name, _, _ in variants]
+    cases, names = contact_sensitivity_cases(speeds_mph, variants, seats_reference)
     results = run_cases(contact_sensitivity_case, cases, sweeper, desc="contact sensitivity")
-    rows = []
-    for name, r in zip(names, results):
-        amp = r.get("amplitude_m", [float("nan")] * len(SPANS))
-        rows.append({"speed_mph": r["speed_mph"], "variant": name, "stiffness_factor": r["stiffness_factor"],
-                     "friction_factor": r["friction_factor"], **span_columns("amplitude", amp),
-                     "mean_span_tension_n": r.get("mean_span_tension_n", float("nan")),
-                     "wall_time_s": r.get("wall_time_s", float("nan")), "error": r.get("error", "")})
-    df = pd.DataFrame(rows)
-    cols = [f"amplitude_span{i}_m" for i in SPANS]
-    change = np.full(len(df), np.nan)
-    for v, g in df.groupby("speed_mph"):
-        nom = g[(g["stiffness_factor"] == 1.0) & (g["friction_factor"] == 1.0)]
-        if len(nom) == 1 and np.all(np.isfinite(nom[cols].to_numpy())):
-            a0 = nom[cols].to_numpy()[0]
-            for i in g.index:
-                change[i] = float(np.max(np.abs(df.loc[i, cols].to_numpy(float) - a0)) / np.max(np.abs(a0)))
-    df["change_vs_nominal"] = change
-    return df
+    return contact_sensitivity_table(names, results)
 
 
 # ============================================================================= command line
