@@ -160,3 +160,20 @@ def test_contact_overrides_scale_stiffness_damping_and_friction():
     assert o["rim_contact_damping_n_s_per_m"] == 3.0 * p.rim_contact_damping_n_s_per_m
     assert o["tooth_contact_stiffness_n_per_m"] == 3.0 * p.tooth_contact_stiffness_n_per_m
     assert o["friction_coefficient"] == 0.5 * p.friction_coefficient
+
+
+def test_real_contact_case_at_11_mph_is_short_and_complete():
+    """One real flat-ground contact run (~10 s: 0.5 s ramp, 1 s settling, 4 pitch periods of window):
+    the case returns amplitudes, its build's rest state and its conditions."""
+    from continuum.shared.params import load_circuit
+    r = rs.contact_sensitivity_case({"speed_mph": 11.0, "stiffness_factor": 1.0, "friction_factor": 1.0,
+                                     "overrides": {"ramp_time_s": 0.5, "tensioner_lock_time_s": 0.0,
+                                                   "settle_time_s": 1.0, "window_min_s": 0.3}})
+    assert "error" not in r, r.get("error")
+    assert r["engagement"] == "contact" and r["time_step_s"] == 5e-4 and r["settle_time_s"] == 1.0
+    a = np.asarray(r["amplitude_m"])
+    assert a.shape == (5,) and np.all(np.isfinite(a)) and np.all(a > 0) and a.max() < 0.05
+    p0 = load_circuit().static_tension_n
+    assert np.mean(r["static_tension_n"]) == pytest.approx(p0, rel=0.01)
+    assert abs(r["idler_offset_m"]) < 0.15                     # within the tensioner travel
+    assert r["window_s"] >= 4 / (11.0 * 0.44704 / 0.1975) * 0.99 and r["simulated_s"] > r["settle_time_s"]
