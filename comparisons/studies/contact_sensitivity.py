@@ -27,8 +27,9 @@ stiffness and damping together; friction factor scales ``friction_coefficient`` 
   fewer than :data:`comparisons.studies.running.MIN_USABLE` usable members the variant's statistics
   are missing with the reason.
 
-All runs go through ``ctx.sweeper`` in one batch (longest cases first).  Full report only: about 30
-running-track simulations (~15 min on 2 workers); ``--quick`` returns a section that says so.
+All runs go through ``ctx.sweeper`` in one batch (longest cases first).  Full report only (36
+running-track simulations with the module constants, :func:`quick_text`); ``--quick`` returns a
+section that says so and ``{"running_contact_sensitivity": {"skipped": "quick"}}``.
 """
 from __future__ import annotations
 
@@ -53,9 +54,16 @@ HISTORY_EVERY = 4
 #: Ensemble outputs judged against the nominal's band: (label, ENSEMBLE_KEYS key, unit suffix).
 JUDGED = (("peak", "peak_m", "m"), ("tension_p99", "tension_p99_n", "n"))
 NOMINAL = "nominal"
-QUICK_TEXT = ("This section runs only in the full report: it needs about 30 running-track simulations "
-              "(5 contact variants and the seats reference at two speeds on flat ground, and a bump-course "
-              "ensemble per variant), about 15 minutes on 2 workers; --quick skips it.")
+
+
+def quick_text() -> str:
+    """Why --quick skips this section, with the number of running-track simulations it needs
+    (counted from the module constants, nothing run)."""
+    n9, nb = len(fig9_cases()), len(variants() if BUMP_SEATS_REFERENCE else variants()[:-1]) * BUMP_MEMBERS
+    return (f"This section runs only in the full report: it needs {n9 + nb} running-track simulations ({n9} steady "
+            f"flat-ground runs: {len(variants())} engagement variants at {len(FIG9_SPEEDS_MPH)} speeds; {nb} bump-course "
+            f"ensemble members of {BUMP_COURSE_S:g} s of course after the steady lead-in), minutes each, so --quick "
+            "skips it.")
 
 
 # ============================================================================= cases
@@ -460,7 +468,8 @@ def _settings(df9, stats) -> list:
 
 def _quick_result():
     from comparisons.report import StudyResult
-    return StudyResult(KEY, TITLE, summary=QUICK_TEXT, findings=QUICK_TEXT,
+    text = quick_text()
+    return StudyResult(KEY, TITLE, summary=text, findings=text,
                        results={KEY: {"skipped": "quick"}})
 
 

@@ -126,6 +126,26 @@ def test_results_are_json_and_carry_their_conditions(section):
     assert 2 <= section.summary.count(". ") + 1 <= 5
 
 
+def test_failed_flat_run_is_reported_not_averaged():
+    """A flat-ground case that failed keeps its row (NaN amplitudes, its error); with the nominal failed
+    no change is computed at that speed."""
+    cases = cs.fig9_cases((4.2,))
+    results = [fake_flat(c) for c in cases]
+    bad = [n for n, c in enumerate(cases) if c["variant"] == "stiffness x3"][0]
+    results[bad] = {k: results[bad][k] for k in ("speed_mph", "engagement", "stiffness_factor", "friction_factor")}
+    results[bad]["error"] = "static tensioner: no convergence"
+    df = cs.fig9_table(cases, results)
+    row = df[df["variant"] == "stiffness x3"].iloc[0]
+    assert np.isnan(row["amplitude_span1_m"]) and np.isnan(row["change_vs_nominal"]) and row["verdict"] == "n/a"
+    f = cs.fig9_finding(df)
+    assert f["largest_variant"]["variant"] == "friction -50 %"
+    assert "stiffness x3 at 4.2 mph (static tensioner: no convergence)" in cs.fig9_finding_text(f)
+    nominal = [n for n, c in enumerate(cases) if c["variant"] == "nominal"][0]
+    results[nominal] = dict(speed_mph=4.2, engagement="contact", stiffness_factor=1.0, friction_factor=1.0,
+                            error="Newton did not converge")
+    assert cs.fig9_table(cases, results)["change_vs_nominal"].isna().all()
+
+
 def test_quick_runs_nothing(monkeypatch):
     def boom(*a, **k):
         raise AssertionError("the quick report must not simulate")
@@ -134,6 +154,7 @@ def test_quick_runs_nothing(monkeypatch):
     res = cs.run(ReportContext(quick=True, progress=False))
     assert res.results == {cs.KEY: {"skipped": "quick"}}
     assert "only in the full report" in res.summary and not res.figures and not res.tables
+    assert f"{len(cs.fig9_cases()) + len(cs.variants()) * cs.BUMP_MEMBERS} running-track simulations" in res.summary
     json.dumps(res.results, allow_nan=False)
 
 
