@@ -196,7 +196,7 @@ def _fig9_band() -> float:
 # ============================================================================= bump part
 def bump_statistics(cases, results) -> dict:
     """Per variant (in :func:`variants` order): ``engagement``, factors, ``members``,
-    ``usable_members``, ``failed`` [{member, cause}], and either the ensemble statistics per span
+    ``usable_members``, ``failed`` [{member, cause}], ``member_wall_time_s`` (usable members), and either the ensemble statistics per span
     (``spans``: {"1": {key: band}}, ``conditions``) or ``missing`` (the reason: fewer than
     MIN_USABLE usable members)."""
     from comparisons.studies import running as rs
@@ -207,7 +207,8 @@ def bump_statistics(cases, results) -> dict:
             continue
         failed = [{"member": int(r["member"]), "cause": r["error"]} for r in mine if "error" in r]
         v = {"engagement": eng, "stiffness_factor": ks, "friction_factor": kf, "members": len(mine),
-             "usable_members": len(mine) - len(failed), "failed": failed}
+             "usable_members": len(mine) - len(failed), "failed": failed,
+             "member_wall_time_s": [float(r["wall_time_s"]) for r in mine if "wall_time_s" in r]}
         try:
             st = rs.ensemble_statistics(mine, len(mine))
         except TrackvibError as exc:
