@@ -6,4 +6,4 @@ Each module defines ``KEY`` (short name), ``TITLE`` and ``run(ctx) -> StudyResul
 """
 
 # Order of the report's sections; paper_reproduction runs last (it reads the others' results).
-ORDER = ("table1", "accuracy", "circuit", "forced", "error_budget", "running_contact_sensitivity", "modecount", "sensitivity", "paper_reproduction")
+ORDER = ("table1", "accuracy", "circuit", "forced", "error_budget", "contact_sensitivity", "modecount", "sensitivity", "paper_reproduction")
