@@ -440,9 +440,10 @@ def _summary(f9, fb) -> str:
     pk = fb.get("peak")
     if pk is not None and pk["largest_variant"] is not None:
         lvb = pk["largest_variant"]
-        inside = sum(p["spans_inside_band"] for p in pk["per_variant"].values() if p["engagement"] == "contact")
-        n = 5 * sum(1 for p in pk["per_variant"].values() if p["engagement"] == "contact")
-        parts.append(f"On the bump course the contact variants' span-peak medians lie inside the nominal's 5-95 % "
+        others = [p for name, p in pk["per_variant"].items() if p["engagement"] == "contact" and name != NOMINAL]
+        inside = sum(p["spans_inside_band"] for p in others)
+        n = 5 * len(others)
+        parts.append(f"On the bump course the other contact variants' span-peak medians lie inside the nominal's 5-95 % "
                      f"ensemble band at {inside} of {n} (variant, span) points; the largest change is "
                      f"{100 * lvb['change_of_largest']:.1f} % of the nominal's largest span peak ({lvb['variant']}).")
     if fb["missing"]:
