@@ -1406,6 +1406,7 @@ class _RunningStep:
         self.idx_w = track.indices()["wheel"]
         self.ch_idx = track.indices()["chain"]
         self.ground_offset = np.zeros(len(track.ground_connectors))   # y offset set on each ground connector
+        self.disp = {}                          # end-of-step roadwheel-centre displacements (set by _drive)
         self.rec = {k: [] for k in ("t", "v", "ten", "tmean", "ke", "dev", "seat", "af", "ar")}
         self.step, self.engagements, self.error = 0, 0, None
         self.dev = 0.0

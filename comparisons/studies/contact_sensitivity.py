@@ -440,7 +440,7 @@ def _summary(f9, fb) -> str:
     pk = fb.get("peak")
     if pk is not None and pk["largest_variant"] is not None:
         lvb = pk["largest_variant"]
-        others = [p for name, p in pk["per_variant"].items() if p["engagement"] == "contact" and name != NOMINAL]
+        others = [p for p in pk["per_variant"].values() if p["engagement"] == "contact"]   # nominal not in it
         inside = sum(p["spans_inside_band"] for p in others)
         n = 5 * len(others)
         parts.append(f"On the bump course the other contact variants' span-peak medians lie inside the nominal's 5-95 % "

@@ -227,9 +227,9 @@ def test_ground_under_the_lower_run_follows_the_end_of_step_roadwheels():
     on = np.nonzero(tr.state.ground)[0]
     assert len(on) > 5
     offset = np.array([tr.mbs.GetObjectParameter(int(tr.ground_connectors[j]), "offset")[1] for j in on])
-    # where the front wheel was one step earlier: the largest arm angle before the last one
-    y_before = max((R._roadwheel_centre(tr, 0, rate * k * dt)[1] for k in range(n + 2)
-                    if R._roadwheel_centre(tr, 0, rate * k * dt)[1] < y_front - 1e-12), key=abs)
+    # where the front wheel was one step earlier (the model clock runs one step ahead of exudyn's:
+    # the final wheel sits at alpha((n + 1) dt), the step before at alpha(n dt))
+    y_before = R._roadwheel_centre(tr, 0, rate * n * dt)[1]
     now = line(y_front)[on]
     lag = np.max(np.abs(now - line(y_before)[on]))
     assert lag > 1e-4
