@@ -1240,7 +1240,7 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
              tensioner_lock_time_s: float | None = None, time_step_s: float | None = None,
              sample_rate_hz: float | None = None, newton_tolerance: float = 1e-6,
              sprocket_delay_s: float = 0.0, roadarm_delay_s: float = 0.0,
-             roadarm_scale: float = 1.0, sample_sites: bool = False) -> RunningResult:
+             roadarm_scale: float = 1.0, sample_sites: bool = False, monitor=None) -> RunningResult:
     """Run the track from its static state: sprocket ramp to ``speed_m_s``, then steady running.
 
     Parameters
@@ -1270,6 +1270,11 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     sample_sites : bool
         Also sample the boundary-site motion (``site_transverse_m``, ``site_longitudinal_m``,
         :mod:`multibody.sites`); reads the state only, so the run is unchanged.  Default off.
+    monitor : callable, optional
+        ``monitor(t, q, qd)`` called at every sample step after the model's own pre-step work, with
+        the sample's time label t (s) and the start-of-step coordinates and velocities (exudyn ODE2
+        order); it must only read (e.g. :func:`multibody.contact_power.power_terms`), so the run
+        is unchanged.
 
     Raises
     ------
@@ -1309,7 +1314,7 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
         from continuum.shared.sweep import step_counter
         stepper.bar = step_counter(n_steps, progress)
     mbs = track.mbs
-    mbs.SetPreStepUserFunction(stepper)
+    mbs.SetPreStepUserFunction(stepper if monitor is None else _monitored(stepper, monitor))
     s = _simulation_settings(exu, p, n_steps, dt, newton_tolerance)
     if track.contact is not None:
         # fixed step: exudyn's contact would otherwise stop at its recommended (smaller) step size
@@ -1334,6 +1339,18 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
         raise TrackvibError(f"running track: exudyn time integration did not converge; try a smaller time step "
                             f"(now {dt:g} s)")
     return stepper.result(wall)
+
+
+def _monitored(stepper, monitor):
+    """The pre-step ``stepper`` followed, on its sample steps, by ``monitor(t, q, qd)``."""
+    def step(mbs_, t):
+        k = stepper.step
+        ok = stepper(mbs_, t)
+        if ok and k % stepper.sample_every == 0:
+            monitor(t, np.asarray(mbs_.systemData.GetODE2Coordinates()),
+                    np.asarray(mbs_.systemData.GetODE2Coordinates_t()))
+        return ok
+    return step
 
 
 def production_time_step_s(params: RunningParameters, speed_m_s: float) -> float:
