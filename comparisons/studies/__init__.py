@@ -6,4 +6,7 @@ Each module defines ``KEY`` (short name), ``TITLE`` and ``run(ctx) -> StudyResul
 """
 
 # Order of the report's sections; paper_reproduction runs last (it reads the others' results).
-ORDER = ("table1", "accuracy", "circuit", "forced", "error_budget", "contact_sensitivity", "modecount", "sensitivity", "paper_reproduction")
+# contact_sensitivity runs before forced: forced widens its Fig 9 verdicts by the running track's
+# engagement-model spread measured there (comparisons.studies.forced.engagement_spread).
+ORDER = ("table1", "accuracy", "circuit", "contact_sensitivity", "forced", "error_budget", "modecount", "sensitivity",
+         "paper_reproduction")

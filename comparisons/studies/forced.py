@@ -30,6 +30,12 @@ Both models on the same axes at matched damping (5 % modal damping, ``data/track
   the steady amplitude is the first-harmonic (pitch-passing) amplitude fitted by least squares
   over whole pitch periods after the settling time of ``data/running.toml``.  The running track
   costs ~30 s of one worker per speed, so it runs only in the full report.
+  Two verdicts per running-track point: ``same_speed_verdict`` / ``verdict`` against the
+  ±``FIG9_RELATIVE_BAND`` band (the sprocket-phase spread and step convergence of the one
+  engagement model the reference validates, the seats), and ``engagement_verdict`` against that
+  band widened to the reference's engagement-model spread measured by the contact-sensitivity
+  section, which runs before this one (``ENGAGEMENT_BAND_RULE``, :func:`engagement_spread`;
+  ``engagement spread not measured`` when it did not run, e.g. ``--quick``).
 * **Fig 11** (sec 4.4.3): the bump course; roadarm histories alpha_1(t), alpha_5(t) from the
   pitch-plane vehicle (:func:`multibody.vehicle.roadarm_histories`), driving the continuum
   (eqs 17-18, polygonal action at the course speed superposed) for the whole course, and, in the
@@ -587,9 +593,221 @@ def fig9_band(amplitudes) -> list:
     return [{"median": float(x), "p05": float(x - half), "p95": float(x + half), "members": [float(x)]} for x in a]
 
 
-def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None):
+# ----------------------------------------------------------------------------- engagement-aware band
+#: ``ctx.results`` key (module name in ``ORDER``) of the contact-sensitivity section, which runs
+#: before this one.
+CONTACT_SENSITIVITY_STUDY = "contact_sensitivity"
+#: results.json key of that section's numbers.
+CONTACT_SENSITIVITY_KEY = "running_contact_sensitivity"
+#: The rule of the engagement-aware Fig 9 band (the ``engagement_*`` columns).
+ENGAGEMENT_BAND_RULE = (
+    "half-width = engagement_band_fraction x the run's largest span amplitude, centred on the run's value; "
+    "engagement_band_fraction = the largest change_vs_nominal (largest span-amplitude change over the contact "
+    "nominal's largest span amplitude) among the engagement variants of the contact-sensitivity section (seats vs "
+    "contact, contact stiffness x0.3 / x3, friction -/+50 %) at its speed nearest the Fig 9 point (on a tie the "
+    f"larger of the two speeds' fractions), never below the ±{100 * FIG9_RELATIVE_BAND:g} % phase band "
+    "(FIG9_RELATIVE_BAND)")
+#: Verdict labels of the engagement-aware band.
+ENGAGEMENT_INSIDE, ENGAGEMENT_OUTSIDE = "inside engagement band", "outside engagement band"
+ENGAGEMENT_NOT_MEASURED = "engagement spread not measured"
+
+
+def contact_sensitivity_results(ctx):
+    """The contact-sensitivity section's results.json entry from ``ctx.results`` (None when that
+    section did not run before this one or is missing)."""
+    res = getattr(ctx, "results", {}).get(CONTACT_SENSITIVITY_STUDY)
+    if res is None or getattr(res, "missing", None):
+        return None
+    return res.results.get(CONTACT_SENSITIVITY_KEY)
+
+
+def engagement_spread(sensitivity) -> dict:
+    """The running track's engagement-model spread per contact-sensitivity speed.
+
+    Parameters
+    ----------
+    sensitivity : dict or None
+        The ``running_contact_sensitivity`` results entry (its ``fig9`` records: ``speed_mph``,
+        ``variant``, ``engagement``, ``change_vs_nominal``); ``{"skipped": "quick"}`` in --quick;
+        None when the section did not run.
+
+    Returns
+    -------
+    dict
+        ``by_speed``: [{``speed_mph``, ``fraction`` (largest change_vs_nominal of a non-nominal
+        variant at that speed, fraction of the contact nominal's largest span amplitude),
+        ``variant`` (the one that gives it), ``variants`` (how many counted)}], ascending speed;
+        ``not_measured``: None, or why the spread is not available in this run; ``rule``.
+    """
+    out = {"by_speed": [], "not_measured": None, "rule": ENGAGEMENT_BAND_RULE}
+    if sensitivity is None:
+        out["not_measured"] = "the contact-sensitivity section did not run in this report"
+        return out
+    if "skipped" in sensitivity:
+        out["not_measured"] = ("--quick skips the contact-sensitivity section" if sensitivity["skipped"] == "quick"
+                               else f"the contact-sensitivity section was skipped ({sensitivity['skipped']})")
+        return out
+    from comparisons.studies.contact_sensitivity import NOMINAL
+    rows = [r for r in sensitivity.get("fig9", []) if r.get("variant") != NOMINAL
+            and r.get("change_vs_nominal") is not None and np.isfinite(r["change_vs_nominal"])]
+    for v in sorted({float(r["speed_mph"]) for r in rows}):
+        at = [r for r in rows if float(r["speed_mph"]) == v]
+        top = max(at, key=lambda r: r["change_vs_nominal"])
+        out["by_speed"].append({"speed_mph": v, "fraction": float(top["change_vs_nominal"]),
+                                "variant": str(top["variant"]), "variants": len(at)})
+    if not out["by_speed"]:
+        out["not_measured"] = "no engagement variant of the contact-sensitivity section produced amplitudes"
+    return out
+
+
+def engagement_band_fraction(spread, speed_mph) -> dict | None:
+    """The engagement band at a Fig 9 point (:data:`ENGAGEMENT_BAND_RULE`).
+
+    Parameters
+    ----------
+    spread : dict or None
+        :func:`engagement_spread`.
+    speed_mph : float
+        Track speed of the Fig 9 point, mph.
+
+    Returns
+    -------
+    dict or None
+        ``fraction`` (half-width over the run's largest span amplitude, >= FIG9_RELATIVE_BAND),
+        ``sensitivity_speed_mph`` (the contact-sensitivity speed it comes from), ``variant``; None
+        when the spread is not measured.
+    """
+    by = [] if spread is None else spread.get("by_speed", [])
+    if not by or speed_mph is None or not np.isfinite(speed_mph):
+        return None
+    gap = min(abs(b["speed_mph"] - speed_mph) for b in by)
+    near = [b for b in by if abs(b["speed_mph"] - speed_mph) <= gap + 1e-9]
+    top = max(near, key=lambda b: b["fraction"])
+    return {"fraction": max(float(top["fraction"]), FIG9_RELATIVE_BAND),
+            "sensitivity_speed_mph": float(top["speed_mph"]), "variant": top["variant"]}
+
+
+def engagement_columns(continuum_m, amplitudes_m, span_index, band) -> dict:
+    """The engagement-aware verdict columns of one Fig 9 (speed, span) point.
+
+    Parameters
+    ----------
+    continuum_m : float
+        The continuum amplitude judged, m.
+    amplitudes_m : sequence of float or None
+        The running track's span amplitudes of that run, m (None: no multibody run).
+    span_index : int
+        Index of the span in ``amplitudes_m``.
+    band : dict or None
+        :func:`engagement_band_fraction` (None: spread not measured).
+
+    Returns
+    -------
+    dict
+        ``engagement_p05_m``, ``engagement_p95_m`` (band edges, m), ``engagement_verdict``
+        (:data:`ENGAGEMENT_INSIDE` / :data:`ENGAGEMENT_OUTSIDE` / :data:`ENGAGEMENT_NOT_MEASURED`,
+        ``n/a`` without a multibody run), ``engagement_distance_m`` (to the nearer edge, 0
+        inside), ``engagement_band_fraction``, ``engagement_sensitivity_speed_mph``,
+        ``engagement_variant``.
+    """
+    nan = float("nan")
+    out = {"engagement_p05_m": nan, "engagement_p95_m": nan,
+           "engagement_verdict": ENGAGEMENT_NOT_MEASURED if band is None else "n/a",
+           "engagement_distance_m": nan, "engagement_band_fraction": nan,
+           "engagement_sensitivity_speed_mph": nan, "engagement_variant": ""}
+    if band is None:
+        return out
+    out.update(engagement_band_fraction=band["fraction"], engagement_sensitivity_speed_mph=band["sensitivity_speed_mph"],
+               engagement_variant=band["variant"])
+    if amplitudes_m is None:
+        return out
+    from comparisons.studies.running import verdict
+    a = np.asarray(amplitudes_m, float)
+    half = band["fraction"] * float(np.max(np.abs(a)))
+    x = float(a[span_index])
+    vd = verdict(float(continuum_m), {"median": x, "p05": x - half, "p95": x + half, "members": [x]})
+    out.update(engagement_p05_m=vd["multibody_p05"], engagement_p95_m=vd["multibody_p95"],
+               engagement_verdict=ENGAGEMENT_INSIDE if vd["verdict"] == "inside band" else ENGAGEMENT_OUTSIDE,
+               engagement_distance_m=vd["distance"])
+    return out
+
+
+def engagement_columns_without_run(spread) -> dict:
+    """:func:`engagement_columns` of a Fig 9 row without a running-track run: NaN numbers, the
+    verdict ``n/a`` when the spread is measured, else :data:`ENGAGEMENT_NOT_MEASURED`."""
+    out = engagement_columns(float("nan"), None, 0, None)
+    if spread is not None and spread.get("by_speed"):
+        out["engagement_verdict"] = "n/a"
+    return out
+
+
+def _percent(fraction) -> str:
+    return f"{100 * fraction:.3g} %"
+
+
+def engagement_spread_text(spread) -> str:
+    """The measured spread per contact-sensitivity speed, e.g. ``±74.2 % at 4.2 mph (stiffness x0.3),
+    ±59 % at 11 mph (seats (production))``."""
+    return ", ".join(f"±{_percent(b['fraction'])} at {b['speed_mph']:g} mph ({b['variant']})"
+                     for b in spread["by_speed"])
+
+
+def engagement_sentence(rows9, sweep, spread) -> str:
+    """The page's sentence on the Fig 9 verdicts against the running track: the ±2 % verdict (the
+    phase spread only) and the engagement-aware one, counted over the same-speed resonance points
+    ``rows9`` (``same_speed_verdict``) and the sweep points ``sweep`` (``verdict``); when the spread
+    is not measured, one sentence that says so."""
+    band = _percent(FIG9_RELATIVE_BAND)
+    if spread is None or spread.get("not_measured"):
+        why = "the contact-sensitivity section did not run" if spread is None else spread["not_measured"]
+        return (f"The running track's engagement-model uncertainty was not measured in this run ({why}), so no Fig 9 "
+                f"verdict here is widened by it: the ±{band} band covers only the sprocket-phase spread and step "
+                "convergence of the seat engagement.")
+    groups = [(label, rows, col) for label, rows, col in
+              (("same-speed resonance", [r for r in rows9 if r.get("same_speed_verdict") in ("inside band", "outside band")],
+                "same_speed_verdict"), ("sweep", list(sweep), "verdict")) if rows]
+    spread_txt = engagement_spread_text(spread)
+    if not groups:
+        return (f"The running track's engagement-model spread is {spread_txt} of the largest span amplitude "
+                "(contact-sensitivity section), but no running-track Fig 9 point is in this run.")
+    phase = " and ".join(f"{sum(r[col] == 'inside band' for r in rows)} of {len(rows)} {label} (speed, span) points"
+                         for label, rows, col in groups)
+    eng = " and ".join(f"{sum(r['engagement_verdict'] == ENGAGEMENT_INSIDE for r in rows)} of {len(rows)} {label}"
+                       for label, rows, _ in groups)
+    return (f"Fig 9 against the running track: the continuum is inside the ±{band} band, which covers only the "
+            f"sprocket-phase spread and step convergence of the seat engagement, at {phase}; against the reference's "
+            f"engagement-model spread ({spread_txt} of the largest span amplitude, contact-sensitivity section) it is "
+            f"inside at {eng}.")
+
+
+def _span_engagement_text(row) -> str:
+    """Per-span addition to the Fig 9 findings: the engagement band and its verdict ('' when the
+    spread is not measured: the summary says so once)."""
+    vd = row.get("engagement_verdict")
+    if vd not in (ENGAGEMENT_INSIDE, ENGAGEMENT_OUTSIDE):
+        return ""
+    return (f"; against the engagement band ±{_percent(row['engagement_band_fraction'])} "
+            f"[{100 * row['engagement_p05_m']:.2f}, {100 * row['engagement_p95_m']:.2f}] cm: {vd}"
+            + ("" if vd == ENGAGEMENT_INSIDE else f" by {100 * row['engagement_distance_m']:.2f} cm"))
+
+
+def _sweep_engagement_text(ds) -> str:
+    """The sweep's engagement-aware count for the findings."""
+    judged = ds[ds["engagement_verdict"].isin([ENGAGEMENT_INSIDE, ENGAGEMENT_OUTSIDE])]
+    if not len(judged):
+        return (f"the engagement-model spread is not measured in this run, so only the ±{_percent(FIG9_RELATIVE_BAND)} "
+                "phase band judges the sweep")
+    fr = judged["engagement_band_fraction"]
+    rng = _percent(fr.min()) if fr.min() == fr.max() else f"{100 * fr.min():.3g}-{_percent(fr.max())}"
+    return (f"against the reference's engagement-model spread (±{rng} of the largest span amplitude) the continuum "
+            f"is inside at {int((judged['engagement_verdict'] == ENGAGEMENT_INSIDE).sum())} of {len(judged)} points")
+
+
+def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None, spread=None):
     """Running-track speed-sweep points (no span resonance) beside the continuum at the same speed,
-    judged against the multibody band (:func:`fig9_band`)."""
+    judged against the multibody band (:func:`fig9_band`: ``verdict``, the phase spread) and
+    against the engagement-aware band (:func:`engagement_columns` of ``spread``,
+    :func:`engagement_spread`; None: not measured)."""
     from comparisons.studies.running import verdict
     pts = [r for r in running if r.get("span") is None and "error" not in r]
     if not pts:
@@ -601,6 +819,7 @@ def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None):
         ac = continuum_polygonal_amplitudes(model, sites, r["speed_mph"])
         a_free = continuum_polygonal_amplitudes(free_model, sites, r["speed_mph"])
         bands = fig9_band(r["amplitude_m"])
+        eng = engagement_band_fraction(spread, float(r["speed_mph"]))
         for i, s in enumerate(SPANS):
             am = float(r["amplitude_m"][i])
             vd = verdict(float(ac[i]), bands[i])
@@ -609,7 +828,8 @@ def _fig9_sweep_rows(circuit, zeta, running, mb_damping=None):
                          "error": relative_error(float(ac[i]), am), "multibody_p05_m": vd["multibody_p05"],
                          "multibody_p95_m": vd["multibody_p95"], "verdict": vd["verdict"],
                          "distance_m": vd["distance"], "free_sprocket_amplitude_m": float(a_free[i]),
-                         **fig9_condition_columns(r)})
+                         **fig9_condition_columns(r),
+                         **engagement_columns(float(ac[i]), r["amplitude_m"], i, eng)})
     return rows
 
 
@@ -646,13 +866,16 @@ def bump_condition_columns(ensemble) -> dict:
             "multibody_window_reported_s": c.get("window_s"), "band_percentiles": "5-95"}
 
 
-def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None):
+def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None, spread=None):
     """Per-span Fig 9 rows.  ``continuum_at`` / ``continuum_peak``: the paper's continuum (free
     sprocket, ``pr``); ``driven_continuum_at`` / ``driven_continuum_peak``: the same sweep with the
     running track's driven sprocket (same damping ``zeta``), which ``at_error`` / ``peak_error``
     compare with the running track (``paper_at_error`` / ``paper_peak_error``: the paper's); the
     same-speed column has the driven sprocket and the running track's zeta(omega)
-    (``free_sprocket_at_multibody_speed``: the same with the paper's free sprocket)."""
+    (``free_sprocket_at_multibody_speed``: the same with the paper's free sprocket).
+    ``same_speed_verdict`` judges it against the ±FIG9_RELATIVE_BAND phase band, the
+    ``engagement_*`` columns against the engagement-aware band (:func:`engagement_columns` of
+    ``spread``, :func:`engagement_spread`; None: not measured)."""
     from comparisons.studies.running import verdict
     from continuum import forcing
     rows = []
@@ -670,6 +893,7 @@ def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None):
                "same_speed_error": float("nan"), "driven_continuum_at": vd_, "driven_continuum_peak": ad,
                "continuum_sprocket": RUNNING_SPROCKET}
         r = by_span.get(s)
+        row.update(engagement_columns_without_run(spread))
         if r is not None:
             am = float(r["amplitude_m"][i])
             ac_same = float(continuum_polygonal_amplitudes(model, sites, r["speed_mph"])[i])
@@ -682,7 +906,9 @@ def _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping=None):
                        same_speed_distance=vd["distance"],
                        free_sprocket_at_multibody_speed=float(
                            continuum_polygonal_amplitudes(free_model, sites, r["speed_mph"])[i]),
-                       **fig9_condition_columns(r))
+                       **fig9_condition_columns(r),
+                       **engagement_columns(ac_same, r["amplitude_m"], i,
+                                            engagement_band_fraction(spread, float(r["speed_mph"]))))
         rows.append(row)
     return rows
 
@@ -860,7 +1086,8 @@ def run(ctx):
             mb_damping = running_damping()
         except TrackvibError as exc:
             notes.append(f"Running-track damping check: {exc}.")
-    rows9 = _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping)
+    spread = engagement_spread(contact_sensitivity_results(ctx))
+    rows9 = _fig9_rows(circuit, zeta, v_mph, pr, running, mb_damping, spread)
     from continuum.corrections import RealisedCircuit
     cont_like = None
     if cont_b is not None and mb_bump is not None:
@@ -881,7 +1108,7 @@ def run(ctx):
     dfb = pd.DataFrame(rows_b)
     peaks = peak_records(rows8, rows9, rows_b)
     findings = _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, hist, notes, ctx)
-    sweep = _fig9_sweep_rows(circuit, zeta, running, mb_damping)
+    sweep = _fig9_sweep_rows(circuit, zeta, running, mb_damping, spread)
     if sweep:
         ds = pd.DataFrame(sweep)
         worst = ds.loc[ds["error"].abs().idxmax()]
@@ -891,10 +1118,11 @@ def run(ctx):
                      f"per speed, dt {_running_time_step()} s, {params_running_settle():g} s of settling discarded, "
                      f"steady window >= {_running_window():g} s; not chaotic on flat ground, band +-"
                      f"{100 * FIG9_RELATIVE_BAND:g} % of the largest span amplitude; continuum with the running track's "
-                     f"driven sprocket and its zeta(omega) mode by mode): continuum inside the band at {inside} of {len(ds)} (speed, span) points; "
+                     f"driven sprocket and its zeta(omega) mode by mode): continuum inside the band (the phase spread only) at {inside} of {len(ds)} (speed, span) points; "
                      f"median |e| of the continuum at the same speed {100 * ds['error'].abs().median():.0f} %, "
                      f"largest {100 * worst['error']:+.0f} % (span {int(worst['span'])} at {worst['speed_mph']:.2f} mph, "
-                     f"{worst['verdict']} by {100 * worst['distance_m']:.2f} cm).")
+                     f"{worst['verdict']} by {100 * worst['distance_m']:.2f} cm); "
+                     + _sweep_engagement_text(ds) + ".")
     figures = {"fig8": _figure_fig8(f, cont8, ml8, mb8), "fig9": _figure_fig9(v_mph, pr, running)}
     if cont_b is not None:
         figures["bump"] = _figure_bump(hist, cont_b, mb_bump)
@@ -939,9 +1167,12 @@ def run(ctx):
                 "multibody_damping_ratio": mb_damping["damping_ratio"]},
             "running_threads": _thread_policy(ctx),
             "notes": notes,
+            "fig9_engagement": spread,
         },
     }
     extra = report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit)
+    extra["summary"] += " " + engagement_sentence(rows9, sweep, spread)
+    extra["settings"].append(f"Fig 9 engagement-aware band (engagement_* columns): {ENGAGEMENT_BAND_RULE}")
     if ensemble is not None:     # every multibody running number with its conditions (issue 14 item 6)
         cond = running_study.conditions_text(ensemble.get("conditions"))
         results["bump_span3_peak_m"]["conditions"] = ensemble.get("conditions")
@@ -1280,7 +1511,8 @@ def _findings(df8, df9, dfb, bw_df, bw_head, bw_info, mb8, running, mb_bump, his
                            f"[{100 * d9.loc[s, 'multibody_p05']:.2f}, {100 * d9.loc[s, 'multibody_p95']:.2f}] cm, "
                            f"{d9.loc[s, 'same_speed_verdict']}"
                            + ("" if d9.loc[s, 'same_speed_verdict'] == "inside band"
-                              else f" by {100 * d9.loc[s, 'same_speed_distance']:.2f} cm") + ")"
+                              else f" by {100 * d9.loc[s, 'same_speed_distance']:.2f} cm")
+                           + _span_engagement_text(d9.loc[s]) + ")"
                            for s in SPANS if np.isfinite(d9.loc[s, 'multibody_peak'])))
         if np.isfinite(d9.loc[3, "multibody_peak"]) and d9.loc[3, "multibody_peak"] > 5 * d9.loc[3, "continuum_at_multibody_speed"]:
             p9 += (f". Span 3 (between the two support rollers) responds in the multibody "

@@ -161,7 +161,8 @@ def test_quick_runs_nothing(monkeypatch):
 def test_section_is_in_the_report_order():
     from comparisons.studies import ORDER
     mod = cs.__name__.rpartition(".")[2]             # ORDER lists module names; the results key is KEY
-    assert ORDER.index(mod) == ORDER.index("error_budget") + 1 == ORDER.index("modecount") - 1
+    # before forced, which reads its engagement-model spread for the Fig 9 verdicts
+    assert ORDER.index(mod) == ORDER.index("circuit") + 1 == ORDER.index("forced") - 1
 
 
 def test_seats_case_refuses_contact_factors():
