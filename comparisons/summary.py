@@ -9,7 +9,12 @@ Built from the studies that ran (``ctx.results``), never from copied numbers:
   conditions (lambda/L_pitch, band, modes retained, speed).
 * :func:`headline_table` -- 5-8 headline numbers, each with its uncertainty (a confidence
   interval, the sensitivity range of the tornado study, or the spread between the models).
-* :func:`scorecard_counts` -- the two verdicts of the paper-reproduction study, counted.
+* :func:`scorecard_counts` -- the two verdicts of the paper-reproduction study, counted; a Fig 9
+  disagreement inside the running track's engagement band ("disagrees (within the reference's
+  engagement uncertainty)") is listed apart, not as a contradiction.
+
+The Fig 9 validity row and headline also say what the running-track reference's own
+engagement-model spread is (forced study, ``forced.fig9_engagement``), or that it was not measured.
 
 Wavelength: the paper's lambda is the distance between nodes (sec 3.2), so mode n of a span of
 N pitches has lambda/L_pitch = N/n.
@@ -150,7 +155,8 @@ def validity_table(ctx):
         same = _finite(r.get("same_speed_error") for r in f9)
         add("fig9", "Fig 9 polygonal action (steady resonant amplitude)",
             f"resonant amplitude {_pct(min(e9), 0)} to {_pct(max(e9), 0)}"
-            + (f"; at the same speed {_pct(min(same), 0)} to {_pct(max(same), 0)}" if same else ""),
+            + (f"; at the same speed {_pct(min(same), 0)} to {_pct(max(same), 0)}" if same else "")
+            + fig9_engagement_text(f9, fmeta.get("fig9_engagement")),
             max(abs(e) for e in e9), cond9 + "; multibody: running track (emergent polygonal action), "
             + _fig9_conditions())
     else:
@@ -175,6 +181,33 @@ def validity_table(ctx):
         add("bump", "bump course (span-3 peak, Fig 11)",
             f"multibody not run: {missing_run or 'forced study absent'}", math.nan, condb)
     return pd.DataFrame(rows)
+
+
+def fig9_engagement_text(rows, spread) -> str:
+    """The validity row's clause on the Fig 9 same-speed verdicts: inside the ±2 % band (the
+    reference's phase spread only) and inside its engagement band (the forced study's
+    ``engagement_verdict``), or that the engagement spread was not measured in this run.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The forced study's ``fig9`` records (``same_speed_verdict``, ``engagement_verdict``).
+    spread : dict or None
+        results.json ``forced.fig9_engagement`` (:func:`comparisons.studies.forced.engagement_spread`).
+    """
+    from comparisons.studies import forced as fs
+    judged = [r for r in rows if r.get("same_speed_verdict") in ("inside band", "outside band")]
+    if not judged:
+        return ""
+    phase = sum(r["same_speed_verdict"] == "inside band" for r in judged)
+    txt = (f"; same-speed verdicts: {phase} of {len(judged)} spans inside the ±{100 * fs.FIG9_RELATIVE_BAND:g} % band "
+           "(the reference's phase spread only)")
+    if spread is None or spread.get("not_measured"):
+        why = "" if spread is None else f" ({spread['not_measured']})"
+        return txt + f"; the reference's engagement-model spread was not measured in this run{why}"
+    inside = sum(r.get("engagement_verdict") == fs.ENGAGEMENT_INSIDE for r in judged)
+    return (txt + f", {inside} of {len(judged)} inside its engagement-model spread ("
+            + fs.engagement_spread_text(spread) + " of the largest span amplitude)")
 
 
 def _running_conditions(cond) -> str:
@@ -259,7 +292,8 @@ def headline_table(ctx):
         rng = _tornado(ctx, "Fig 9 span-5 resonant amplitude (m)", "continuum")
         add(f"Fig 9 largest resonant amplitude (span {int(r5['span'])}), continuum", r5["continuum_peak_m"],
             rng[0] if rng else math.nan, rng[1] if rng else math.nan, "m",
-            "range: modal damping 3-7 % and pitch +-2 % (tornado)")
+            "range: modal damping 3-7 % and pitch +-2 % (tornado)"
+            + _engagement_headline_note((forced.get("forced") or {}).get("fig9_engagement")))
     bump = forced.get("bump_span3_peak_m") or {}
     if bump.get("continuum") is not None:
         rng = _tornado(ctx, "bump span-3 peak (m)", "continuum")
@@ -275,14 +309,39 @@ def headline_table(ctx):
     return pd.DataFrame(rows)
 
 
+def _engagement_headline_note(spread) -> str:
+    """The Fig 9 headline's note on the running-track reference's own engagement-model spread."""
+    if spread is None:
+        return ""
+    if spread.get("not_measured"):
+        return "; the running-track reference's engagement-model spread: not measured in this run"
+    from comparisons.studies.forced import engagement_spread_text
+    return (f"; the running-track reference itself moves by {engagement_spread_text(spread)} of the largest span "
+            "amplitude when its engagement model changes (contact-sensitivity section)")
+
+
 def scorecard_counts(ctx) -> dict | None:
     res = _res(ctx, "paper_reproduction")
     if res is None or "paper_reproduction_counts" not in res:
         return None
     out = dict(res["paper_reproduction_counts"])
-    out["contradicted_claims"] = [r["claim"] for r in res.get("paper_reproduction", [])
+    from comparisons.studies.paper_reproduction import WITHIN_ENGAGEMENT
+    rows = res.get("paper_reproduction", [])
+    out["contradicted_claims"] = [r["claim"] for r in rows
                                   if r["verdict"] == "reproduced" and r["reference_verdict"] == "disagrees"]
+    out["within_engagement_claims"] = [r["claim"] for r in rows
+                                       if r["verdict"] == "reproduced" and r["reference_verdict"] == WITHIN_ENGAGEMENT]
     return out
+
+
+def _within_engagement_clause(counts) -> str:
+    """The scorecard's clause on the disagreements within the reference's engagement uncertainty
+    (not counted as contradictions)."""
+    names = counts.get("within_engagement_claims") or []
+    if not names:
+        return ""
+    return (f", {len(names)} more disagree only within the reference's engagement-model uncertainty, so not firmly "
+            f"({'; '.join(names)})")
 
 
 def scorecard_sentence(counts) -> str:
@@ -295,6 +354,7 @@ def scorecard_sentence(counts) -> str:
             f"{counts['reproduced_but_reference_disagrees']} "
             f"{'is' if counts['reproduced_but_reference_disagrees'] == 1 else 'are'} contradicted by it"
             + (f" ({'; '.join(counts['contradicted_claims'])})" if counts.get("contradicted_claims") else "")
+            + _within_engagement_clause(counts)
             + " and "
             f"{counts['reproduced_reference_not_run']} have no multibody result in this run. Continuum vs reference "
             "over all claims: " + ", ".join(f"{k} {v}" for k, v in rr.items()) + ".")

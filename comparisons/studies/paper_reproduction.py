@@ -23,7 +23,12 @@ Two verdicts per claim, in separate columns:
   ``agrees`` / ``disagrees`` (3 % on frequencies, 20 % on amplitudes, equality on spans, orders
   and yes/no answers, the same conclusion on threshold claims), ``by construction`` (the multibody
   was fitted to the value, so agreement proves nothing), ``not run`` (the multibody result is not
-  in this report, e.g. the running track in ``--quick``).
+  in this report, e.g. the running track in ``--quick``).  A Fig 9 claim that disagrees but whose
+  continuum values lie inside the running track's engagement band (the forced study's
+  ``engagement_*`` columns: the reference's own spread when its engagement model changes,
+  measured by the contact-sensitivity section) is ``disagrees (within the reference's engagement
+  uncertainty)`` (:data:`WITHIN_ENGAGEMENT`), not a firm disagreement; its note says the
+  engagement-aware verdict, or that the spread was not measured in this run.
 """
 from __future__ import annotations
 
@@ -40,6 +45,8 @@ TITLE = "Paper reproduction: every stated number beside trackvib's"
 FREQ_RTOL = 0.03
 #: Tolerance of the continuum-vs-reference verdict on amplitudes (peaks, resonant amplitudes).
 AMP_RTOL = 0.20
+#: Reference verdict of a Fig 9 claim that disagrees within the running track's engagement band.
+WITHIN_ENGAGEMENT = "disagrees (within the reference's engagement uncertainty)"
 
 
 def _verdict(value, target, rtol=FREQ_RTOL):
@@ -238,6 +245,71 @@ def _fig8_claims(ctx, claims, circuit, cm):
                "spans ordered by the frequency of their largest peak", multibody=mb_order, unit="span order")
 
 
+def _engagement_band(row):
+    """(low, high) of a forced ``fig9`` record's engagement band, m, or None when it has none."""
+    lo, hi = _mb(row, "engagement_p05_m"), _mb(row, "engagement_p95_m")
+    return None if lo is None or hi is None else (lo, hi)
+
+
+def fig9_amplitudes_within_engagement(values_m, rows, spans):
+    """Whether every span's continuum value lies inside its engagement band.
+
+    Parameters
+    ----------
+    values_m : sequence of float
+        Continuum amplitude per span index (0-based), m.
+    rows : dict
+        Forced ``fig9`` records by span number (1-based) with ``engagement_p05_m`` /
+        ``engagement_p95_m``.
+    spans : sequence of int
+        The 0-based span indices the claim is about.
+
+    Returns
+    -------
+    bool or None
+        None when a span has no engagement band (spread not measured, no multibody run).
+    """
+    bands = [_engagement_band(rows.get(s + 1)) for s in spans]
+    if any(b is None for b in bands):
+        return None
+    return all(lo <= float(values_m[s]) <= hi for s, (lo, hi) in zip(spans, bands))
+
+
+def fig9_order_within_engagement(rows, span, largest=True):
+    """Whether ``span`` (1-based) can be the largest (``largest``) or smallest multibody span
+    within the engagement bands: its band reaches past every other span's band edge.  None when
+    a span has no band."""
+    bands = {s: _engagement_band(rows.get(s)) for s in range(1, LAYOUT.n_spans + 1)}
+    if any(b is None for b in bands.values()):
+        return None
+    others = [b for s, b in bands.items() if s != span]
+    if largest:
+        return bands[span][1] >= max(lo for lo, _ in others)
+    return bands[span][0] <= min(hi for _, hi in others)
+
+
+def _engagement_reference(ref, within):
+    """The reference verdict with the engagement distinction: a disagreement inside the
+    reference's engagement band is :data:`WITHIN_ENGAGEMENT`."""
+    return WITHIN_ENGAGEMENT if ref == "disagrees" and within else ref
+
+
+def _engagement_note(ctx, within, inside, outside, extra="") -> str:
+    """The note's clause on the engagement-aware verdict of a Fig 9 claim: ``inside`` / ``outside``
+    (what holds against the engagement band, ``within`` True / False), then ``extra``; or that the
+    spread was not measured in this run."""
+    spread = ((_study(ctx, "forced") or {}).get("forced") or {}).get("fig9_engagement")
+    if spread is None or spread.get("not_measured"):
+        why = "forced study absent" if spread is None else spread["not_measured"]
+        return (f"; the reference's engagement-model spread was not measured in this run ({why}), so this reference "
+                "verdict carries no engagement uncertainty")
+    if within is None:
+        return "; engagement-aware verdict: n/a (no running-track band for every span)"
+    from comparisons.studies.forced import engagement_spread_text
+    return (f"; against the reference's engagement-model spread ({engagement_spread_text(spread)} of the largest span "
+            f"amplitude, the forced study's engagement band) {inside if within else outside}{extra}")
+
+
 def _fig9_claims(ctx, claims, circuit):
     """Step 4: Fig 9 -- resonant amplitude range, span 5 largest, span 3 very small.  The multibody
     column is the running track at each span's resonance speed (forced study, full report)."""
@@ -254,23 +326,37 @@ def _fig9_claims(ctx, claims, circuit):
                                        "multibody_running_missing") or "forced study absent") + ")")
     in_range = amax[big].min() >= lo * 0.8 and amax[big].max() <= hi * 1.25
     ref = "not run"
+    within = None
     if have_mb:
         errs = [abs(amax[s] / mb_arr[s] - 1) for s in big]
         ref = "agrees" if max(errs) <= AMP_RTOL else "disagrees"
+        within = fig9_amplitudes_within_engagement(amax, mbr, big)
+    eng_note = _engagement_note(
+        ctx, within, "the continuum's resonant amplitudes of spans 1, 2, 4, 5 all lie inside it",
+        "at least one of the continuum's resonant amplitudes lies outside it",
+        f"; the {100 * AMP_RTOL:g} % tolerance does not include that spread") if have_mb else ""
     claims.add(f"Fig 9: resonant amplitudes {100 * lo:.1f}-{100 * hi:.1f} cm", "sec 4.4.2", [lo, hi],
                [float(amax[big].min()), float(amax[big].max())],
                "reproduced" if in_range else "differs",
                "spans 1, 2, 4, 5 (span 3 is the isolated one); 20 % margin on the paper's range; reference verdict: "
-               f"every span's resonant amplitude within {100 * AMP_RTOL:g} % of the multibody running track" + run_note,
+               f"every span's resonant amplitude within {100 * AMP_RTOL:g} % of the multibody running track" + run_note
+               + eng_note,
                multibody=[float(mb_arr[big].min()), float(mb_arr[big].max())] if have_mb else None,
-               reference=ref, unit="m", paper_range=(lo, hi))
-    claims.add("Fig 9: span 5 largest", "sec 4.4.2", 5, int(np.argmax(amax)) + 1,
-               "reproduced" if int(np.argmax(amax)) == 4 else "differs",
-               f"largest amplitude {100 * amax.max():.1f} cm at {vmax[np.argmax(amax)]:.2f} mph" + run_note,
-               multibody=int(np.argmax(mb_arr)) + 1 if have_mb else None, unit="span")
-    claims.add("Fig 9: span 3 very small", "sec 4.4.2", 3, int(np.argmin(amax)) + 1,
-               "reproduced" if int(np.argmin(amax)) == 2 else "differs", f"span 3 at most {100 * amax[2]:.2f} cm"
-               + run_note, multibody=int(np.argmin(mb_arr)) + 1 if have_mb else None, unit="span")
+               reference=_engagement_reference(ref, within), unit="m", paper_range=(lo, hi))
+    for claim, paper, cont_span, largest, note in (
+            ("Fig 9: span 5 largest", 5, int(np.argmax(amax)) + 1, True,
+             f"largest amplitude {100 * amax.max():.1f} cm at {vmax[np.argmax(amax)]:.2f} mph"),
+            ("Fig 9: span 3 very small", 3, int(np.argmin(amax)) + 1, False, f"span 3 at most {100 * amax[2]:.2f} cm")):
+        mb_span = (int(np.argmax(mb_arr) if largest else np.argmin(mb_arr)) + 1) if have_mb else None
+        ref = _agree(cont_span, mb_span)
+        within = fig9_order_within_engagement(mbr, cont_span, largest) if have_mb else None
+        word = "largest" if largest else "smallest"
+        eng_note = _engagement_note(ctx, within, f"span {cont_span} can be the {word} multibody span within it",
+                                    f"span {cont_span} cannot be the {word} multibody span even within it") \
+            if have_mb else ""
+        claims.add(claim, "sec 4.4.2", paper, cont_span, "reproduced" if cont_span == paper else "differs",
+                   note + run_note + eng_note, multibody=mb_span, reference=_engagement_reference(ref, within),
+                   unit="span")
 
 
 def _forced_claims(ctx, claims):
@@ -371,9 +457,12 @@ def _claims_table(claims):
 
 
 def verdict_counts(records) -> dict:
-    """Counts of the two verdicts and of their combinations (for the summary)."""
+    """Counts of the two verdicts and of their combinations (for the summary); a disagreement within
+    the reference's engagement uncertainty (:data:`WITHIN_ENGAGEMENT`) is counted apart from the
+    firm ``disagrees``."""
     out = {"claims": len(records), "reproduced_by_continuum": {}, "continuum_vs_reference": {}, "both": 0,
-           "reproduced_but_reference_disagrees": 0, "reproduced_reference_not_run": 0}
+           "reproduced_but_reference_disagrees": 0, "reproduced_reference_not_run": 0,
+           "reproduced_reference_disagrees_within_engagement": 0}
     for r in records:
         out["reproduced_by_continuum"][r["verdict"]] = out["reproduced_by_continuum"].get(r["verdict"], 0) + 1
         rv = r["reference_verdict"]
@@ -382,7 +471,23 @@ def verdict_counts(records) -> dict:
             out["both"] += rv == "agrees"
             out["reproduced_but_reference_disagrees"] += rv == "disagrees"
             out["reproduced_reference_not_run"] += rv == "not run"
+            out["reproduced_reference_disagrees_within_engagement"] += rv == WITHIN_ENGAGEMENT
     return out
+
+
+def _fig9_engagement_sentence(ctx) -> str:
+    """One sentence on what the Fig 9 reference verdicts rest on: the engagement spread measured
+    (and used) or not measured in this run ('' without a forced study)."""
+    spread = ((_study(ctx, "forced") or {}).get("forced") or {}).get("fig9_engagement")
+    if spread is None:
+        return ""
+    if spread.get("not_measured"):
+        return (f" The Fig 9 reference verdicts carry no engagement-model uncertainty: it was not measured in this run "
+                f"({spread['not_measured']}).")
+    from comparisons.studies.forced import engagement_spread_text
+    return (f" The Fig 9 reference verdicts are also judged against the running track's engagement-model spread "
+            f"({engagement_spread_text(spread)} of the largest span amplitude): a disagreement inside it reads "
+            f"'{WITHIN_ENGAGEMENT}'.")
 
 
 def run(ctx):
@@ -406,8 +511,12 @@ def run(ctx):
                + ", ".join(f"{k} {v}" for k, v in rc.items())
                + ". Continuum against the multibody reference: " + ", ".join(f"{k} {v}" for k, v in rr.items())
                + f". Both verdicts positive for {n['both']} claims; {n['reproduced_but_reference_disagrees']} "
-               "claims the continuum reproduces are contradicted by the multibody, and "
-               f"{n['reproduced_reference_not_run']} have no multibody result in this run.")
+               "claims the continuum reproduces are contradicted by the multibody"
+               + (f", {n['reproduced_reference_disagrees_within_engagement']} disagree with it only within the "
+                  "reference's own engagement-model uncertainty (Fig 9 running track)"
+                  if n["reproduced_reference_disagrees_within_engagement"] else "")
+               + f", and {n['reproduced_reference_not_run']} have no multibody result in this run."
+               + _fig9_engagement_sentence(ctx))
     findings = (f"Frequencies use a {100 * FREQ_RTOL:g} % tolerance against the paper and against the reference, "
                 f"amplitudes {100 * AMP_RTOL:g} % against the reference, unless a row says otherwise. Table 1 "
                 "measured rows: the multibody's agreement with the measurement is by construction (its span length "
