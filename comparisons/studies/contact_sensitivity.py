@@ -27,7 +27,10 @@ stiffness and damping together; friction factor scales ``friction_coefficient`` 
   fewer than :data:`comparisons.studies.running.MIN_USABLE` usable members the variant's statistics
   are missing with the reason.
 
-All runs go through ``ctx.sweeper`` in one batch (longest cases first).  Full report only (36
+The Fig 9 part's largest change per speed is the engagement-model spread by which the forced
+section, which runs after this one, widens its Fig 9 verdicts against the running track
+(:func:`comparisons.studies.forced.engagement_spread`).  All runs go through ``ctx.sweeper`` in
+one batch (longest cases first).  Full report only (36
 running-track simulations with the module constants, :func:`quick_text`); ``--quick`` returns a
 section that says so and ``{"running_contact_sensitivity": {"skipped": "quick"}}``.
 """
@@ -451,6 +454,19 @@ def _summary(f9, fb) -> str:
     return " ".join(parts) or "No variant produced numbers in this run (see the tables)."
 
 
+def engagement_use_sentence(df9) -> str:
+    """How the forced-response section uses this spread: its Fig 9 verdicts against the running
+    track widened by the largest change per speed
+    (:func:`comparisons.studies.forced.engagement_spread`, ``ENGAGEMENT_BAND_RULE``)."""
+    from comparisons.studies import forced
+    spread = forced.engagement_spread({"fig9": df9.to_dict("records")})
+    if spread["not_measured"]:
+        return f"The forced-response section cannot widen its Fig 9 verdicts by this spread: {spread['not_measured']}."
+    return ("The forced-response section, which follows, judges its Fig 9 verdicts against the running track also "
+            f"against this spread: the largest change per speed, {forced.engagement_spread_text(spread)} of the "
+            "largest span amplitude, at the speed nearest each Fig 9 point.")
+
+
 def _settings(df9, stats) -> list:
     from comparisons.studies import running as rs
     cond = _bump_conditions(stats)
@@ -518,7 +534,7 @@ def assemble(df9, stats):
         "the 5-95 % band of the ensemble members per variant, the nominal's band grey. Look at whether the variants' bars and medians stay "
         "within the nominal's (and how far the seats sit from it): that is how much the contact assumptions, and the "
         "engagement model itself, move the running-track reference.")}
-    return StudyResult(KEY, TITLE, summary=_summary(f9, fb),
+    return StudyResult(KEY, TITLE, summary=_summary(f9, fb) + " " + engagement_use_sentence(df9),
                        findings=finding["fig9"] + " " + finding["bump"],
                        settings=_settings(df9, stats),
                        tables={"overview": overview, "fig9": df9, "bump": dfb},

@@ -1130,7 +1130,7 @@ def run(ctx):
         figures["bump_zoom"] = _figure_bump_zoom(hist, cont_b, mb_bump)
     tables = {"fig8_peaks": df8, "massless_bandwidth": bw_df, "fig9_peaks": df9}
     if sweep:
-        tables["fig9_multibody_sweep"] = pd.DataFrame(sweep)
+        tables["fig9_multibody_sweep"] = engagement_after(pd.DataFrame(sweep), "distance_m")
     if len(dfb):
         tables["bump_peaks"] = bump_table(dfb)
     results = {
@@ -1252,7 +1252,17 @@ def _unit_tables(df8, df9) -> dict:
             "at_error": "peak_speed_error", "continuum_at_multibody_speed": "continuum_at_multibody_speed_m",
             "multibody_p05": "multibody_p05_m", "multibody_p95": "multibody_p95_m",
             "same_speed_distance": "same_speed_distance_m"})
+        out["fig9_peaks"] = engagement_after(out["fig9_peaks"], "same_speed_distance_m")
     return out
+
+
+def engagement_after(df, anchor):
+    """``df`` with the ``engagement_*`` columns moved right after ``anchor`` (the ±2 % verdict's
+    last column), so the two verdicts sit side by side; at the end when ``anchor`` is absent."""
+    eng = [c for c in df.columns if str(c).startswith("engagement_")]
+    rest = [c for c in df.columns if c not in eng]
+    k = rest.index(anchor) + 1 if anchor in rest else len(rest)
+    return df[rest[:k] + eng + rest[k:]]
 
 
 def _ripple(hist, cont, mb_bump) -> dict:

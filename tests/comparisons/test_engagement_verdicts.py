@@ -73,6 +73,8 @@ def test_spread_from_the_real_contact_sensitivity_table():
     got = forced.engagement_spread(forced.contact_sensitivity_results(ctx))
     assert [b["fraction"] for b in got["by_speed"]] == pytest.approx([0.02 / 0.03] * len(cs.FIG9_SPEEDS_MPH))
     assert {b["variant"] for b in got["by_speed"]} == {"stiffness x3"}
+    assert "judges its Fig 9 verdicts against the running track also against this spread: the largest change per " \
+           "speed, ±66.7 % at 4.2 mph (stiffness x3)" in cs.engagement_use_sentence(df)
 
 
 # ============================================================================= labels
