@@ -316,8 +316,8 @@ def _engagement_headline_note(spread) -> str:
     if spread.get("not_measured"):
         return "; the running-track reference's engagement-model spread: not measured in this run"
     from comparisons.studies.forced import engagement_spread_text
-    return (f"; the running-track reference itself moves by {engagement_spread_text(spread)} of the largest span "
-            "amplitude when its engagement model changes (contact-sensitivity section)")
+    return (f"; the running-track reference's own engagement-model spread (how far it moves when its engagement "
+            f"model changes, contact-sensitivity section): {engagement_spread_text(spread)} of the largest span amplitude")
 
 
 def scorecard_counts(ctx) -> dict | None:

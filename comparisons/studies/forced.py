@@ -746,9 +746,9 @@ def _percent(fraction) -> str:
 
 
 def engagement_spread_text(spread) -> str:
-    """The measured spread per contact-sensitivity speed, e.g. ``±74.2 % at 4.2 mph (stiffness x0.3),
-    ±59 % at 11 mph (seats (production))``."""
-    return ", ".join(f"±{_percent(b['fraction'])} at {b['speed_mph']:g} mph ({b['variant']})"
+    """The measured spread per contact-sensitivity speed, e.g. ``±74.2 % at 4.2 mph [stiffness x0.3],
+    ±59 % at 11 mph [seats (production)]`` (the variant that gives it in brackets)."""
+    return ", ".join(f"±{_percent(b['fraction'])} at {b['speed_mph']:g} mph [{b['variant']}]"
                      for b in spread["by_speed"])
 
 
@@ -772,7 +772,7 @@ def engagement_sentence(rows9, sweep, spread) -> str:
                 "(contact-sensitivity section), but no running-track Fig 9 point is in this run.")
     phase = " and ".join(f"{sum(r[col] == 'inside band' for r in rows)} of {len(rows)} {label} (speed, span) points"
                          for label, rows, col in groups)
-    eng = " and ".join(f"{sum(r['engagement_verdict'] == ENGAGEMENT_INSIDE for r in rows)} of {len(rows)} {label}"
+    eng = " and ".join(f"{sum(r['engagement_verdict'] == ENGAGEMENT_INSIDE for r in rows)} of {len(rows)} {label} points"
                        for label, rows, _ in groups)
     return (f"Fig 9 against the running track: the continuum is inside the ±{band} band, which covers only the "
             f"sprocket-phase spread and step convergence of the seat engagement, at {phase}; against the reference's "
@@ -1170,8 +1170,8 @@ def run(ctx):
             "fig9_engagement": spread,
         },
     }
-    extra = report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit)
-    extra["summary"] += " " + engagement_sentence(rows9, sweep, spread)
+    extra = report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit,
+                          fig9_engagement=engagement_sentence(rows9, sweep, spread))
     extra["settings"].append(f"Fig 9 engagement-aware band (engagement_* columns): {ENGAGEMENT_BAND_RULE}")
     if ensemble is not None:     # every multibody running number with its conditions (issue 14 item 6)
         cond = running_study.conditions_text(ensemble.get("conditions"))
@@ -1319,9 +1319,11 @@ def _fig10_caption(hist) -> str:
             "pitch and the obstacle passing rate); the rest is wheel hop and the pitch-passing content.")
 
 
-def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit) -> dict:
+def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit,
+                  fig9_engagement="") -> dict:
     """What the report page needs beyond the numbers: unit-clean tables, Fig 10, the Fig 11 ripple,
-    the opening sentences, the settings each model uses and the figure captions."""
+    the opening sentences (``fig9_engagement``, :func:`engagement_sentence`, after the Fig 9 one),
+    the settings each model uses and the figure captions."""
     tables = _unit_tables(df8, df9)
     figures = {}
     if hist is not None:
@@ -1348,6 +1350,8 @@ def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, ze
     p9 += (", beside the multibody running track in the table." if ok else
            f"; the multibody running track is not in this run ({run_missing}).")
     parts.append(p9)
+    if fig9_engagement:
+        parts.append(fig9_engagement)
     if cont_b is not None:
         pb = (f"Bump course: continuum span-3 peak {100 * float(np.abs(cont_b.midspan_transverse_m[2]).max()):.1f} cm "
               f"(paper ≈ {100 * params.load_bump_course().span3_peak_m:.1f} cm)")

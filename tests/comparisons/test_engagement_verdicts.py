@@ -74,7 +74,7 @@ def test_spread_from_the_real_contact_sensitivity_table():
     assert [b["fraction"] for b in got["by_speed"]] == pytest.approx([0.02 / 0.03] * len(cs.FIG9_SPEEDS_MPH))
     assert {b["variant"] for b in got["by_speed"]} == {"stiffness x3"}
     assert "judges its Fig 9 verdicts against the running track also against this spread: the largest change per " \
-           "speed, ±66.7 % at 4.2 mph (stiffness x3)" in cs.engagement_use_sentence(df)
+           "speed, ±66.7 % at 4.2 mph [stiffness x3]" in cs.engagement_use_sentence(df)
 
 
 # ============================================================================= labels
@@ -117,8 +117,8 @@ def test_engagement_sentence_counts_both_verdicts(spread):
     text = forced.engagement_sentence(rows9, sweep, spread)
     assert "inside the ±2 % band, which covers only the sprocket-phase spread" in text
     assert "at 1 of 2 same-speed resonance (speed, span) points and 0 of 1 sweep" in text
-    assert "engagement-model spread (±74 % at 4.2 mph (stiffness x0.3), ±59 % at 11 mph" in text
-    assert "inside at 2 of 2 same-speed resonance and 0 of 1 sweep" in text
+    assert "engagement-model spread (±74 % at 4.2 mph [stiffness x0.3], ±59 % at 11 mph" in text
+    assert "inside at 2 of 2 same-speed resonance points and 0 of 1 sweep points." in text
 
 
 # ============================================================================= the ±2 % columns unchanged
