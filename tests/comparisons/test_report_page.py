@@ -7,6 +7,7 @@ import re
 import pytest
 
 from comparisons import provenance, report
+from comparisons.studies.paper_reproduction import WITHIN_ENGAGEMENT
 
 #: Column-name endings that carry a unit: such a column must parse as numbers.
 UNIT_SUFFIXES = ("_m", "_n", "_hz", "_s", "_mph", "_rad", "_nm_per_rad", "_m_s2_per_n", "_kg", "_deg", "_fraction",
@@ -86,7 +87,8 @@ def test_every_scorecard_row_has_both_verdicts(quick_report):
     assert rows
     for r in rows:
         assert r["verdict"] in ("reproduced", "differs", "anomaly", "not available"), r
-        assert r["reference_verdict"] in ("agrees", "disagrees", "by construction", "not run", "not available"), r
+        assert r["reference_verdict"] in ("agrees", "disagrees", WITHIN_ENGAGEMENT, "by construction", "not run",
+                                          "not available"), r
     by = {r["claim"]: r for r in rows}
     # Table 1 measured f3/f4: the continuum does not reproduce them; the chain's agreement is by construction
     assert by["Table 1 measured f3"]["verdict"] == "differs"
