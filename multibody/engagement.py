@@ -263,31 +263,26 @@ def update_seats(state: SeatState, pins, pin_vel, centres, centre_vel, radii, an
     ground_on, ground_off : list of pin
     """
     engage, release, g_on, g_off = [], [], [], []
-    seated = state.wheel >= 0
+    wheel, armed = state.wheel, state.armed
+    seated = wheel >= 0
     # --- seated pins: release on tensile contact or outside the sector
-    js = np.nonzero(seated)[0]
+    js = seated.nonzero()[0]
     if len(js):
-        w = state.wheel[js]
-        rel = pins[js] - centres[w]
-        d = np.hypot(rel[:, 0], rel[:, 1])
-        u = rel / d[:, None]
-        pull = np.einsum("nk,nk->n", pins[js] - anchors_world[js], u)  # > 0: spring pulls the pin in
-        ang = np.arctan2(rel[:, 1], rel[:, 0])
-        inside = ((ang - sectors[w, 0]) % TWO_PI) <= (sectors[w, 1] - sectors[w, 0])
-        # tension lifts a pin off only on the departure side (travel is clockwise, -S: pins
-        # arrive at the sector end and depart at its start); arrival rebounds do not release
-        departing = ((ang - sectors[w, 0]) % TWO_PI) <= 0.5 * (sectors[w, 1] - sectors[w, 0])
-        release = [int(j) for j in js[((pull > release_deflection_m) & departing) | ~inside]]
-        for j in release:
-            state.armed[j, state.wheel[j]] = False
+        release = _seat_releases(js, wheel[js], pins[js], anchors_world[js], centres, sectors,
+                                 release_deflection_m)
+        if release:
+            armed[release, wheel[release]] = False
     # --- free pins: contact with wheels
-    free = ~seated
-    rel = pins[:, None, :] - centres[None, :, :]               # (n, w, 2)
-    d = np.hypot(rel[..., 0], rel[..., 1])
-    state.armed |= d > radii[None, :] + rearm_distance_m
-    cand_j, cand_w = np.nonzero((d <= radii[None, :]) & free[:, None] & state.armed)
-    for j, w in zip(cand_j, cand_w):
-        r = rel[j, w]
+    dx = pins[:, 0:1] - centres[:, 0]                           # (n, w) pin - centre, m
+    dy = pins[:, 1:2] - centres[:, 1]
+    d = np.hypot(dx, dy)
+    armed |= d > radii + rearm_distance_m
+    touch = d <= radii
+    touch &= armed
+    touch[js] = False
+    cand_j, cand_w = touch.nonzero()
+    for j, w in zip(cand_j.tolist(), cand_w.tolist()):
+        r = np.array((dx[j, w], dy[j, w]))
         if (pin_vel[j] - centre_vel[w]) @ r > 0.0:        # moving away: no contact
             continue
         ang = math.atan2(r[1], r[0])
@@ -295,24 +290,49 @@ def update_seats(state: SeatState, pins, pin_vel, centres, centre_vel, radii, an
             continue
         if any(e[0] == j for e in engage):
             continue
-        engage.append((int(j), int(w), centres[w] + radii[w] * r / d[j, w]))
+        engage.append((j, w, centres[w] + radii[w] * r / d[j, w]))
     # --- ground
+    g_on, g_off = _ground_switches(state.ground, seated, pins, pin_vel, ground_band_x, ground_release_deflection_m,
+                                   ground_height, {e[0] for e in engage})
+    return engage, release, g_on, g_off
+
+
+def _seat_releases(js, w, pins, anchors, centres, sectors, release_deflection_m) -> list:
+    """Seated pins ``js`` (on wheels ``w``) to release: the seat spring pulls the pin towards the wheel
+    by more than ``release_deflection_m`` (m) on the departure half of the sector, or the pin left the
+    sector.  ``pins`` / ``anchors`` are the rows of those pins (m)."""
+    rel = pins - centres[w]
+    d = np.hypot(rel[:, 0], rel[:, 1])
+    u = rel / d[:, None]
+    pull = np.einsum("nk,nk->n", pins - anchors, u)      # > 0: spring pulls the pin in
+    ang = np.arctan2(rel[:, 1], rel[:, 0])
+    sec = sectors[w]
+    a_in = (ang - sec[:, 0]) % TWO_PI                      # angle into the sector from its start, rad
+    width = sec[:, 1] - sec[:, 0]
+    # tension lifts a pin off only on the departure side (travel is clockwise, -S: pins
+    # arrive at the sector end and depart at its start); arrival rebounds do not release
+    out = (pull > release_deflection_m) & (a_in <= 0.5 * width)
+    out |= ~(a_in <= width)
+    return js[out].tolist()
+
+
+def _ground_switches(ground, seated, pins, pin_vel, ground_band_x, ground_release_deflection_m, ground_height,
+                     engaging) -> tuple:
+    """(ground_on, ground_off) pin lists of :func:`update_seats`; ``engaging``: set of the pins seating
+    on a wheel this step (they leave the ground, and do not land on it)."""
     x_lo, x_hi = ground_band_x
-    lift = pins[:, 1] if ground_height is None else pins[:, 1] - ground_height   # height above the ground
-    off = state.ground & ((lift > ground_release_deflection_m) | (pins[:, 0] < x_lo) | (pins[:, 0] > x_hi)
-                          | seated)
-    g_off = [int(j) for j in np.nonzero(off)[0]]
-    engaging = {e[0] for e in engage}
-    cand = (~state.ground) & (~seated) & (lift <= 0.0) & (pin_vel[:, 1] <= 0.0) \
-        & (pins[:, 0] >= x_lo) & (pins[:, 0] <= x_hi)
-    for j in np.nonzero(cand)[0]:
-        if j not in engaging:
-            g_on.append(int(j))
+    x = pins[:, 0]
+    lift = pins[:, 1] if ground_height is None else pins[:, 1] - ground_height   # height above the ground, m
+    off = (lift > ground_release_deflection_m) | (x < x_lo) | (x > x_hi) | seated
+    off &= ground
+    g_off = off.nonzero()[0].tolist()
+    cand = ~(ground | seated) & (lift <= 0.0) & (pin_vel[:, 1] <= 0.0) & (x >= x_lo) & (x <= x_hi)
+    g_on = [j for j in cand.nonzero()[0].tolist() if j not in engaging]
     # a pin seating on a wheel leaves the ground
     for j in engaging:
-        if state.ground[j] and j not in g_off:
+        if ground[j] and j not in g_off:
             g_off.append(j)
-    return engage, release, g_on, g_off
+    return g_on, g_off
 
 
 def link_contacts(active, left, right, centres, radii, release_deflection_m):
@@ -343,10 +363,14 @@ def link_contacts(active, left, right, centres, radii, release_deflection_m):
     ell2 = np.einsum("nk,nk->n", d, d)
     rel = centres[None, :, :] - left[:, None, :]            # (n, r, 2)
     u = np.clip(np.einsum("nrk,nk->nr", rel, d) / ell2[:, None], 0.0, 1.0)
-    closest = left[:, None, :] + u[..., None] * d[:, None, :]
-    dist = np.hypot(*(closest - centres[None, :, :]).transpose(2, 0, 1))
+    closest_x = left[:, 0:1] + u * d[:, 0:1]                  # (n, r) closest point of pitch i to roller k, m
+    closest_y = left[:, 1:2] + u * d[:, 1:2]
+    dist = np.hypot(closest_x - centres[:, 0], closest_y - centres[:, 1])
     local_x = (u - 0.5) * np.sqrt(ell2)[:, None]
-    touching = dist < radii[None, :]
-    engage = [(int(i), int(k)) for i, k in zip(*np.nonzero(touching & (active == 0)))]
-    release = [(int(i), int(k)) for i, k in zip(*np.nonzero((active == 1) & (dist > radii[None, :] + release_deflection_m)))]
+    new = dist < radii
+    new &= active == 0
+    lost = dist > radii + release_deflection_m
+    lost &= active == 1
+    engage = list(zip(*(ix.tolist() for ix in new.nonzero())))
+    release = list(zip(*(ix.tolist() for ix in lost.nonzero())))
     return engage, release, local_x
