@@ -339,24 +339,45 @@ class RunningTrack:
 
 
 def _pin_points(track, q, v=None):
+    """Pin points (left end of every pitch), m, (n, 2); with the ODE2 velocities ``v`` also the pin
+    velocities, m/s, (n, 2)."""
+    if v is None:
+        return _pitch_ends(track, q, right=False)
+    pins, vel = _pitch_ends(track, q, v, right=False)
+    return pins, vel
+
+
+def _pitch_ends(track, q, v=None, right=True):
+    """Left and right end points of every pitch, m, (n, 2) each, from the ODE2 coordinates ``q``.
+
+    With the ODE2 velocities ``v`` (1/s-scaled coordinates) the velocities of the left ends (the
+    pins, m/s) follow the end points; ``right = False`` leaves the right ends out.  Element by element
+    the same floating-point operations as ``pose[:, :2] -/+ half * (cos, sin)`` and
+    ``v[:, :2] - half * omega * (-sin, cos)``.
+    """
     idx = track.indices()["chain"]
     pose = track.chain.reference_poses + q[idx]
     half = 0.5 * track.chain.pitch_length_m
     c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
-    pins = pose[:, :2] - half * np.column_stack([c, s])
-    if v is None:
-        return pins
-    vv = v[idx]
-    vel = vv[:, :2] - half * vv[:, 2:3] * np.column_stack([-s, c])
-    return pins, vel
-
-
-def _pitch_ends(track, q):
-    idx = track.indices()["chain"]
-    pose = track.chain.reference_poses + q[idx]
-    half = 0.5 * track.chain.pitch_length_m
-    e = np.column_stack([np.cos(pose[:, 2]), np.sin(pose[:, 2])])
-    return pose[:, :2] - half * e, pose[:, :2] + half * e
+    hc, hs = half * c, half * s
+    x, y = pose[:, 0], pose[:, 1]
+    left = np.empty((len(pose), 2))
+    np.subtract(x, hc, out=left[:, 0])
+    np.subtract(y, hs, out=left[:, 1])
+    out = [left]
+    if right:
+        ends = np.empty((len(pose), 2))
+        np.add(x, hc, out=ends[:, 0])
+        np.add(y, hs, out=ends[:, 1])
+        out.append(ends)
+    if v is not None:
+        vv = v[idx]
+        h_omega = half * vv[:, 2]
+        vel = np.empty((len(pose), 2))
+        np.add(vv[:, 0], h_omega * s, out=vel[:, 0])          # v_x - h_omega * (-sin), exactly
+        np.subtract(vv[:, 1], h_omega * c, out=vel[:, 1])
+        out.append(vel)
+    return out[0] if len(out) == 1 else tuple(out)
 
 
 def bushing_tensions(track, q) -> np.ndarray:
@@ -795,14 +816,17 @@ def _add_contacts(mbs, p, chain, wh, path, pins, s_pins, radii, centres, geo):
 # ----------------------------------------------------------------------------- measurements
 def span_of_points(track, pts) -> np.ndarray:
     """Free span (1..5) whose chord region contains each point, 0 if none (on a wheel/ground)."""
-    out = np.zeros(len(pts), dtype=int)
-    for i in range(len(SPANS)):
+    n_spans = len(SPANS)
+    a = np.empty((n_spans, len(pts)))                 # along the span tangent from the station, m
+    b = np.empty((n_spans, len(pts)))                 # along the span normal, m
+    for i in range(n_spans):
         rel = pts - track.stations_m[i]
-        a = rel @ track.span_tangents[i]
-        b = rel @ track.span_normals[i]
-        inside = (np.abs(a) < 0.5 * track.span_lengths_m[i]) & (np.abs(b) < 0.25)
-        out[inside & (out == 0)] = i + 1
-    return out
+        a[i] = rel @ track.span_tangents[i]
+        b[i] = rel @ track.span_normals[i]
+    inside = np.abs(a) < 0.5 * track.span_lengths_m[:n_spans, None]
+    inside &= np.abs(b) < 0.25
+    # the first span whose region holds the point
+    return np.where(inside.any(axis=0), inside.argmax(axis=0) + 1, 0)
 
 
 def station_crossings(track, pins) -> np.ndarray:
@@ -812,13 +836,14 @@ def station_crossings(track, pins) -> np.ndarray:
     station along the span normal.
     """
     out = np.full(len(SPANS), np.nan)
-    nxt = np.roll(pins, -1, axis=0)
+    nxt = np.concatenate((pins[1:], pins[:1]))           # the next pin of each pitch (np.roll by -1)
     for i in range(len(SPANS)):
         c, t, nrm = track.stations_m[i], track.span_tangents[i], track.span_normals[i]
-        a0, a1 = (pins - c) @ t, (nxt - c) @ t
-        b0, b1 = (pins - c) @ nrm, (nxt - c) @ nrm
+        r0, r1 = pins - c, nxt - c
+        a0, a1 = r0 @ t, r1 @ t
+        b0, b1 = r0 @ nrm, r1 @ nrm
         cross = (np.sign(a0) != np.sign(a1)) & (np.abs(b0) < 0.5) & (np.abs(a0) < 0.5) & (np.abs(a1) < 0.5)
-        k = np.nonzero(cross)[0]
+        k = cross.nonzero()[0]
         if len(k):
             k = k[0]
             f = a0[k] / (a0[k] - a1[k])
@@ -826,25 +851,39 @@ def station_crossings(track, pins) -> np.ndarray:
     return out
 
 
-def station_tensions(track, q, pins) -> np.ndarray:
-    """Bushing tension (N) at each span station: mean of the two bushings of the crossing pitch."""
-    ten = bushing_tensions(track, q)
+def station_tensions(track, q, pins, ten=None) -> np.ndarray:
+    """Bushing tension (N) at each span station: mean of the two bushings of the crossing pitch.
+
+    ``ten``: the bushing tensions of ``q`` (:func:`bushing_tensions`, N) when already computed.
+    """
+    if ten is None:
+        ten = bushing_tensions(track, q)
     out = np.full(len(SPANS), np.nan)
     for i in range(len(SPANS)):
-        a = (pins - track.stations_m[i]) @ track.span_tangents[i]
-        b = (pins - track.stations_m[i]) @ track.span_normals[i]
+        rel = pins - track.stations_m[i]
+        a = rel @ track.span_tangents[i]
+        b = rel @ track.span_normals[i]
         near = np.abs(b) < 0.5
-        if np.any(near):
-            j = np.nonzero(near)[0][np.argmin(np.abs(a[near]))]
+        if near.any():
+            j = near.nonzero()[0][np.argmin(np.abs(a[near]))]
             out[i] = 0.5 * (ten[j] + ten[(j + 1) % len(ten)])
     return out
 
 
-def _span_mean_tension(track, q, pins) -> float:
-    """Length-weighted mean bushing tension of the pins inside the five free spans, N."""
-    ten = bushing_tensions(track, q)
-    sp = span_of_points(track, pins)
-    means = np.array([np.mean(ten[sp == i]) if np.any(sp == i) else np.nan for i in SPANS])
+def _span_mean_tension(track, q, pins, ten=None, span=None) -> float:
+    """Length-weighted mean bushing tension of the pins inside the five free spans, N.
+
+    ``ten`` (:func:`bushing_tensions` of ``q``, N) and ``span`` (:func:`span_of_points` of ``pins``):
+    when already computed.
+    """
+    if ten is None:
+        ten = bushing_tensions(track, q)
+    sp = span_of_points(track, pins) if span is None else span
+    means = np.full(len(SPANS), np.nan)
+    for k, i in enumerate(SPANS):
+        mask = sp == i
+        if mask.any():
+            means[k] = np.mean(ten[mask])
     return float(np.nansum(means * track.span_lengths_m) / np.sum(track.span_lengths_m[np.isfinite(means)])), means
 
 
@@ -996,15 +1035,21 @@ def _regions(tr, pins):
     return reg
 
 
-def _update_dampers(tr, pins, force=False):
+def _update_dampers(tr, pins, force=False, span=None):
     """Switch each pin's transverse and longitudinal dashpots to the region it is in (or off).
 
     Transverse: distance damper to a far point on the span normal (rate of the normal motion).
     Longitudinal (co-moving): distance damper to a far point behind on the span tangent, with
     ``velocityOffset`` = the transport rate, so it damps only deviations from the steady transport
-    speed (no drag on the running chain)."""
+    speed (no drag on the running chain).  ``span``: :func:`span_of_points` of ``pins`` when already
+    computed (the regions are then those of :func:`_regions`)."""
     mbs = tr.mbs
-    reg = _regions(tr, pins)
+    if span is None:
+        reg = _regions(tr, pins)
+    else:
+        reg = span.copy()
+        reg[tr.state.wheel >= 0] = 0
+        reg[tr.state.ground] = 6
     if tr.long_region is None:
         tr.long_region = np.full(tr.n_pins, -1, dtype=int)
     lever = tr.params.damper_lever_m
@@ -1420,7 +1465,7 @@ class _RunningStep:
         self.step = k + 1
         q = np.asarray(mbs_.systemData.GetODE2Coordinates())
         qd = np.asarray(mbs_.systemData.GetODE2Coordinates_t())
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+        if not (np.isfinite(q).all() and np.isfinite(qd).all()):
             self.error = (f"non-finite state at t = {t:.4f} s: the integration diverged; "
                           f"try a smaller time step (now {self.dt:g} s) or a softer seat (seat_stiffness_factor)")
             return False
@@ -1433,16 +1478,24 @@ class _RunningStep:
             if k % 8 == 0:
                 _contact_regions(self.track, q, pins)
                 _update_dampers(self.track, pins)
-        else:
-            pins, centres, switched = self._seats(mbs_, q, qd)
-            self._rollers(mbs_, q, centres)
-            if switched or k % 8 == 0:
-                _update_dampers(self.track, pins)
         sample = k % self.sample_every == 0
-        if pins is None and (sample or (t < self.t_lock and k % 4 == 0)):
+        tens_step = t < self.t_lock and k % 4 == 0
+        ten = span = None
+        if not self.contact:
+            pins, right, centres, switched = self._seats(mbs_, q, qd)
+            self._rollers(mbs_, pins, right, centres)
+            if sample or tens_step:
+                span = span_of_points(self.track, pins)
+                # bushing_tensions(track, q) from this step's pitch ends: the same operations
+                prev = np.concatenate((right[-1:], right[:-1]))    # right end of pitch j - 1 (np.roll by 1)
+                gap = pins - prev
+                ten = self.track.chain.bushing.radial_stiffness_n_per_m * np.hypot(gap[:, 0], gap[:, 1])
+            if switched or k % 8 == 0:
+                _update_dampers(self.track, pins, span=span)
+        if pins is None and (sample or tens_step):
             pins = _pin_points(self.track, q)
-        t_mean = self._tensioner(mbs_, t, k, q, pins, sample)
-        if sample and not self._sample(t, q, qd, pins, t_mean):
+        t_mean = self._tensioner(mbs_, t, k, q, pins, sample, ten=ten, span=span)
+        if sample and not self._sample(t, q, qd, pins, t_mean, ten=ten):
             return False
         if self.bar is not None and k % 200 == 0:
             self.bar.update(min(200, self.bar.total - self.bar.n))
@@ -1489,22 +1542,24 @@ class _RunningStep:
                 mbs_.SetObjectParameter(gr, "offset", travel / rg + math.atan(slope))
 
     def _seats(self, mbs_, q, qd):
-        """Seat and ground engagement switched from the start-of-step state; returns (pins,
-        wheel centres, whether anything switched)."""
+        """Seat and ground engagement switched from the start-of-step state; returns (pins, right
+        pitch ends, wheel centres, whether anything switched), positions in m."""
         track, idx_w, state = self.track, self.idx_w, self.track.state
         anchors_local = track.anchors_local
-        pins, pvel = _pin_points(track, q, qd)
+        pins, right, pvel = _pitch_ends(track, q, qd)
         centres = track.wheel_centres_m + q[idx_w[:, :2]]
         cvel = qd[idx_w[:, :2]]
         ang = q[idx_w[:, 2]]
-        seated = np.nonzero(state.wheel >= 0)[0]
+        seated = (state.wheel >= 0).nonzero()[0]
         anchors_world = np.zeros_like(pins)
         if len(seated):
             ws = state.wheel[seated]
             ca, sa = np.cos(ang[ws]), np.sin(ang[ws])
             al = anchors_local[seated]
-            anchors_world[seated] = centres[ws] + np.column_stack([ca * al[:, 0] - sa * al[:, 1],
-                                                                   sa * al[:, 0] + ca * al[:, 1]])
+            ax, ay = al[:, 0], al[:, 1]
+            cw = centres[ws]
+            anchors_world[seated, 0] = cw[:, 0] + (ca * ax - sa * ay)
+            anchors_world[seated, 1] = cw[:, 1] + (sa * ax + ca * ay)
         x_lo = centres[REAR_RW, 0]
         x_hi = centres[FRONT_RW, 0]
         gh = None
@@ -1543,15 +1598,16 @@ class _RunningStep:
             for j in on:
                 mbs_.SetObjectParameter(int(ground_c[j]), "offset", [0.0, float(gh[j]), 0.0])
             self.ground_offset[on] = gh[on]
-        return pins, centres, bool(release or engage or g_on or g_off)
+        return pins, right, centres, bool(release or engage or g_on or g_off)
 
-    def _rollers(self, mbs_, q, centres):
-        """Link (pitch-body) contacts on the support rollers."""
+    def _rollers(self, mbs_, left, right, centres):
+        """Link (pitch-body) contacts on the support rollers, from the pitch end points ``left``,
+        ``right`` (n, 2) and the wheel centres (6, 2) of the start-of-step state, m."""
         track = self.track
         radii = track.wheel_radii_m
-        left, right = _pitch_ends(track, q)
-        l_eng, l_rel, local_x = link_contacts(track.link_active, left, right, centres[list(ROLLERS)],
-                                              radii[list(ROLLERS)], track.seat_release_m)
+        rollers = list(ROLLERS)
+        l_eng, l_rel, local_x = link_contacts(track.link_active, left, right, centres[rollers],
+                                              radii[rollers], track.seat_release_m)
         for i, kk in l_rel:
             mbs_.SetObjectParameter(int(track.link_connectors[i, kk]), "activeConnector", False)
             track.link_active[i, kk] = 0
@@ -1561,14 +1617,15 @@ class _RunningStep:
         for i, kk in zip(*np.nonzero(track.link_active)):
             mbs_.SetMarkerParameter(int(track.link_markers[i, kk]), "localPosition", [float(local_x[i, kk]), 0.0, 0.0])
 
-    def _tensioner(self, mbs_, t, k, q, pins, sample):
+    def _tensioner(self, mbs_, t, k, q, pins, sample, ten=None, span=None):
         """Running tensioner (integral on the mean free-span tension, every 4th step), then locked;
-        returns the mean free-span tension when it was computed (tensioner or sampling step)."""
+        returns the mean free-span tension when it was computed (tensioner or sampling step).
+        ``ten``, ``span``: this step's bushing tensions (N) and pin spans, when already computed."""
         track, dt = self.track, self.dt
         tens_step = t < self.t_lock and k % 4 == 0
         t_mean = None
         if tens_step or sample:
-            t_mean, _ = _span_mean_tension(track, q, pins)
+            t_mean, _ = _span_mean_tension(track, q, pins, ten=ten, span=span)
         if tens_step:
             self.x_idler += self.gain * 4 * dt * (self.p0 - t_mean)
             off = track.idler_axle_offset_m + self.x_idler * self.tdir
@@ -1577,14 +1634,15 @@ class _RunningStep:
             mbs_.SetObjectParameter(cy, "offset", float(off[1]))
         return t_mean
 
-    def _sample(self, t, q, qd, pins, t_mean):
-        """Record one output sample; False (with ``error``) when a pin left the loop."""
+    def _sample(self, t, q, qd, pins, t_mean, ten=None):
+        """Record one output sample; False (with ``error``) when a pin left the loop.  ``ten``: this
+        step's bushing tensions (N), when already computed."""
         track, rec, state = self.track, self.rec, self.track.state
         p = track.params
         cr = station_crossings(track, pins)
         rec["t"].append(t)
         rec["v"].append(cr - track.static_station_offset_m)
-        rec["ten"].append(station_tensions(track, q, pins))
+        rec["ten"].append(station_tensions(track, q, pins, ten=ten))
         rec["tmean"].append(t_mean)
         vv = qd[self.ch_idx]
         mass, inertia = track.chain.pitch_mass_kg, track.chain.pitch_inertia_kg_m2
