@@ -362,7 +362,7 @@ def link_contacts(active, left, right, centres, radii, release_deflection_m):
     d = right - left                                        # (n, 2)
     ell2 = np.einsum("nk,nk->n", d, d)
     rel = centres[None, :, :] - left[:, None, :]            # (n, r, 2)
-    u = np.clip(np.einsum("nrk,nk->nr", rel, d) / ell2[:, None], 0.0, 1.0)
+    u = (np.einsum("nrk,nk->nr", rel, d) / ell2[:, None]).clip(0.0, 1.0)
     closest_x = left[:, 0:1] + u * d[:, 0:1]                  # (n, r) closest point of pitch i to roller k, m
     closest_y = left[:, 1:2] + u * d[:, 1:2]
     dist = np.hypot(closest_x - centres[:, 0], closest_y - centres[:, 1])

@@ -881,9 +881,9 @@ def _span_mean_tension(track, q, pins, ten=None, span=None) -> float:
     sp = span_of_points(track, pins) if span is None else span
     means = np.full(len(SPANS), np.nan)
     for k, i in enumerate(SPANS):
-        mask = sp == i
-        if mask.any():
-            means[k] = np.mean(ten[mask])
+        inside = ten[sp == i]
+        if len(inside):
+            means[k] = np.add.reduce(inside) / len(inside)     # np.mean's sum and division
     return float(np.nansum(means * track.span_lengths_m) / np.sum(track.span_lengths_m[np.isfinite(means)])), means
 
 
@@ -1614,8 +1614,9 @@ class _RunningStep:
         for i, kk in l_eng:
             mbs_.SetObjectParameter(int(track.link_connectors[i, kk]), "activeConnector", True)
             track.link_active[i, kk] = 1
-        for i, kk in zip(*np.nonzero(track.link_active)):
-            mbs_.SetMarkerParameter(int(track.link_markers[i, kk]), "localPosition", [float(local_x[i, kk]), 0.0, 0.0])
+        markers = track.link_markers
+        for i, kk in zip(*(ix.tolist() for ix in track.link_active.nonzero())):
+            mbs_.SetMarkerParameter(int(markers[i, kk]), "localPosition", [float(local_x[i, kk]), 0.0, 0.0])
 
     def _tensioner(self, mbs_, t, k, q, pins, sample, ten=None, span=None):
         """Running tensioner (integral on the mean free-span tension, every 4th step), then locked;
