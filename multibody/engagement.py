@@ -323,9 +323,9 @@ def _ground_switches(ground, seated, pins, pin_vel, ground_band_x, ground_releas
     x_lo, x_hi = ground_band_x
     x = pins[:, 0]
     lift = pins[:, 1] if ground_height is None else pins[:, 1] - ground_height   # height above the ground, m
-    off = (lift > ground_release_deflection_m) | (x < x_lo) | (x > x_hi) | seated
-    off &= ground
-    g_off = off.nonzero()[0].tolist()
+    # the few pins on the ground, one by one: lifted off, out of the band, or seated
+    g_off = [j for j in ground.nonzero()[0].tolist()
+             if lift[j] > ground_release_deflection_m or x[j] < x_lo or x[j] > x_hi or seated[j]]
     cand = ~(ground | seated) & (lift <= 0.0) & (pin_vel[:, 1] <= 0.0) & (x >= x_lo) & (x <= x_hi)
     g_on = [j for j in cand.nonzero()[0].tolist() if j not in engaging]
     # a pin seating on a wheel leaves the ground

@@ -835,19 +835,21 @@ def station_crossings(track, pins) -> np.ndarray:
     The chain polygon (pins joined by straight pitches) is intersected with the line through the
     station along the span normal.
     """
-    out = np.full(len(SPANS), np.nan)
+    n_spans = len(SPANS)
+    out = np.full(n_spans, np.nan)
     nxt = np.concatenate((pins[1:], pins[:1]))           # the next pin of each pitch (np.roll by -1)
-    for i in range(len(SPANS)):
+    a0, a1, b0, b1 = np.empty((4, n_spans, len(pins)))   # tangent / normal coordinates of both pitch ends, m
+    for i in range(n_spans):
         c, t, nrm = track.stations_m[i], track.span_tangents[i], track.span_normals[i]
         r0, r1 = pins - c, nxt - c
-        a0, a1 = r0 @ t, r1 @ t
-        b0, b1 = r0 @ nrm, r1 @ nrm
-        cross = (np.sign(a0) != np.sign(a1)) & (np.abs(b0) < 0.5) & (np.abs(a0) < 0.5) & (np.abs(a1) < 0.5)
-        k = cross.nonzero()[0]
-        if len(k):
-            k = k[0]
-            f = a0[k] / (a0[k] - a1[k])
-            out[i] = b0[k] + f * (b1[k] - b0[k])
+        a0[i], a1[i] = r0 @ t, r1 @ t
+        b0[i], b1[i] = r0 @ nrm, r1 @ nrm
+    cross = (np.sign(a0) != np.sign(a1)) & (np.abs(b0) < 0.5) & (np.abs(a0) < 0.5) & (np.abs(a1) < 0.5)
+    first = cross.argmax(axis=1)                          # the first crossing pitch of each station
+    for i in cross.any(axis=1).nonzero()[0].tolist():
+        k = first[i]
+        f = a0[i, k] / (a0[i, k] - a1[i, k])
+        out[i] = b0[i, k] + f * (b1[i, k] - b0[i, k])
     return out
 
 
