@@ -886,7 +886,9 @@ def _span_mean_tension(track, q, pins, ten=None, span=None) -> float:
         inside = ten[sp == i]
         if len(inside):
             means[k] = np.add.reduce(inside) / len(inside)     # np.mean's sum and division
-    return float(np.nansum(means * track.span_lengths_m) / np.sum(track.span_lengths_m[np.isfinite(means)])), means
+    weighted = means * track.span_lengths_m
+    weighted[np.isnan(weighted)] = 0.0                     # np.nansum: the NaNs as zeros, then the sum
+    return float(np.add.reduce(weighted) / np.add.reduce(track.span_lengths_m[np.isfinite(means)])), means
 
 
 # ----------------------------------------------------------------------------- statics

@@ -215,6 +215,13 @@ def test_span_measurements_identical(seed):
     mean2, means2 = mr._span_mean_tension(tr, q, pins, ten=ten, span=mr.span_of_points(tr, pins))
     assert _same(mean2, ref_mean) and _same(means2, ref_means)
     assert _same(mr.station_tensions(tr, q, pins, ten=ten), mr.station_tensions(tr, q, pins))
+    # a span without pins (its mean NaN, left out of the weighting) and a station without a crossing
+    far = pins.copy()
+    far[_ref_span_of_points(tr, pins) == 3] += 10.0
+    ref_mean, ref_means = _ref_span_mean_tension(tr, q, far)
+    new_mean, new_means = mr._span_mean_tension(tr, q, far)
+    assert np.isnan(ref_means[2]) and _same(new_mean, ref_mean) and _same(new_means, ref_means)
+    assert _same(mr.station_crossings(tr, far), _ref_station_crossings(tr, far))
 
 
 def _seat_case(rng):
