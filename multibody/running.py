@@ -350,10 +350,10 @@ def _pin_points(track, q, v=None):
 def _pitch_ends(track, q, v=None, right=True):
     """Left and right end points of every pitch, m, (n, 2) each, from the ODE2 coordinates ``q``.
 
-    With the ODE2 velocities ``v`` (1/s-scaled coordinates) the velocities of the left ends (the
-    pins, m/s) follow the end points; ``right = False`` leaves the right ends out.  Element by element
-    the same floating-point operations as ``pose[:, :2] -/+ half * (cos, sin)`` and
-    ``v[:, :2] - half * omega * (-sin, cos)``.
+    With the ODE2 velocities ``v`` (m/s, rad/s) the velocities of the left ends (the pins, m/s, (n, 2))
+    follow the end points; ``right = False`` leaves the right ends out.  Element by element the same
+    floating-point operations as ``pose[:, :2] -/+ half * (cos, sin)`` and
+    ``v[:, :2] - half * omega * (-sin, cos)`` (x - (-y) is x + y exactly).
     """
     idx = track.indices()["chain"]
     pose = track.chain.reference_poses + q[idx]
