@@ -601,10 +601,11 @@ CONTACT_SENSITIVITY_STUDY = "contact_sensitivity"
 CONTACT_SENSITIVITY_KEY = "running_contact_sensitivity"
 #: The rule of the engagement-aware Fig 9 band (the ``engagement_*`` columns).
 ENGAGEMENT_BAND_RULE = (
-    "half-width = engagement_band_fraction x the run's largest span amplitude, centred on the run's value; "
-    "engagement_band_fraction = the largest change_vs_nominal (largest span-amplitude change over the contact "
-    "nominal's largest span amplitude) among the engagement variants of the contact-sensitivity section (seats vs "
-    "contact, contact stiffness x0.3 / x3, friction -/+50 %) at its speed nearest the Fig 9 point (on a tie the "
+    "half-width = engagement_band_fraction x the run's largest span amplitude, centred on the run's value (a seats "
+    "run); engagement_band_fraction = the largest change from the seats of an engagement build of the "
+    "contact-sensitivity section (contact nominal, contact stiffness x0.3 / x3, friction -/+50 %: largest "
+    "span-amplitude difference over the seats' largest span amplitude; change_vs_nominal where the seats' row "
+    "has no amplitudes) at its speed nearest the Fig 9 point (on a tie the "
     f"larger of the two speeds' fractions), never below the ±{100 * FIG9_RELATIVE_BAND:g} % phase band "
     "(FIG9_RELATIVE_BAND)")
 #: Verdict labels of the engagement-aware band.
@@ -628,15 +629,17 @@ def engagement_spread(sensitivity) -> dict:
     ----------
     sensitivity : dict or None
         The ``running_contact_sensitivity`` results entry (its ``fig9`` records: ``speed_mph``,
-        ``variant``, ``engagement``, ``change_vs_nominal``); ``{"skipped": "quick"}`` in --quick;
-        None when the section did not run.
+        ``variant``, ``engagement``, ``amplitude_span{1..5}_m``, ``change_vs_nominal``);
+        ``{"skipped": "quick"}`` in --quick; None when the section did not run.
 
     Returns
     -------
     dict
-        ``by_speed``: [{``speed_mph``, ``fraction`` (largest change_vs_nominal of a non-nominal
-        variant at that speed, fraction of the contact nominal's largest span amplitude),
-        ``variant`` (the one that gives it), ``variants`` (how many counted)}], ascending speed;
+        ``by_speed``: [{``speed_mph``, ``fraction`` (the largest change from the seats of a contact
+        build at that speed, fraction of the seats' largest span amplitude; without a seats row with
+        amplitudes: the largest change_vs_nominal of a non-nominal variant, fraction of the contact
+        nominal's), ``variant`` (the one that gives it), ``variants`` (how many counted),
+        ``reference`` ("seats" / "contact nominal")}], ascending speed;
         ``not_measured``: None, or why the spread is not available in this run; ``rule``.
     """
     out = {"by_speed": [], "not_measured": None, "rule": ENGAGEMENT_BAND_RULE}
@@ -648,16 +651,47 @@ def engagement_spread(sensitivity) -> dict:
                                else f"the contact-sensitivity section was skipped ({sensitivity['skipped']})")
         return out
     from comparisons.studies.contact_sensitivity import NOMINAL
-    rows = [r for r in sensitivity.get("fig9", []) if r.get("variant") != NOMINAL
+    records = sensitivity.get("fig9", [])
+    rows = [r for r in records if r.get("variant") != NOMINAL
             and r.get("change_vs_nominal") is not None and np.isfinite(r["change_vs_nominal"])]
-    for v in sorted({float(r["speed_mph"]) for r in rows}):
-        at = [r for r in rows if float(r["speed_mph"]) == v]
-        top = max(at, key=lambda r: r["change_vs_nominal"])
-        out["by_speed"].append({"speed_mph": v, "fraction": float(top["change_vs_nominal"]),
-                                "variant": str(top["variant"]), "variants": len(at)})
+    for v in sorted({float(r["speed_mph"]) for r in records}):
+        seats = _seats_amplitudes(records, v)
+        if seats is not None:
+            # the Fig 9 runs are seats: the spread is how far another engagement build lies from them
+            at = [(r, _change_from(r, seats)) for r in records if float(r["speed_mph"]) == v
+                  and r.get("engagement", "contact") != "seats"]
+            at = [(r, c) for r, c in at if c is not None]
+        else:
+            at = [(r, float(r["change_vs_nominal"])) for r in rows if float(r["speed_mph"]) == v]
+        if not at:
+            continue
+        top, frac = max(at, key=lambda rc: rc[1])
+        out["by_speed"].append({"speed_mph": v, "fraction": frac, "variant": str(top["variant"]), "variants": len(at),
+                                "reference": "seats" if seats is not None else "contact nominal"})
     if not out["by_speed"]:
         out["not_measured"] = "no engagement variant of the contact-sensitivity section produced amplitudes"
     return out
+
+
+def _amplitudes(record):
+    a = np.array([record.get(f"amplitude_span{i}_m", np.nan) for i in SPANS], float)
+    return a if np.all(np.isfinite(a)) else None
+
+
+def _seats_amplitudes(records, speed_mph):
+    """The seats' span amplitudes (5,) at ``speed_mph`` among the contact-sensitivity records, or None."""
+    for r in records:
+        if float(r["speed_mph"]) == speed_mph and r.get("engagement") == "seats":
+            a = _amplitudes(r)
+            if a is not None and np.max(np.abs(a)) > 0:
+                return a
+    return None
+
+
+def _change_from(record, seats):
+    """Largest span-amplitude difference of ``record`` from the seats' over the seats' largest span amplitude."""
+    a = _amplitudes(record)
+    return None if a is None else float(np.max(np.abs(a - seats)) / np.max(np.abs(seats)))
 
 
 def engagement_band_fraction(spread, speed_mph) -> dict | None:

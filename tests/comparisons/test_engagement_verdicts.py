@@ -52,6 +52,23 @@ def test_band_fraction_comes_from_the_nearest_sensitivity_speed(spread):
     assert near(spread, float("nan")) is None and near(None, 4.2) is None
 
 
+def test_spread_is_centred_on_the_seats_when_their_amplitudes_are_there():
+    """The Fig 9 runs are seats: the spread is each contact build's distance from the seats (the
+    contact nominal counts as a build), not from the contact nominal."""
+    amp = {"nominal": [16, 6, 2, 3, 17], "stiffness x0.3": [30, 6, 2, 3, 18], SEATS: [10, 5, 1, 3, 20]}
+
+    def rec(name, a):
+        r = {"speed_mph": 4.2, "variant": name, "engagement": "seats" if name == SEATS else "contact",
+             "change_vs_nominal": 0.0 if name == "nominal" else max(abs(x - y) for x, y in zip(a, amp["nominal"])) / 17}
+        r.update({f"amplitude_span{i}_m": 1e-3 * x for i, x in enumerate(a, start=1)})
+        return r
+    got = forced.engagement_spread({"fig9": [rec(n, a) for n, a in amp.items()]})["by_speed"][0]
+    assert got["reference"] == "seats" and got["variants"] == 2
+    assert got["fraction"] == pytest.approx(20 / 20) and got["variant"] == "stiffness x0.3"   # not 14/17
+    only_nominal = forced.engagement_spread({"fig9": [rec("nominal", amp["nominal"]), rec(SEATS, amp[SEATS])]})
+    assert only_nominal["by_speed"][0]["fraction"] == pytest.approx(6 / 20)
+
+
 def test_band_is_never_narrower_than_the_phase_band():
     tiny = forced.engagement_spread({"fig9": [{"speed_mph": 4.2, "variant": "friction +50 %",
                                                "change_vs_nominal": 0.005}]})
