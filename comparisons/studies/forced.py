@@ -1404,7 +1404,7 @@ def report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, ze
         f"multibody Fig 8: the linearised exudyn circuit, {pitches} pitches of "
         f"{circuit.track.pitch_length_m:g} m, bushing bending stiffness k_t = {kt_txt}, not the Table 1 identified "
         f"value; {100 * zeta:g} % modal damping on all its modes, realised static geometry",
-        f"multibody Fig 9 / Fig 11: the running track (pitch-wheel engagement, same k_t and pitch), steady "
+        "multibody Fig 9 / Fig 11: the running track (pitch-wheel engagement, same k_t and pitch), steady "
         "first-harmonic amplitude after the settling time of data/running.toml; bump course driven by the "
         "roadarm angles of trackvib's pitch-plane vehicle (multibody.vehicle), not the paper's TACOM histories",
         f"continuum beside the running track (Fig 9 errors, same-speed and sweep columns, bump-course window): "

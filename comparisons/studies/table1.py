@@ -709,8 +709,8 @@ def _page_text(base, meas, cont, mb0, fits):
     settings = [f"continuum: the paper's test-span model, span length {base.span_length_m:g} m (inferred, not "
                 f"stated), tension {base.static_tension_n:g} N, quasi-static stretching for f1-f4 (the longitudinal "
                 "mode from dynamic stretching)",
-                f"multibody 'k_t = 0': the pinned exudyn chain on the same span length; 'identified': span length and "
-                f"k_t fitted to the measured frequencies (so its agreement with them is by construction)",
+                "multibody 'k_t = 0': the pinned exudyn chain on the same span length; 'identified': span length and "
+                "k_t fitted to the measured frequencies (so its agreement with them is by construction)",
                 "undamped natural frequencies; Fig 5 analogue with the modal damping stated in its title"]
     captions = {
         "frequencies": "Each model's f1-f4 divided by the measured value (1 = exact). Look at modes 3 and 4: the "
