@@ -303,6 +303,39 @@ def longitudinal_table(mmodes=None, circuit=None):
     return df
 
 
+def rest_statics_table(model, static):
+    """Rest statics like for like: the multibody circuit and the running track (seats and contact)
+    against the funicular law of their own end-pin chords and tensions (:mod:`multibody.rest_sag`),
+    one row per model and span, with ``tension_vs_circuit_fraction`` (the span tension over the
+    circuit's, minus 1)."""
+    import pandas as pd
+    from multibody import running as rn
+    from multibody.rest_sag import circuit_rest_sags, running_rest_sags
+    frames = [circuit_rest_sags(model, static)]
+    for engagement in ("seats", "contact"):
+        track = rn.build_running_track(params=rn.load_running_parameters().replace(engagement=engagement))
+        frames.append(running_rest_sags(track))
+    df = pd.concat(frames, ignore_index=True)
+    circuit_tension = df[df["model"] == "circuit"].set_index("span")["tension_n"]
+    df["tension_vs_circuit_fraction"] = df["tension_n"] / df["span"].map(circuit_tension) - 1.0
+    return df
+
+
+def rest_statics_text(rest) -> str:
+    """One finding sentence on :func:`rest_statics_table`."""
+    run = rest[rest["model"] != "circuit"]
+    upper = run[run["span"] < 5]["tension_vs_circuit_fraction"].abs().max()
+    s5 = run[run["span"] == 5].set_index("model")["tension_vs_circuit_fraction"]
+    return (f" Rest statics like for like (`multibody.rest_sag`): every model's free pins lie within "
+            f"{1e6 * rest['max_pin_deviation_m'].max():.0f} um of the funicular law w cos(theta) x (L - x) / (2 T) "
+            f"of its own end-pin chord and tension (station error at most "
+            f"{100 * rest['station_error_fraction'].abs().max():.2f} %); the running track carries the circuit's "
+            f"tension within {100 * upper:.1f} % in spans 1-4, span 5 "
+            + " / ".join(f"{100 * v:+.1f} % ({m.split('(')[-1].rstrip(')')})" for m, v in s5.items())
+            + " (a pin-polygon corner where the track meets the frictionless ground at rest, benchmarks/README.md "
+            "\"rest statics\").")
+
+
 def _refinement_case(pitches):
     """Module-level (picklable) worker: multibody circuit frequencies for one pitch count."""
     from multibody import circuit as mc
@@ -331,7 +364,9 @@ def run(ctx):
     df = comparison_table(cm_sets, mmodes)
     like = like_for_like_table(like_multibody_modes(FMAX_HZ), mmodes, model)
     longi = longitudinal_table(mmodes, nominal)
-    tables = {"modes": df, "static": static.to_frame(), "like_for_like": like, "longitudinal": longi}
+    rest = rest_statics_table(model, static)
+    tables = {"modes": df, "static": static.to_frame(), "like_for_like": like, "longitudinal": longi,
+              "rest_statics": rest}
     figures = {"frequencies": _figure(df)}
     figures.update(_figures_fig7(cm_sets["continuum"], model, mmodes))
 
@@ -372,13 +407,15 @@ def run(ctx):
                  f"{STIFF_ATTACHMENT_FACTOR / 2:g}x stiffer): with it the continuum gives {lf.iloc[4]:.2f} Hz "
                  f"({100 * le.iloc[4]:+.2f} %), {lf.iloc[5]:.2f} Hz against the stiff-hold multibody "
                  f"({100 * le.iloc[5]:+.2f} %).")
+    findings += rest_statics_text(rest)
     rows = [dict(_json_row(r), continuum_hz=_finite(r.get("continuum_hz")), mac=_finite(r.get("continuum_mac")))
             for r in df.to_dict("records")]
     results = {"circuit": rows,
                "circuit_static_tension_n": [float(t) for t in static.mean_tension_n],
                "circuit_static_sag_m": [float(s) for s in static.midspan_sag_m],
                "circuit_like_for_like": [_json_row(r) for r in like.to_dict("records")],
-               "circuit_longitudinal": [_json_row(r) for r in longi.to_dict("records")]}
+               "circuit_longitudinal": [_json_row(r) for r in longi.to_dict("records")],
+               "circuit_rest_statics": [_json_row(r) for r in rest.to_dict("records")]}
 
     if not ctx.quick:
         pitch_counts = [mmodes.pitches, 2 * mmodes.pitches, 4 * mmodes.pitches]

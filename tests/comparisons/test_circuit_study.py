@@ -45,3 +45,20 @@ def test_circuit_study_pairs_the_fundamental():
     assert "longitudinal" in kinds
     assert all(r["continuum_hz"] is None for r in rows
                if r["multibody_hz"] is not None and r["kind"] == "longitudinal")
+
+
+def test_rest_statics_table_holds_every_model_to_the_funicular_law():
+    """The report's rest-statics table (circuit, running seats, running contact): the law per model
+    (tolerances of tests/multibody/test_rest_sag.py), tensions against the circuit's, and its sentence."""
+    from multibody import circuit as mc
+    model = mc.build_circuit()
+    rest = study.rest_statics_table(model, mc.solve_static(model))
+    assert sorted(set(rest["model"])) == ["circuit", "running (contact)", "running (seats)"]
+    assert len(rest) == 15
+    assert (rest["max_pin_deviation_m"] < 5e-5).all()
+    assert (rest["station_error_fraction"].abs() < 0.015).all()
+    assert np.all(rest[rest["model"] == "circuit"]["tension_vs_circuit_fraction"] == 0.0)
+    running = rest[rest["model"] != "circuit"]
+    assert (running[running["span"] < 5]["tension_vs_circuit_fraction"].abs() < 0.02).all()
+    text = study.rest_statics_text(rest)
+    assert "funicular law" in text and "(seats)" in text and "(contact)" in text

@@ -5,7 +5,7 @@ lie on w cos(theta) x (L - x) / (2 T) below the chord of its end pins (multibody
 running track (seats and contact) and the multibody circuit are each held to it with their own
 chord and tension.  Measured deviations: <= 2e-5 m at any pin, <= 0.95 % at the station (contact
 span 1, steep: the tension changes along it); tolerances 5e-5 m and 1.5 %.  Spans 1-4 carry the
-circuit's tension within 2 % (measured 1.1-1.6 %); span 5 does not (+5.8 % seats, +4.9 % contact;
+circuit's tension within 2 % (measured 0.6-1.9 %); span 5 does not (+5.8 % seats, +4.9 % contact;
 not the sprocket held at rest: with its static torque iterated to zero span 5 stays at 64.7 kN;
 cause open, benchmarks/README.md "rest statics").
 """
