@@ -1019,6 +1019,73 @@ def _bump_rows(hist, cont, mb_bump, ensemble=None, like=None, like_label=None):
 BUMP_ENERGY_SPLIT_HZ = cases.bump_energy_split_hz()
 
 
+#: How the bump-course verdict carries the reference's engagement uncertainty.
+BUMP_ENGAGEMENT_RULE = (
+    "the contact-sensitivity section's bump ensembles of every engagement build (contact nominal, stiffness "
+    "x0.3 / x3, friction -/+50 %, seats) over its first window_s of the course, v about the static shape; the "
+    "reference's range per span = [lowest p05, highest p95] of the builds' peaks; the continuum (the running "
+    "track's conditions) over the same course window is inside or outside that range")
+
+
+def bump_engagement(sensitivity, hist, continuum) -> dict:
+    """The bump-course peak range of the reference over its engagement builds (:data:`BUMP_ENGAGEMENT_RULE`).
+
+    Parameters
+    ----------
+    sensitivity : dict or None
+        The ``running_contact_sensitivity`` results entry (``bump``: build -> ensemble statistics with
+        ``spans`` -> ``peak_m`` {p05, median, p95}; ``conditions["bump"]["window_s"]``); ``{"skipped": ...}``
+        in --quick; None when the section did not run.
+    hist : RoadarmHistories-like
+        The course the continuum ran (``time_s`` from 0 at the course start).
+    continuum : response record or None
+        The continuum under the running track's conditions (``midspan_transverse_m`` (5, n)).
+
+    Returns
+    -------
+    dict
+        ``spans``: {"1".."5": {``continuum_peak_m``, ``low_m``, ``high_m``, ``verdict``}} (m);
+        ``window_s``, ``builds``; ``not_measured``: None or why; ``rule``.
+    """
+    out = {"spans": {}, "window_s": None, "builds": [], "not_measured": None, "rule": BUMP_ENGAGEMENT_RULE}
+    if sensitivity is None or "skipped" in sensitivity:
+        out["not_measured"] = ("the contact-sensitivity section did not run in this report" if sensitivity is None
+                               else "--quick skips the contact-sensitivity section"
+                               if sensitivity["skipped"] == "quick" else f"skipped ({sensitivity['skipped']})")
+        return out
+    builds = {n: st for n, st in (sensitivity.get("bump") or {}).items()
+              if isinstance(st, dict) and st.get("usable_members") and st.get("spans")}
+    window = ((sensitivity.get("conditions") or {}).get("bump") or {}).get("window_s")
+    if not builds or window is None or continuum is None or float(hist.time_s[-1]) < float(window) - 1e-9:
+        out["not_measured"] = ("no engagement build has a bump ensemble" if not builds else
+                               "no continuum beside the running track over the contact-sensitivity window")
+        return out
+    w = np.asarray(hist.time_s) <= float(window) + 1e-9
+    for i, s in enumerate(SPANS):
+        lo = min(float(st["spans"][str(s)]["peak_m"]["p05"]) for st in builds.values())
+        hi = max(float(st["spans"][str(s)]["peak_m"]["p95"]) for st in builds.values())
+        c = float(np.abs(np.asarray(continuum.midspan_transverse_m[i])[w]).max())
+        out["spans"][str(s)] = {"continuum_peak_m": c, "low_m": lo, "high_m": hi,
+                                "verdict": ENGAGEMENT_INSIDE if lo <= c <= hi else ENGAGEMENT_OUTSIDE}
+    out.update(window_s=float(window), builds=list(builds))
+    return out
+
+
+def bump_engagement_text(eng) -> str:
+    """The findings sentence on :func:`bump_engagement` (empty when no running-track bump ran)."""
+    if eng["not_measured"] is not None:
+        if "continuum beside" in eng["not_measured"]:
+            return ""
+        return (f" Bump course: the reference's engagement-model range was not measured in this run "
+                f"({eng['not_measured']}), so the bump verdicts carry only the seat ensemble's band.")
+    parts = [f"span {s} {100 * d['continuum_peak_m']:.1f} cm {d['verdict'].split(' ')[0]} "
+             f"[{100 * d['low_m']:.1f}, {100 * d['high_m']:.1f}]" for s, d in eng["spans"].items()]
+    return (f" Bump course against the reference's engagement-model range (the {len(eng['builds'])} engagement "
+            f"builds of the contact-sensitivity section over the first {eng['window_s']:g} s of the course, "
+            f"lowest p05 to highest p95 of their peaks, about the static shape; continuum under the running "
+            f"track's conditions over the same window): " + "; ".join(parts) + " cm.")
+
+
 def _span3_peak(rows_b) -> dict:
     """Span-3 bump peak |v| of both models (continuum over the whole course; multibody over its window)."""
     r = next((r for r in rows_b if r["span"] == 3), None)
@@ -1157,6 +1224,9 @@ def run(ctx):
                      f"largest {100 * worst['error']:+.0f} % (span {int(worst['span'])} at {worst['speed_mph']:.2f} mph, "
                      f"{worst['verdict']} by {100 * worst['distance_m']:.2f} cm); "
                      + _sweep_engagement_text(ds) + ".")
+    bump_eng = bump_engagement(contact_sensitivity_results(ctx), hist, cont_like)
+    if mb_bump is not None:
+        findings += bump_engagement_text(bump_eng)
     figures = {"fig8": _figure_fig8(f, cont8, ml8, mb8), "fig9": _figure_fig9(v_mph, pr, running)}
     if cont_b is not None:
         figures["bump"] = _figure_bump(hist, cont_b, mb_bump)
@@ -1168,7 +1238,8 @@ def run(ctx):
     if len(dfb):
         tables["bump_peaks"] = bump_table(dfb)
     results = {
-        "bump_span3_peak_m": _span3_peak(rows_b),
+        "bump_span3_peak_m": dict(_span3_peak(rows_b), engagement=dict(
+            bump_eng["spans"].get("3") or {}, window_s=bump_eng["window_s"], not_measured=bump_eng["not_measured"])),
         "bump_span3_energy_below_5hz": _span3_energy_below(cont_b, mb_bump, BUMP_ENERGY_SPLIT_HZ),
         "massless_bandwidth_hz": float(bw_head),
         "forced_peaks": _clean(peaks),
@@ -1202,6 +1273,7 @@ def run(ctx):
             "running_threads": _thread_policy(ctx),
             "notes": notes,
             "fig9_engagement": spread,
+            "bump_engagement": bump_eng,
         },
     }
     extra = report_extras(df8, df9, hist, cont_b, mb_bump, mb8, running, run_missing, zeta, circuit,

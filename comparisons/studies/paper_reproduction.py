@@ -310,6 +310,24 @@ def _engagement_note(ctx, within, inside, outside, extra="") -> str:
             f"amplitude, the forced study's engagement band) {inside if within else outside}{extra}")
 
 
+def _bump_engagement_reference(ref, note, eng, have_multibody):
+    """The bump-peak reference verdict with the engagement distinction (forced study's
+    ``bump_engagement``): a disagreement with the seat ensemble while the continuum lies inside the
+    reference's engagement range over the contact-sensitivity window is :data:`WITHIN_ENGAGEMENT`."""
+    if not have_multibody:
+        return ref, note
+    if eng.get("not_measured") or "verdict" not in eng:
+        why = eng.get("not_measured") or "no engagement range"
+        return ref, note + f"; the reference's engagement-model range was not measured in this run ({why})"
+    from comparisons.studies.forced import ENGAGEMENT_INSIDE
+    within = eng["verdict"] == ENGAGEMENT_INSIDE
+    return (_engagement_reference(ref, within),
+            note + (f"; against the reference's engagement-model range over the first {eng['window_s']:g} s of the "
+                    f"course ({100 * eng['low_m']:.1f}-{100 * eng['high_m']:.1f} cm, the forced study's bump "
+                    f"engagement range) the continuum's {100 * eng['continuum_peak_m']:.1f} cm is "
+                    + ("inside" if within else "outside")))
+
+
 def _fig9_claims(ctx, claims, circuit):
     """Step 4: Fig 9 -- resonant amplitude range, span 5 largest, span 3 very small.  The multibody
     column is the running track at each span's resonance speed (forced study, full report)."""
@@ -391,6 +409,7 @@ def _forced_claims(ctx, claims):
         ref = _agree(csame if csame is not None else cval, mval, AMP_RTOL)
         ref_note = (f"reference verdict: continuum within {100 * AMP_RTOL:g} % of the multibody running track over "
                     "the same window")
+    ref, ref_note = _bump_engagement_reference(ref, ref_note, bump.get("engagement") or {}, mval is not None)
     claims.add("Fig 11: span-3 peak about 5 in", "sec 4.4.3", bc.span3_peak_m, cval,
                _verdict(cval, bc.span3_peak_m, 0.5) if cval is not None else "not available",
                "roadarm histories from trackvib's own vehicle model (the paper's came from TACOM): 50 % tolerance; "

@@ -262,3 +262,50 @@ def test_validity_row_says_both_fig9_verdicts(spread):
            "engagement-model spread (±74 % at 4.2 mph" in text
     assert "not measured in this run (--quick" in sm.fig9_engagement_text(rows, forced.engagement_spread({"skipped": "quick"}))
     assert sm.fig9_engagement_text([], spread) == ""
+
+
+# ============================================================================= the bump course
+def _bump_sensitivity():
+    def build(p05, p95):
+        return {"usable_members": 4, "spans": {str(s): {"peak_m": {"p05": p05 * s, "median": 0.5 * (p05 + p95) * s,
+                                                                  "p95": p95 * s}} for s in range(1, 6)}}
+    return {"bump": {"nominal": build(0.010, 0.011), "stiffness x3": build(0.015, 0.016), SEATS: build(0.030, 0.040)},
+            "conditions": {"bump": {"window_s": 10.0}}}
+
+
+def test_bump_engagement_range_spans_every_build_over_the_window():
+    from types import SimpleNamespace
+    t = np.linspace(0.0, 20.0, 2001)
+    # the continuum peaks at 0.02 m inside the window and 0.5 m after it: only the window counts
+    v = np.where(t <= 10.0, 0.02 * np.sin(t), 0.5)
+    eng = forced.bump_engagement(_bump_sensitivity(), SimpleNamespace(time_s=t), SimpleNamespace(midspan_transverse_m=[v] * 5))
+    assert eng["not_measured"] is None and eng["window_s"] == 10.0 and len(eng["builds"]) == 3
+    s1, s3 = eng["spans"]["1"], eng["spans"]["3"]
+    assert s1["low_m"] == pytest.approx(0.010) and s1["high_m"] == pytest.approx(0.040)
+    assert s1["continuum_peak_m"] == pytest.approx(0.02, rel=1e-3) and s1["verdict"] == forced.ENGAGEMENT_INSIDE
+    assert s3["low_m"] == pytest.approx(0.030) and s3["verdict"] == forced.ENGAGEMENT_OUTSIDE   # 0.02 < 0.03
+    assert "span 3 2.0 cm outside [3.0, 12.0]" in forced.bump_engagement_text(eng)
+
+
+def test_bump_engagement_not_measured_paths():
+    from types import SimpleNamespace
+    hist = SimpleNamespace(time_s=np.linspace(0.0, 20.0, 11))
+    cont = SimpleNamespace(midspan_transverse_m=[np.zeros(11)] * 5)
+    assert "--quick" in forced.bump_engagement({"skipped": "quick"}, hist, cont)["not_measured"]
+    assert forced.bump_engagement(None, hist, cont)["not_measured"]
+    assert forced.bump_engagement(_bump_sensitivity(), hist, None)["not_measured"]
+    short = SimpleNamespace(time_s=np.linspace(0.0, 5.0, 11))              # course shorter than the window
+    assert forced.bump_engagement(_bump_sensitivity(), short, cont)["not_measured"]
+
+
+def test_bump_peak_claim_is_within_engagement_when_the_range_holds_it():
+    eng_in = {"verdict": forced.ENGAGEMENT_INSIDE, "window_s": 10.0, "low_m": 0.016, "high_m": 0.124,
+              "continuum_peak_m": 0.09}
+    ref, note = pr._bump_engagement_reference("disagrees", "n", eng_in, True)
+    assert ref == pr.WITHIN_ENGAGEMENT and "inside" in note and "1.6-12.4 cm" in note
+    ref, _ = pr._bump_engagement_reference("disagrees", "n", dict(eng_in, verdict=forced.ENGAGEMENT_OUTSIDE), True)
+    assert ref == "disagrees"
+    assert pr._bump_engagement_reference("agrees", "n", eng_in, True)[0] == "agrees"
+    ref, note = pr._bump_engagement_reference("disagrees", "n", {"not_measured": "--quick skips it"}, True)
+    assert ref == "disagrees" and "not measured" in note
+    assert pr._bump_engagement_reference("not run", "n", {}, False) == ("not run", "n")
