@@ -380,11 +380,12 @@ def _pitch_ends(track, q, v=None, right=True):
     return out[0] if len(out) == 1 else tuple(out)
 
 
-def bushing_tensions(track, q) -> np.ndarray:
-    """Spring force magnitude (N) of the bushing at every pin j (pitch j-1 -> pitch j)."""
-    left, right = _pitch_ends(track, q)
-    k = track.chain.bushing.radial_stiffness_n_per_m
-    return k * np.hypot(*(left - np.roll(right, 1, axis=0)).T)
+def bushing_tensions(track, q, ends=None) -> np.ndarray:
+    """Spring force magnitude (N) of the bushing at every pin j (pitch j-1 -> pitch j); ``ends``:
+    the (left, right) pitch ends of ``q`` (:func:`_pitch_ends`, m) when already computed."""
+    left, right = _pitch_ends(track, q) if ends is None else ends
+    gap = left - np.concatenate((right[-1:], right[:-1]))     # right end of pitch j - 1 (np.roll by 1)
+    return track.chain.bushing.radial_stiffness_n_per_m * np.hypot(gap[:, 0], gap[:, 1])
 
 
 def _rot(a):
@@ -1031,9 +1032,10 @@ def _calibrate_damping(tr):
     _update_dampers(tr, pins, force=True)
 
 
-def _regions(tr, pins):
-    """Region of every pin: free span 1..5, 6 = lower run on the ground, 0 = seated on a wheel."""
-    reg = span_of_points(tr, pins)
+def _regions(tr, pins, span=None):
+    """Region of every pin: free span 1..5, 6 = lower run on the ground, 0 = seated on a wheel;
+    ``span``: :func:`span_of_points` of ``pins`` when already computed (not modified)."""
+    reg = span_of_points(tr, pins) if span is None else span.copy()
     reg[tr.state.wheel >= 0] = 0
     reg[tr.state.ground] = 6
     return reg
@@ -1048,12 +1050,7 @@ def _update_dampers(tr, pins, force=False, span=None):
     speed (no drag on the running chain).  ``span``: :func:`span_of_points` of ``pins`` when already
     computed (the regions are then those of :func:`_regions`)."""
     mbs = tr.mbs
-    if span is None:
-        reg = _regions(tr, pins)
-    else:
-        reg = span.copy()
-        reg[tr.state.wheel >= 0] = 0
-        reg[tr.state.ground] = 6
+    reg = _regions(tr, pins, span)
     if tr.long_region is None:
         tr.long_region = np.full(tr.n_pins, -1, dtype=int)
     lever = tr.params.damper_lever_m
@@ -1507,10 +1504,7 @@ class _RunningStep:
             self._rollers(mbs_, pins, right, centres)
             if sample or tens_step:
                 span = span_of_points(self.track, pins)
-                # bushing_tensions(track, q) from this step's pitch ends: the same operations
-                prev = np.concatenate((right[-1:], right[:-1]))    # right end of pitch j - 1 (np.roll by 1)
-                gap = pins - prev
-                ten = self.track.chain.bushing.radial_stiffness_n_per_m * np.hypot(gap[:, 0], gap[:, 1])
+                ten = bushing_tensions(self.track, q, ends=(pins, right))
             if switched or k % 8 == 0:
                 _update_dampers(self.track, pins, span=span)
         if pins is None and (sample or tens_step):
