@@ -18,9 +18,13 @@ Model
   omega = V phi_s / L, phi_s = 2 asin(L / 2 R_s) its pitch angle).  Middle roadwheels are not
   modelled: they are tangent to the ground-held lower run and carry the hull load, which this
   hull-frame track model does not include.
-* Engagement: seat springs (2 k) that engage on contact and release when the chain lifts the pin
-  off (unilateral), switched once per step in a ``preStepUserFunction``; ground: frictionless
-  vertical support of the lower-run pins (see :mod:`multibody.engagement`).  With prescribed
+* Engagement (``engagement``, data/running.toml): ``"contact"`` (the default) = physical contact in
+  exudyn's C++, below ("Physical contact"); ``"seats"`` (the former default, kept as the alternative
+  engagement build of the contact sensitivity study) = seat springs (2 k) that engage on contact and
+  release when the chain lifts the pin off (unilateral), switched once per step in a
+  ``preStepUserFunction``; ground: frictionless vertical support of the lower-run pins (see
+  :mod:`multibody.engagement`).  The static state is always found with the seat springs first (then
+  the contact statics).  With prescribed
   roadarm angles the ground line under the lower run moves with the roadwheels relative to the
   hull (linear between the rear and front roadwheel-centre heights): the hull-frame picture of
   the lower run lying on the terrain under the wheels, so a rebounding roadwheel does not press
@@ -41,8 +45,8 @@ Model
   zeta omega_i / omega.
 * Integration: exudyn generalized-alpha, fixed step, spectral radius 0.8.
 
-Physical contact (``engagement = "contact"``, default off)
----------------------------------------------------------
+Physical contact (``engagement = "contact"``, the default)
+----------------------------------------------------------
 Instead of the seat springs, exudyn's C++ contact carries the engagement
 (:func:`_add_physical_contacts`, :mod:`multibody.contact`): every pin is a circle
 (``pin_contact_radius_m``) with one ``ObjectContactSphereSphere`` per partner: the rims (R - r_p) of
@@ -163,7 +167,7 @@ class RunningParameters:
     window_min_s: float
     sample_rate_hz: float
     pin_path_band_m: float
-    engagement: str = "seats"
+    engagement: str = "contact"
     pin_contact_radius_m: float = 0.005
     rim_contact_stiffness_n_per_m: float = 2.0e6
     rim_contact_damping_n_s_per_m: float = 4.0e3
@@ -952,14 +956,24 @@ def _static_tensioner(tr, p0, ea, lock_all=False):
 
 
 def _prescribed_coordinates(tr):
+    """ODE2 indices held by constraints (removed from the linearisation, which ignores the
+    algebraic equations): wheel centres, the sprocket's rotation, locked pinless wheels and, with
+    ``engagement = "contact"``, the ground circle's body (prescribed; free, its 1 kg would carry
+    the lower run in a spurious 2.4 Hz mode)."""
     idx = tr.indices()["wheel"]
     out = list(idx[:, :2].ravel()) + [int(idx[SPROCKET, 2])]
     out += [int(idx[w, 2]) for w in tr.static_locks if not np.any(tr.state.wheel == w)]
+    if tr.contact is not None:
+        out += [int(i) for i in tr.mbs.systemData.GetObjectLTGODE2(tr.contact["ground_body"])]
     return out
 
 
 def _calibrate_damping(tr):
-    """Per-span transverse dashpot c_i = 2 zeta omega_i m_pitch from the linearised modes."""
+    """Per-span transverse dashpot c_i = 2 zeta omega_i m_pitch from the linearised modes of the
+    seat statics (also for ``engagement = "contact"``, before the contacts go on: there the free
+    length of the short spans 1 and 5 depends on which end pins touch a rim at the static pin
+    phase, e.g. span 5 spans 4 pitches at 13.6 Hz against the seats' 6 pitches at 9.4 Hz, while the
+    seat statics' free spans are those of the wrap sectors, the continuum's tangent-point spans)."""
     from continuum.shared.sweep import single_threaded
     mbs = tr.mbs
     q0 = np.asarray(mbs.systemData.GetODE2Coordinates())

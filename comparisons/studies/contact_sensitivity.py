@@ -1,9 +1,10 @@
 """Study "Contact sensitivity" (issue 15): the running track's physical contact at contact stiffness
 x0.3, x1, x3 and friction -/+50 %, results.json key ``running_contact_sensitivity``.
 
-The running multibody track (:mod:`multibody.running`) validates with ``engagement = "seats"``
-(no-slip seat springs); ``engagement = "contact"`` replaces them with exudyn's C++ contact
-(:mod:`multibody.contact`), whose stiffness, damping and friction are assumptions (data/running.toml).
+The running multibody track (:mod:`multibody.running`) engages through exudyn's C++ contact
+(``engagement = "contact"``, the default, :mod:`multibody.contact`), whose stiffness, damping and
+friction are assumptions (data/running.toml); ``engagement = "seats"`` (the former default: no-slip
+seat springs switched per step) is the alternative engagement model.
 This section measures how much they matter, for each variant of
 :data:`comparisons.studies.running.CONTACT_VARIANTS` (stiffness factor scales rim and tooth contact
 stiffness and damping together; friction factor scales ``friction_coefficient`` and
@@ -12,7 +13,7 @@ stiffness and damping together; friction factor scales ``friction_coefficient`` 
 * **Fig 9 part**: steady flat-ground pitch-passing amplitudes of spans 1-5 at :data:`FIG9_SPEEDS_MPH`
   (:func:`comparisons.studies.running.contact_sensitivity_case`: one run per point, the production
   case duration, settling discarded), plus one ``engagement = "seats"`` run per speed at its own
-  production step (the engagement the report validates), and each build's static idler offset and
+  production step (the alternative engagement model), and each build's static idler offset and
   span tensions.  ``change_vs_nominal`` = largest span-amplitude change from the nominal contact
   variant over the nominal's largest span amplitude; judged against the flat-ground band
   (:data:`comparisons.studies.forced.FIG9_RELATIVE_BAND` of the largest span amplitude: the phase
@@ -49,7 +50,7 @@ FIG9_SPEEDS_MPH = (4.2, 11.0)
 BUMP_MEMBERS = 4
 #: Bump part: reported course, s after the steady lead-in (the first obstacles; tests shrink it).
 BUMP_COURSE_S = 10.0
-#: Bump part: also a seats ensemble (the production engagement) beside the contact variants.
+#: Bump part: also a seats ensemble (the alternative engagement, no-slip ties) beside the contact variants.
 BUMP_SEATS_REFERENCE = True
 #: Roadarm histories handed to the members every n-th sample (Hermite with exact rates, as the
 #: forced section's ensemble: 250 Hz of the 1 kHz vehicle histories).
@@ -476,7 +477,7 @@ def _settings(df9, stats) -> list:
         + "; friction factor (friction_coefficient, roller_friction_coefficient) × "
         + ", ".join(f"{kf:g}" for kf in sorted({v[2] for v in rs.CONTACT_VARIANTS}))
         + "; rims raised by multibody.running.rim_raise_m so the static geometry stays the nominal's",
-        "reference: engagement = seats (the validated production engagement) at its production step",
+        "alternative engagement: seats (no-slip seat ties, the former default) at its production step",
         f"Fig 9 part: {_fig9_conditions_text(df9)}",
         "bump part: first " + (f"{cond['window_s']:g}" if cond and cond.get("window_s") is not None else "?")
         + f" s of the bump course, vehicle roadarm histories, {rs.PERTURBATION}; "

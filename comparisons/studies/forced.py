@@ -31,8 +31,8 @@ Both models on the same axes at matched damping (5 % modal damping, ``data/track
   over whole pitch periods after the settling time of ``data/running.toml``.  The running track
   costs ~30 s of one worker per speed, so it runs only in the full report.
   Two verdicts per running-track point: ``same_speed_verdict`` / ``verdict`` against the
-  ±``FIG9_RELATIVE_BAND`` band (the sprocket-phase spread and step convergence of the one
-  engagement model the reference validates, the seats), and ``engagement_verdict`` against that
+  ±``FIG9_RELATIVE_BAND`` band (the sprocket-phase spread and step convergence of the production
+  engagement, data/running.toml ``engagement``), and ``engagement_verdict`` against that
   band widened to the reference's engagement-model spread measured by the contact-sensitivity
   section, which runs before this one (``ENGAGEMENT_BAND_RULE``, :func:`engagement_spread`;
   ``engagement spread not measured`` when it did not run, e.g. ``--quick``).
@@ -601,11 +601,12 @@ CONTACT_SENSITIVITY_STUDY = "contact_sensitivity"
 CONTACT_SENSITIVITY_KEY = "running_contact_sensitivity"
 #: The rule of the engagement-aware Fig 9 band (the ``engagement_*`` columns).
 ENGAGEMENT_BAND_RULE = (
-    "half-width = engagement_band_fraction x the run's largest span amplitude, centred on the run's value (a seats "
-    "run); engagement_band_fraction = the largest change from the seats of an engagement build of the "
-    "contact-sensitivity section (contact nominal, contact stiffness x0.3 / x3, friction -/+50 %: largest "
-    "span-amplitude difference over the seats' largest span amplitude; change_vs_nominal where the seats' row "
-    "has no amplitudes) at its speed nearest the Fig 9 point (on a tie the "
+    "half-width = engagement_band_fraction x the run's largest span amplitude, centred on the run's value (a run "
+    "of the production engagement, data/running.toml engagement); engagement_band_fraction = the largest change "
+    "from the production build of another engagement build of the contact-sensitivity section (contact nominal, "
+    "contact stiffness x0.3 / x3, friction -/+50 %, seats: largest span-amplitude difference over the production "
+    "build's largest span amplitude; change_vs_nominal where the production build's row has no amplitudes) at its "
+    "speed nearest the Fig 9 point (on a tie the "
     f"larger of the two speeds' fractions), never below the ±{100 * FIG9_RELATIVE_BAND:g} % phase band "
     "(FIG9_RELATIVE_BAND)")
 #: Verdict labels of the engagement-aware band.
@@ -622,7 +623,7 @@ def contact_sensitivity_results(ctx):
     return res.results.get(CONTACT_SENSITIVITY_KEY)
 
 
-def engagement_spread(sensitivity) -> dict:
+def engagement_spread(sensitivity, production=None) -> dict:
     """The running track's engagement-model spread per contact-sensitivity speed.
 
     Parameters
@@ -631,18 +632,27 @@ def engagement_spread(sensitivity) -> dict:
         The ``running_contact_sensitivity`` results entry (its ``fig9`` records: ``speed_mph``,
         ``variant``, ``engagement``, ``amplitude_span{1..5}_m``, ``change_vs_nominal``);
         ``{"skipped": "quick"}`` in --quick; None when the section did not run.
+    production : str, optional
+        The engagement of the Fig 9 runs the band is centred on (``"contact"`` / ``"seats"``;
+        default: data/running.toml ``engagement``).  Its build is the contact nominal for
+        ``"contact"``, the seats row for ``"seats"``.
 
     Returns
     -------
     dict
-        ``by_speed``: [{``speed_mph``, ``fraction`` (the largest change from the seats of a contact
-        build at that speed, fraction of the seats' largest span amplitude; without a seats row with
-        amplitudes: the largest change_vs_nominal of a non-nominal variant, fraction of the contact
-        nominal's), ``variant`` (the one that gives it), ``variants`` (how many counted),
-        ``reference`` ("seats" / "contact nominal")}], ascending speed;
-        ``not_measured``: None, or why the spread is not available in this run; ``rule``.
+        ``by_speed``: [{``speed_mph``, ``fraction`` (the largest change from the production build of
+        another engagement build at that speed, fraction of the production build's largest span
+        amplitude; without amplitudes of the production build: the largest change_vs_nominal of a
+        non-nominal variant, fraction of the contact nominal's), ``variant`` (the one that gives
+        it), ``variants`` (how many counted), ``reference`` ("contact nominal" / "seats")}],
+        ascending speed; ``not_measured``: None, or why the spread is not available in this run;
+        ``rule``; ``production``.
     """
-    out = {"by_speed": [], "not_measured": None, "rule": ENGAGEMENT_BAND_RULE}
+    from multibody.running import ENGAGEMENTS, load_running_parameters
+    from continuum.shared.errors import check_choice
+    production = check_choice("production engagement", production or load_running_parameters().engagement,
+                              ENGAGEMENTS)
+    out = {"by_speed": [], "not_measured": None, "rule": ENGAGEMENT_BAND_RULE, "production": production}
     if sensitivity is None:
         out["not_measured"] = "the contact-sensitivity section did not run in this report"
         return out
@@ -655,22 +665,36 @@ def engagement_spread(sensitivity) -> dict:
     rows = [r for r in records if r.get("variant") != NOMINAL
             and r.get("change_vs_nominal") is not None and np.isfinite(r["change_vs_nominal"])]
     for v in sorted({float(r["speed_mph"]) for r in records}):
-        seats = _seats_amplitudes(records, v)
-        if seats is not None:
-            # the Fig 9 runs are seats: the spread is how far another engagement build lies from them
-            at = [(r, _change_from(r, seats)) for r in records if float(r["speed_mph"]) == v
-                  and r.get("engagement", "contact") != "seats"]
+        ref = _production_record(records, v, production)
+        if ref is not None:
+            # the Fig 9 runs are the production engagement's: the spread is how far another
+            # engagement build lies from it
+            ref_a = _amplitudes(ref)
+            at = [(r, _change_from(r, ref_a)) for r in records if float(r["speed_mph"]) == v and r is not ref]
             at = [(r, c) for r, c in at if c is not None]
+            reference = _build_name(production)
         else:
             at = [(r, float(r["change_vs_nominal"])) for r in rows if float(r["speed_mph"]) == v]
+            reference = _build_name("contact")
         if not at:
             continue
         top, frac = max(at, key=lambda rc: rc[1])
         out["by_speed"].append({"speed_mph": v, "fraction": frac, "variant": str(top["variant"]), "variants": len(at),
-                                "reference": "seats" if seats is not None else "contact nominal"})
+                                "reference": reference})
     if not out["by_speed"]:
         out["not_measured"] = "no engagement variant of the contact-sensitivity section produced amplitudes"
     return out
+
+
+def production_engagement_name() -> str:
+    """``"contact engagement"`` / ``"seat engagement"``: the running track's production engagement
+    (data/running.toml ``engagement``), for the page's sentences."""
+    from multibody.running import load_running_parameters
+    return "contact engagement" if load_running_parameters().engagement == "contact" else "seat engagement"
+
+
+def _build_name(engagement):
+    return "contact nominal" if engagement == "contact" else "seats"
 
 
 def _amplitudes(record):
@@ -678,20 +702,26 @@ def _amplitudes(record):
     return a if np.all(np.isfinite(a)) else None
 
 
-def _seats_amplitudes(records, speed_mph):
-    """The seats' span amplitudes (5,) at ``speed_mph`` among the contact-sensitivity records, or None."""
+def _production_record(records, speed_mph, production):
+    """The contact-sensitivity record of the production build at ``speed_mph`` (the contact nominal
+    for ``"contact"``, the seats for ``"seats"``) when it has non-zero amplitudes, else None."""
+    from comparisons.studies.contact_sensitivity import NOMINAL
     for r in records:
-        if float(r["speed_mph"]) == speed_mph and r.get("engagement") == "seats":
-            a = _amplitudes(r)
-            if a is not None and np.max(np.abs(a)) > 0:
-                return a
+        if float(r["speed_mph"]) != speed_mph or r.get("engagement", "contact") != production:
+            continue
+        if production == "contact" and r.get("variant") != NOMINAL:
+            continue
+        a = _amplitudes(r)
+        if a is not None and np.max(np.abs(a)) > 0:
+            return r
     return None
 
 
-def _change_from(record, seats):
-    """Largest span-amplitude difference of ``record`` from the seats' over the seats' largest span amplitude."""
+def _change_from(record, reference):
+    """Largest span-amplitude difference of ``record`` from ``reference`` (5,) over the reference's
+    largest span amplitude."""
     a = _amplitudes(record)
-    return None if a is None else float(np.max(np.abs(a - seats)) / np.max(np.abs(seats)))
+    return None if a is None else float(np.max(np.abs(a - reference)) / np.max(np.abs(reference)))
 
 
 def engagement_band_fraction(spread, speed_mph) -> dict | None:
@@ -781,7 +811,7 @@ def _percent(fraction) -> str:
 
 def engagement_spread_text(spread) -> str:
     """The measured spread per contact-sensitivity speed, e.g. ``±74.2 % at 4.2 mph [stiffness x0.3],
-    ±59 % at 11 mph [seats (production)]`` (the variant that gives it in brackets)."""
+    ±59 % at 11 mph [seats (no-slip ties)]`` (the variant that gives it in brackets)."""
     return ", ".join(f"±{_percent(b['fraction'])} at {b['speed_mph']:g} mph [{b['variant']}]"
                      for b in spread["by_speed"])
 
@@ -796,7 +826,7 @@ def engagement_sentence(rows9, sweep, spread) -> str:
         why = "the contact-sensitivity section did not run" if spread is None else spread["not_measured"]
         return (f"The running track's engagement-model uncertainty was not measured in this run ({why}), so no Fig 9 "
                 f"verdict here is widened by it: the ±{band} band covers only the sprocket-phase spread and step "
-                "convergence of the seat engagement.")
+                f"convergence of the {production_engagement_name()}.")
     groups = [(label, rows, col) for label, rows, col in
               (("same-speed resonance", [r for r in rows9 if r.get("same_speed_verdict") in ("inside band", "outside band")],
                 "same_speed_verdict"), ("sweep", list(sweep), "verdict")) if rows]
@@ -809,7 +839,7 @@ def engagement_sentence(rows9, sweep, spread) -> str:
     eng = " and ".join(f"{sum(r['engagement_verdict'] == ENGAGEMENT_INSIDE for r in rows)} of {len(rows)} {label} points"
                        for label, rows, _ in groups)
     return (f"Fig 9 against the running track: the continuum is inside the ±{band} band, which covers only the "
-            f"sprocket-phase spread and step convergence of the seat engagement, at {phase}; against the reference's "
+            f"sprocket-phase spread and step convergence of the {production_engagement_name()}, at {phase}; against the reference's "
             f"engagement-model spread ({spread_txt} of the largest span amplitude, contact-sensitivity section) it is "
             f"inside at {eng}.")
 
@@ -1077,7 +1107,7 @@ def bump_engagement_text(eng) -> str:
         if "continuum beside" in eng["not_measured"]:
             return ""
         return (f" Bump course: the reference's engagement-model range was not measured in this run "
-                f"({eng['not_measured']}), so the bump verdicts carry only the seat ensemble's band.")
+                f"({eng['not_measured']}), so the bump verdicts carry only the {production_engagement_name()}'s ensemble band.")
     parts = [f"span {s} {100 * d['continuum_peak_m']:.1f} cm {d['verdict'].split(' ')[0]} "
              f"[{100 * d['low_m']:.1f}, {100 * d['high_m']:.1f}]" for s, d in eng["spans"].items()]
     return (f" Bump course against the reference's engagement-model range (the {len(eng['builds'])} engagement "

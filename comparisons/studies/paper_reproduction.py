@@ -312,7 +312,7 @@ def _engagement_note(ctx, within, inside, outside, extra="") -> str:
 
 def _bump_engagement_reference(ref, note, eng, have_multibody):
     """The bump-peak reference verdict with the engagement distinction (forced study's
-    ``bump_engagement``): a disagreement with the seat ensemble while the continuum lies inside the
+    ``bump_engagement``): a disagreement with the production engagement's ensemble while the continuum lies inside the
     reference's engagement range over the contact-sensitivity window is :data:`WITHIN_ENGAGEMENT`."""
     if not have_multibody:
         return ref, note

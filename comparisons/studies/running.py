@@ -469,7 +469,7 @@ def contact_sensitivity_case(case: dict) -> dict:
         ``speed_mph``, ``stiffness_factor`` (scales rim and tooth contact stiffness and damping
         together, so their time constants stay), ``friction_factor`` (scales the rim, ground and
         roller friction coefficients); optional ``engagement`` (``"contact"``, default, or
-        ``"seats"``: the production engagement as a reference, both factors 1, run at its own
+        ``"seats"``: the alternative engagement (no-slip seat ties), both factors 1, run at its own
         :func:`multibody.running.production_time_step_s`), ``time_step_s`` (replaces the base step
         ``RunningParameters.time_step_s``), ``overrides`` (further RunningParameters fields, dict
         or tuple of pairs, e.g. ``settle_time_s``, ``window_min_s`` for short tests).
@@ -508,8 +508,9 @@ def contact_sensitivity_case(case: dict) -> dict:
                 wall_time_s=float(res.wall_time_s))
 
 
-#: the seat-engagement reference of the contact sensitivity (name, stiffness factor, friction factor)
-SEATS_REFERENCE = ("seats (production)", 1.0, 1.0)
+#: the seat engagement (the former default, no-slip seat ties) as the alternative engagement build of the
+#: contact sensitivity (name, stiffness factor, friction factor)
+SEATS_REFERENCE = ("seats (no-slip ties)", 1.0, 1.0)
 
 
 def contact_sensitivity_cases(speeds_mph, variants=CONTACT_VARIANTS, seats_reference=False) -> tuple:

@@ -24,7 +24,7 @@ def fake_flat(case):
 
 #: per-variant bump peak of span 3, m, (members: value + 0.001 k); "friction -50 %" fails 3 of 4 members
 PEAK3 = {"nominal": 0.10, "friction -50 %": 0.1, "stiffness x0.3": 0.101, "stiffness x3": 0.2, "friction +50 %": 0.1015,
-         "seats (production)": 0.12}
+         "seats (no-slip ties)": 0.12}
 
 
 def fake_member(case):

@@ -13,7 +13,7 @@ from comparisons.studies import forced
 from comparisons.studies import paper_reproduction as pr
 from comparisons import summary as sm
 
-SEATS = "seats (production)"
+SEATS = "seats (no-slip ties)"
 
 
 def sensitivity_records():
@@ -52,21 +52,41 @@ def test_band_fraction_comes_from_the_nearest_sensitivity_speed(spread):
     assert near(spread, float("nan")) is None and near(None, 4.2) is None
 
 
-def test_spread_is_centred_on_the_seats_when_their_amplitudes_are_there():
-    """The Fig 9 runs are seats: the spread is each contact build's distance from the seats (the
-    contact nominal counts as a build), not from the contact nominal."""
-    amp = {"nominal": [16, 6, 2, 3, 17], "stiffness x0.3": [30, 6, 2, 3, 18], SEATS: [10, 5, 1, 3, 20]}
-
+def _amplitude_records(amp):
     def rec(name, a):
         r = {"speed_mph": 4.2, "variant": name, "engagement": "seats" if name == SEATS else "contact",
              "change_vs_nominal": 0.0 if name == "nominal" else max(abs(x - y) for x, y in zip(a, amp["nominal"])) / 17}
         r.update({f"amplitude_span{i}_m": 1e-3 * x for i, x in enumerate(a, start=1)})
         return r
-    got = forced.engagement_spread({"fig9": [rec(n, a) for n, a in amp.items()]})["by_speed"][0]
+    return [rec(n, a) for n, a in amp.items()]
+
+
+AMP = {"nominal": [16, 6, 2, 3, 17], "stiffness x0.3": [30, 6, 2, 3, 18], SEATS: [10, 5, 1, 3, 20]}
+
+
+def test_spread_is_centred_on_the_production_engagement_contact():
+    """The Fig 9 runs are the production engagement's (data/running.toml: contact): the spread is
+    each other build's distance from the contact nominal (the seats count as a build)."""
+    got = forced.engagement_spread({"fig9": _amplitude_records(AMP)}, production="contact")
+    b = got["by_speed"][0]
+    assert got["production"] == "contact" and b["reference"] == "contact nominal" and b["variants"] == 2
+    assert b["fraction"] == pytest.approx(14 / 17) and b["variant"] == "stiffness x0.3"    # not 20/20
+    default = forced.engagement_spread({"fig9": _amplitude_records(AMP)})
+    from multibody.running import load_running_parameters
+    assert default["production"] == load_running_parameters().engagement
+
+
+def test_spread_is_centred_on_the_seats_when_they_are_the_production_engagement():
+    """With the seats as the production engagement the spread is each contact build's distance from
+    the seats (the contact nominal counts as a build), not from the contact nominal."""
+    got = forced.engagement_spread({"fig9": _amplitude_records(AMP)}, production="seats")["by_speed"][0]
     assert got["reference"] == "seats" and got["variants"] == 2
     assert got["fraction"] == pytest.approx(20 / 20) and got["variant"] == "stiffness x0.3"   # not 14/17
-    only_nominal = forced.engagement_spread({"fig9": [rec("nominal", amp["nominal"]), rec(SEATS, amp[SEATS])]})
+    two = {k: AMP[k] for k in ("nominal", SEATS)}
+    only_nominal = forced.engagement_spread({"fig9": _amplitude_records(two)}, production="seats")
     assert only_nominal["by_speed"][0]["fraction"] == pytest.approx(6 / 20)
+    with pytest.raises(Exception, match="production engagement"):
+        forced.engagement_spread({"fig9": []}, production="glue")
 
 
 def test_band_is_never_narrower_than_the_phase_band():

@@ -43,7 +43,8 @@ def test_quick_runs_the_bump_ensemble_with_its_conditions(quick_result):
     from continuum.shared.params import MPH, load_bump_course
     from multibody import running as rn
     dt = rn.production_time_step_s(rn.load_running_parameters(), load_bump_course().speed_mph * MPH)
-    assert dt == 2.5e-4                                                  # 11 mph: the step rule halves 5e-4 s
+    # the contact engagement (default) runs at the data step at 11 mph (the seats would halve it)
+    assert dt == (2.5e-4 if rn.load_running_parameters().engagement == "seats" else 5e-4)
     assert cond["members"] == TEST_QUICK_MEMBERS and cond["time_step_s"] == dt
     assert cond["lead_in_s"] == 4.5 and cond["window_s"] == pytest.approx(TEST_QUICK_WINDOW_S, abs=0.01)
     # longest member: lead-in + its course delay (< one pitch-passing period, ~0.04 s) + window
@@ -53,7 +54,7 @@ def test_quick_runs_the_bump_ensemble_with_its_conditions(quick_result):
     assert not res["forced"]["running_polygonal"]                       # Fig 9 sweep: full report only
     assert "Fig 9" in res["forced"]["multibody_running_missing"]
     text = " ".join(quick_result.settings) + quick_result.summary
-    for word in (f"N = {TEST_QUICK_MEMBERS} members", "dt = 0.00025 s", "s simulated", "4.5 s lead-in discarded",
+    for word in (f"N = {TEST_QUICK_MEMBERS} members", f"dt = {dt:g} s", "s simulated", "4.5 s lead-in discarded",
                  "band = 5-95 %"):
         assert word in text, word
 

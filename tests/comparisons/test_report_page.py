@@ -38,7 +38,10 @@ def test_running_track_rows_carry_their_conditions(quick_report):
     simulated duration, the lead-in discarded and its 5-95 % band (issue 14 item 6)."""
     out, _ = quick_report
     res = json.loads((out / "results.json").read_text())
-    fields = (f"N = {TEST_QUICK_MEMBERS} members", "dt = 0.00025 s", "s simulated", "s lead-in discarded",
+    from continuum.shared.params import MPH, load_bump_course
+    from multibody import running as rn
+    dt = rn.production_time_step_s(rn.load_running_parameters(), load_bump_course().speed_mph * MPH)
+    fields = (f"N = {TEST_QUICK_MEMBERS} members", f"dt = {dt:g} s", "s simulated", "s lead-in discarded",
               "band = 5-95 %")
     bump = next(r for r in res["summary"]["validity"] if r["key"] == "bump")
     head = next(h for h in res["summary"]["headlines"] if h["quantity"].startswith("bump-course"))
@@ -47,12 +50,12 @@ def test_running_track_rows_carry_their_conditions(quick_report):
     for text in (bump["conditions"], head["uncertainty"], forced):
         for word in fields:
             assert word in text, (word, text[:300])
-    assert "30 %" not in page
+    assert "±30 %" not in page and "30 % band" not in page          # the old fixed band is gone
     # the table of the bump numbers carries them per row
     with open(out / "tables" / "forced_bump_peaks.csv") as fh:
         rows = list(csv.DictReader(fh))
     for r in rows:
-        assert int(r["ensemble_members"]) == TEST_QUICK_MEMBERS and float(r["multibody_time_step_s"]) == 2.5e-4   # the 11 mph step
+        assert int(r["ensemble_members"]) == TEST_QUICK_MEMBERS and float(r["multibody_time_step_s"]) == dt   # the 11 mph step
         assert float(r["multibody_lead_in_discarded_s"]) == 4.5 and float(r["multibody_simulated_s"]) > 4.5
         assert r["band_percentiles"] == "5-95" and float(r["multibody_peak_p05_m"]) <= float(r["multibody_peak_p95_m"])
 

@@ -16,9 +16,10 @@ from multibody import contact as ct
 from multibody.running import load_running_parameters
 
 
-def test_default_engagement_is_seats():
+def test_default_engagement_is_contact():
     p = load_running_parameters()
-    assert p.engagement == "seats"
+    assert p.engagement == "contact"
+    assert p.replace(engagement="seats").engagement == "seats"
     with pytest.raises(TrackvibError):
         p.replace(engagement="glue")
 
@@ -140,6 +141,34 @@ def test_contact_track_keeps_every_pin_at_11_mph():
     assert tr.contact["candidates"].late == 0
     # the chain runs at the track speed: lower run (ground) pins move rearward at ~V
     assert np.all(np.isfinite(res.station_tension_n))
+
+
+def test_ground_circle_follows_the_end_of_step_roadwheels():
+    """Moving roadarms: the ground circle's prescribed centre is the one whose top lies r_p below
+    the line through the rear and front roadwheel centres where the step ENDS (the axle positions
+    of the same step), not where it started; the front arm turns at 2 rad/s, so the test can tell
+    the two apart (a one-step lag moves the centre by > 0.1 mm; the check holds to 1e-9 m)."""
+    from multibody import running as rn
+    rate, dt, n = 2.0, 5e-4, 40
+    tr = rn.build_running_track(params=load_running_parameters().replace(engagement="contact"))
+    rn.simulate(tr, 2 * MPH, n * dt, time_step_s=dt, roadarm_front=lambda t: rate * t, roadarm_rear=lambda t: 0.0)
+    q = np.asarray(tr.mbs.systemData.GetODE2Coordinates())
+    iw, c = tr.indices()["wheel"], tr.wheel_centres_m
+    cont, p = tr.contact, tr.params
+
+    def expected(front_dx, front_dy):
+        x_r, x_f = c[rn.REAR_RW, 0] + q[iw[rn.REAR_RW, 0]], c[rn.FRONT_RW, 0] + front_dx
+        h_r = q[iw[rn.REAR_RW, 1]]
+        slope = (front_dy - h_r) / (x_f - x_r)
+        x_m = float(cont["ground_centre"][0])
+        return ct.ground_sphere_centre([x_m, h_r + (x_m - x_r) * slope], slope, p.pin_contact_radius_m,
+                                       p.ground_sphere_radius_m) - cont["ground_centre"]
+    now = expected(q[iw[rn.FRONT_RW, 0]], q[iw[rn.FRONT_RW, 1]])
+    before = expected(*rn._roadwheel_centre(tr, 0, rate * n * dt))     # the model clock: one step ahead
+    gx, gy, _ = cont["ground_constraints"]
+    got = np.array([tr.mbs.GetObjectParameter(gx, "offset"), tr.mbs.GetObjectParameter(gy, "offset")])
+    assert np.max(np.abs(now - before)) > 1e-4
+    assert np.max(np.abs(got - now)) < 1e-9
 
 
 def test_friction_ground_is_refused_on_moving_roadarms():

@@ -22,9 +22,14 @@ def static_track():
     return R.build_running_track()
 
 
+#: static pin points of the short run's track (set by the fixture)
+STATIC_PINS = {}
+
+
 @pytest.fixture(scope="module")
 def short_run():
     tr = R.build_running_track()
+    STATIC_PINS["pins"] = tr.pin_positions(np.asarray(tr.mbs.systemData.GetODE2Coordinates()))
     res = R.simulate(tr, SPEED_MPH * MPH, DURATION_S, tensioner_lock_time_s=1.5)
     return tr, res
 
@@ -54,17 +59,44 @@ def test_span3_fundamental_near_taut_string(static_track):
     assert np.argmin(tr.span_fundamental_hz) == 2
 
 
-def test_damping_calibrated_on_span_fundamentals(static_track):
-    """Damped eigenvalues of the linearised running-track damping: the mode at each span's
-    calibrated fundamental has zeta = 5 % within 0.5 % (transverse share of that mode < 1 for
-    spans 1 and 5, which are coupled to the lower run: those two are only checked to be damped)."""
-    dc = R.damping_check(static_track)
+@pytest.fixture(scope="module")
+def seats_track():
+    return R.build_running_track(params=R.load_running_parameters().replace(engagement="seats"))
+
+
+def test_damping_calibrated_on_span_fundamentals(seats_track):
+    """Damped eigenvalues of the linearised running-track damping on the seat statics (the
+    calibration's state): the mode at each span's calibrated fundamental has zeta = 5 % within
+    0.5 % (transverse share of that mode < 1 for spans 1 and 5, which are coupled to the lower run:
+    those two are only checked to be damped)."""
+    dc = R.damping_check(seats_track)
     f = np.array(dc["frequency_hz"])
     z = np.array(dc["damping_ratio"])
     for span in (2, 3, 4):
-        k = np.argmin(np.abs(f - static_track.span_fundamental_hz[span - 1]))
+        k = np.argmin(np.abs(f - seats_track.span_fundamental_hz[span - 1]))
         assert z[k] == pytest.approx(0.05, abs=0.005), (span, f[k], z[k])
     assert np.all(z[:10] > 0.005)
+
+
+def test_contact_damping_is_the_calibrated_dashpots_plus_the_rims():
+    """The contact engagement keeps the seat statics' dashpots (same span fundamentals, calibrated
+    before the contacts go on) and its rim contacts add their own damping: the long spans 3 and 4
+    (free of the rims) keep 5 % within 0.5 % at their contact-statics fundamentals (2-3 % below the
+    seats', the soft rims), span 2 (next to the idler's rubber rim) gets more, never less, at most
+    6.5 %; every mode below 30 Hz is damped (> 0.5 %), the ground circle's prescribed body held
+    (no 2.4 Hz lower-run mode of a free 1 kg body)."""
+    tr = R.build_running_track(params=R.load_running_parameters().replace(engagement="contact"))
+    dc = R.damping_check(tr)
+    f = np.array(dc["frequency_hz"])
+    z = np.array(dc["damping_ratio"])
+    for span in (3, 4):
+        k = np.argmin(np.abs(f - tr.span_fundamental_hz[span - 1]))
+        assert f[k] == pytest.approx(tr.span_fundamental_hz[span - 1], rel=0.04)
+        assert z[k] == pytest.approx(0.05, abs=0.005), (span, f[k], z[k])
+    k2 = np.argmin(np.abs(f - tr.span_fundamental_hz[1]))
+    assert 0.05 <= z[k2] <= 0.065, (f[k2], z[k2])
+    below = f < 30.0
+    assert below.sum() >= 15 and np.all(z[below] > 0.005) and f.min() > 3.0
 
 
 def test_running_tension_stays_near_p0(short_run):
@@ -102,13 +134,23 @@ def test_pitch_passing_in_spectrum(short_run):
 
 def test_no_pitch_lost_and_seating(short_run):
     """Every pin stays within 5 cm of the static belt path (sag + polygon + vibration), the
-    idler and sprocket always carry seated pins, and pins did engage (the chain ran around)."""
+    idler and sprocket always carry seated pins (contact: pins within 2 cm of the pitch circle),
+    and the chain ran around: the final pins are the static pins shifted along the loop by the
+    pitches the sprocket drove (the ramp's mean speed is V / 2), to within one pitch; with the
+    seats, every travelled pitch engaged at least three wheels."""
     tr, res = short_run
     assert np.max(res.max_path_deviation_m) < 0.05
     assert np.all(res.seated_count[:, R.IDLER] >= 2)
     assert np.all(res.seated_count[:, R.SPROCKET] >= 2)
     travelled_pitches = SPEED_MPH * MPH * (DURATION_S - 0.5 * tr.params.ramp_time_s) / tr.running_pitch_m
-    assert res.engagements >= 3 * travelled_pitches  # front rw, idler, sprocket, rear rw at least
+    pins0 = STATIC_PINS["pins"]
+    final = tr.pin_positions(np.asarray(tr.mbs.systemData.GetODE2Coordinates()))
+    miss = [np.mean(np.hypot(*(final - np.roll(pins0, -k, axis=0)).T)) for k in range(tr.n_pins)]
+    shift = int(np.argmin(miss))               # pin j now sits where pin j + shift sat (or - shift)
+    shift = min(shift, tr.n_pins - shift)
+    assert abs(shift - travelled_pitches % tr.n_pins) <= 1.0, (shift, travelled_pitches)
+    if tr.params.engagement == "seats":
+        assert res.engagements >= 3 * travelled_pitches  # front rw, idler, sprocket, rear rw at least
 
 
 def test_energy_bounded(short_run):
@@ -181,14 +223,15 @@ def test_model_module_imports_no_comparisons():
             assert not line.strip().startswith(("import comparisons", "from comparisons")), (f.name, line)
 
 
-def test_damping_like_for_like_continuum_gets_the_running_zeta(static_track):
+def test_damping_like_for_like_continuum_gets_the_running_zeta(seats_track):
     """Damping like for like (issue 14): the running track's physical dashpots give 5 % only on
     each span's fundamental (measured zeta per damped eigenvalue below 30 Hz: 5.0-5.3 % there,
     1-3 % on the other modes), so the continuum gets the multibody's zeta(omega) in the
-    running-track comparisons: each continuum mode the zeta of the nearest multibody mode."""
+    running-track comparisons: each continuum mode the zeta of the nearest multibody mode.  Checked
+    on the seat statics (the calibration's state; the contact's damping: the test above)."""
     from comparisons.studies import forced
     from continuum import forcing
-    dc = R.damping_check(static_track)
+    dc = R.damping_check(seats_track)
     f = np.array(dc["frequency_hz"])
     z = np.array(dc["damping_ratio"])
     below = f < 30.0
@@ -203,13 +246,14 @@ def test_damping_like_for_like_continuum_gets_the_running_zeta(static_track):
 
 
 def test_ground_under_the_lower_run_follows_the_end_of_step_roadwheels():
-    """Seats on moving roadarms: the engaged ground connectors' heights are the line between the
+    """Seats on moving roadarms (the seats' ground connectors; the contact engagement's ground
+    circle is checked in test_contact.py): the engaged ground connectors' heights are the line between the
     rear and front roadwheel centres where the step ENDS (the prescribed axle positions of the same
     step), not where it started (review finding: a staircase one step behind the wheels).  The front
     arm turns at 2 rad/s, so a one-step lag would be ~0.4 mm at the front; the test allows 1 % of the
     lag (the pins' x, taken at the start of the step, moves by V dt = 0.45 mm within it)."""
     rate, dt, n = 2.0, 5e-4, 40
-    tr = R.build_running_track()
+    tr = R.build_running_track(params=R.load_running_parameters().replace(engagement="seats"))
     R.simulate(tr, 2 * MPH, n * dt, time_step_s=dt, roadarm_front=lambda t: rate * t, roadarm_rear=lambda t: 0.0)
     q = np.asarray(tr.mbs.systemData.GetODE2Coordinates())
     pins = tr.pin_positions(q)

@@ -16,7 +16,9 @@ from multibody import running as rn
 
 @pytest.fixture(scope="module")
 def p():
-    return rn.load_running_parameters()
+    """The seat engagement's parameters: the rule applies to it only (the contact engagement runs
+    at ``time_step_s`` at every speed, test_contact_engagement_keeps_the_data_step)."""
+    return rn.load_running_parameters().replace(engagement="seats")
 
 
 def test_step_is_the_data_step_up_to_the_advance_limit(p):
@@ -35,6 +37,12 @@ def test_step_halves_above_and_bounds_the_advance(p):
         assert math.isclose(p.time_step_s / n, h, rel_tol=1e-15)
         assert v * h <= p.max_advance_per_step_m * (1 + 1e-9)          # the bound holds ...
         assert v * p.time_step_s / (n - 1) > p.max_advance_per_step_m  # ... with the fewest steps
+
+
+def test_contact_engagement_keeps_the_data_step():
+    p = rn.load_running_parameters().replace(engagement="contact")
+    for v_mph in (1.43, 5.6, 11.0, 25.0):
+        assert rn.production_time_step_s(p, v_mph * MPH) == p.time_step_s
 
 
 def test_bad_speed_is_refused(p):

@@ -92,7 +92,9 @@ def test_continuum_inputs_map():
 def held_track():
     """A running track in its static state with the lower run held along the ground (stiff x
     springs at zero force, as the damping calibration holds it) and the pinless wheels locked."""
-    tr = rn.build_running_track()
+    # the seat statics (a seated pin moves rigidly with its wheel, the kinematics checked here);
+    # the contact engagement's statics are checked in test_contact.py and test_rest_sag.py
+    tr = rn.build_running_track(params=rn.load_running_parameters().replace(engagement="seats"))
     mbs = tr.mbs
     q0 = np.asarray(mbs.systemData.GetODE2Coordinates())
     pins = tr.pin_positions(q0)
