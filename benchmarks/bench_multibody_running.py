@@ -1,13 +1,14 @@
 """Benchmarks of the running multibody track and the 90 s bump course in both models (issues 6, 7, 9).
 
 * ``multibody_rtf`` (target 1.5, issue 15; goal 1.0): wall time per simulated second of the running
-  track (:func:`multibody.running.simulate`: 78 pitches, seat engagement switched every step, the
-  production step :func:`multibody.running.production_time_step_s`, 5e-4 s) at 4 mph from its static
-  state; the build (statics, tensioner, damping calibration) is outside the figure.  2 s simulated
-  in ``--quick``, 6 s otherwise.  ``multibody_rtf_11mph``: the same at the bump course's 11 mph
-  (production step 2.5e-4 s); ``multibody_rtf_contact_11mph``: ``engagement = "contact"`` at 11 mph
-  (its converged step, 5e-4 s).  The machine's load average before and after the suite is in
-  ``machine``.
+  track (:func:`multibody.running.simulate`: 78 pitches, the production engagement of
+  data/running.toml, ``"contact"``: exudyn's C++ contact, at its production step
+  :func:`multibody.running.production_time_step_s`, 5e-4 s) at 4 mph from its static state; the
+  build (statics, tensioner, damping calibration) is outside the figure.  2 s simulated in
+  ``--quick``, 6 s otherwise.  ``multibody_rtf_11mph``: the same at the bump course's 11 mph;
+  ``multibody_rtf_seats_11mph``: the alternative seat engagement (switched every step in Python)
+  at 11 mph (its production step 2.5e-4 s).  The machine's load average before and after the
+  suite is in ``machine``.
 * ``multibody_bump_90s_s``: the 90 s bump course on the running track: the settling lead-in of
   data/running.toml (ramp, running tensioner, decay), then the vehicle's roadarm histories
   alpha_1(t), alpha_5(t) prescribed on the front and rear roadwheels -- the report's own code
@@ -118,7 +119,7 @@ def cases(quick):
          "warmup": False, "value": "returned"},
         {"key": "multibody_rtf_11mph", "setup": lambda: _rtf(11.0), "target_s": 1.5, "repeats": 1 if quick else 3,
          "warmup": False, "value": "returned"},
-        {"key": "multibody_rtf_contact_11mph", "setup": lambda: _rtf(11.0, engagement="contact"), "target_s": 1.5,
+        {"key": "multibody_rtf_seats_11mph", "setup": lambda: _rtf(11.0, engagement="seats"), "target_s": 1.5,
          "repeats": 1 if quick else 3, "warmup": False, "value": "returned"},
         {"key": "multibody_bump_90s_s", "setup": _multibody_bump, "target_s": None, "repeats": 1, "warmup": False},
         {"key": "continuum_bump_course_90s_s", "setup": _continuum_bump, "target_s": None,

@@ -52,6 +52,10 @@ BUMP_MEMBERS = 4
 BUMP_COURSE_S = 10.0
 #: Bump part: also a seats ensemble (the alternative engagement, no-slip ties) beside the contact variants.
 BUMP_SEATS_REFERENCE = True
+#: Bump part: the members' v and tension about the pre-bump running mean, the definition of the
+#: forced section's bump ensemble (comparisons.studies.forced, ``about="running"``), so the
+#: engagement range and the production ensemble measure the same quantity.
+BUMP_ABOUT = "running"
 #: Roadarm histories handed to the members every n-th sample (Hermite with exact rates, as the
 #: forced section's ensemble: 250 Hz of the 1 kHz vehicle histories).
 HISTORY_EVERY = 4
@@ -110,7 +114,7 @@ def bump_cases(hist, members=None, with_seats=None) -> list:
     for name, eng, ks, kf in variants():
         if eng == "seats" and not seats:
             continue
-        cs = rs.bump_cases(hist, float(hist.time_s[-1]), n, overrides=_overrides(eng, ks, kf))
+        cs = rs.bump_cases(hist, float(hist.time_s[-1]), n, overrides=_overrides(eng, ks, kf), about=BUMP_ABOUT)
         out += [dict(c, kind="bump", variant=name, engagement=eng, stiffness_factor=ks, friction_factor=kf)
                 for c in cs]
     return out

@@ -1052,7 +1052,8 @@ BUMP_ENERGY_SPLIT_HZ = cases.bump_energy_split_hz()
 #: How the bump-course verdict carries the reference's engagement uncertainty.
 BUMP_ENGAGEMENT_RULE = (
     "the contact-sensitivity section's bump ensembles of every engagement build (contact nominal, stiffness "
-    "x0.3 / x3, friction -/+50 %, seats) over its first window_s of the course, v about the static shape; the "
+    "x0.3 / x3, friction -/+50 %, seats) over its first window_s of the course, v about the pre-bump running mean "
+    "(the definition of this section's ensemble); the "
     "reference's range per span = [lowest p05, highest p95] of the builds' peaks; the continuum (the running "
     "track's conditions) over the same course window is inside or outside that range")
 
@@ -1112,7 +1113,7 @@ def bump_engagement_text(eng) -> str:
              f"[{100 * d['low_m']:.1f}, {100 * d['high_m']:.1f}]" for s, d in eng["spans"].items()]
     return (f" Bump course against the reference's engagement-model range (the {len(eng['builds'])} engagement "
             f"builds of the contact-sensitivity section over the first {eng['window_s']:g} s of the course, "
-            f"lowest p05 to highest p95 of their peaks, about the static shape; continuum under the running "
+            f"lowest p05 to highest p95 of their peaks, about the pre-bump running mean; continuum under the running "
             f"track's conditions over the same window): " + "; ".join(parts) + " cm.")
 
 

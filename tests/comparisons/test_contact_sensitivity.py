@@ -200,3 +200,16 @@ def test_real_contact_case_at_11_mph_is_short_and_complete():
     assert np.mean(r["static_tension_n"]) == pytest.approx(p0, rel=0.01)
     assert abs(r["idler_offset_m"]) < 0.15                     # within the tensioner travel
     assert r["window_s"] >= 4 / (11.0 * 0.44704 / 0.1975) * 0.99 and r["simulated_s"] > r["settle_time_s"]
+
+
+def test_bump_members_measure_what_the_forced_ensemble_measures():
+    """The engagement range and the production ensemble share one definition: every bump member of
+    this section is about the pre-bump running mean (``about="running"``, as the forced section's
+    ensemble), each build with its own overrides, the seats with theirs."""
+    from comparisons.studies import forced
+    hist = forced.SimpleHistories(forced.truncated_histories(forced.bump_histories(None), 0.5), cs.HISTORY_EVERY)
+    cases = cs.bump_cases(hist, members=2)
+    assert cases and all(c["about"] == "running" for c in cases)
+    assert {c["variant"] for c in cases} == {v[0] for v in cs.variants()}
+    seats = [c for c in cases if c["engagement"] == "seats"]
+    assert seats and all(dict(c["overrides"])["engagement"] == "seats" for c in seats)
