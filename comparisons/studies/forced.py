@@ -579,10 +579,12 @@ def running_damping() -> dict:
 
 
 #: Fig 9 multibody band: the flat-ground steady amplitude is not chaotic (measured with
-#: comparisons.studies.running.phase_spread, 3 sprocket phases at 1.43, 4.21, 7.0 mph, 3 s window:
-#: spread 0.42 %, 0.32 %, 1.1 % of the largest span amplitude; benchmarks/README.md); its band is
-#: the run's value +- this width relative to the largest span amplitude at that speed: 2 % covers
-#: the largest measured phase spread (1.1 %) and the step convergence (1.5 %).
+#: comparisons.studies.running.phase_spread, 3 sprocket phases; benchmarks/README.md): the contact
+#: engagement (production) at 1.43, 4.21, 7.0, 11 mph, full case duration (6 s window): spread 0.86 %,
+#: 0.69 %, 0.37 %, 0.72 % of the largest span amplitude, step halving 0.85 % (11 mph) and <= 0.2 %
+#: (4 mph); the seats at 1.43, 4.21, 7.0 mph, 3 s window: 0.42 %, 0.32 %, 1.1 %, step halving 1.5 %.
+#: Its band is the run's value +- this width relative to the largest span amplitude at that speed:
+#: 2 % covers the largest measured phase spread and step convergence of either engagement.
 FIG9_RELATIVE_BAND = 0.02
 
 
