@@ -27,6 +27,15 @@ References (the ``reference`` column says which one a row uses):
   corrected continuum's ``boundary`` takes the running track's conditions beside it
   (:func:`comparisons.studies.error_budget.running_realised`), the paper's continuum stays free.
 
+**Engagement range** (results ``modecount.bump_engagement``, :func:`bump_engagement_two_modes`):
+the running track's answer depends on its engagement model more than on its chaos (the
+contact-sensitivity section), so the two-mode continuum beside the running track (its conditions
+and zeta(omega), as the forced study's ``bump_engagement``) is also judged against the reference's
+engagement-model range over the contact-sensitivity window: its peak per span inside or outside
+[lowest p05, highest p95] of the engagement builds' ensembles.  The paper-reproduction claim "bump
+course: two modes suffice (span 3)" reads it when the two-mode continuum misses the production
+ensemble.
+
 Inputs: harmonic front-roadwheel longitudinal (Fig 8) and transverse, 0-14 Hz (peak and RMS over
 the frequency grid of the amplitude curve); polygonal action in speed bands (peak and RMS over the
 speed grid of the band); bump course with the vehicle's roadarm histories (peak and RMS over
@@ -182,6 +191,66 @@ def _speed_key(v) -> str:
     return str(v)
 
 
+#: Retained modes of the paper's "two modes suffice" claim.
+TWO_MODES = 2
+
+
+def bump_engagement_two_modes(circuit, zeta, hist, engagement, mb_damping=None, modes=TWO_MODES) -> dict:
+    """The ``modes``-mode continuum beside the running track against the reference's engagement range.
+
+    Parameters
+    ----------
+    circuit : CircuitParameters
+    zeta : float
+        Modal damping ratio where the running track's zeta(omega) is not given.
+    hist : RoadarmHistories-like
+        The bump course from its start (at least the range's window long).
+    engagement : dict or None
+        The forced study's ``bump_engagement`` (``spans`` -> {``low_m``, ``high_m``}, ``window_s``,
+        ``not_measured``); None when the forced study is absent.
+    mb_damping : dict, optional
+        The running track's damping check (zeta(omega) per mode, as the forced study's continuum).
+    modes : int
+        Retained modes (>= 1).
+
+    Returns
+    -------
+    dict
+        ``modes``, ``window_s``, ``spans``: {"1".."5": {``continuum_peak_m``, ``low_m``, ``high_m``,
+        ``verdict``}} (m), ``not_measured`` (None or why).
+    """
+    from comparisons.studies.forced import ENGAGEMENT_INSIDE, ENGAGEMENT_OUTSIDE, continuum_bump, running_like_bump_model
+    out = {"modes": int(modes), "window_s": None, "spans": {}, "not_measured": None}
+    if engagement is None or engagement.get("not_measured") or not engagement.get("spans"):
+        out["not_measured"] = ("the forced study did not run" if engagement is None
+                               else engagement.get("not_measured") or "no engagement range")
+        return out
+    window = float(engagement["window_s"])
+    if float(hist.time_s[-1]) < window - 1e-9:
+        out["not_measured"] = f"the course here ({float(hist.time_s[-1]):g} s) is shorter than the range's window"
+        return out
+    v = continuum_bump(circuit, hist, model=running_like_bump_model(circuit, zeta, mb_damping, modes=modes))
+    w = np.asarray(hist.time_s) <= window + 1e-9
+    for i, s in enumerate(SPANS):
+        e = engagement["spans"][str(s)]
+        c = float(np.abs(np.asarray(v.midspan_transverse_m[i])[w]).max())
+        out["spans"][str(s)] = {"continuum_peak_m": c, "low_m": float(e["low_m"]), "high_m": float(e["high_m"]),
+                                "verdict": ENGAGEMENT_INSIDE if e["low_m"] <= c <= e["high_m"] else ENGAGEMENT_OUTSIDE}
+    out["window_s"] = window
+    return out
+
+
+def bump_engagement_text(eng) -> str:
+    """The findings sentence on :func:`bump_engagement_two_modes` ('' when not measured)."""
+    if eng is None or eng.get("not_measured"):
+        return ""
+    parts = [f"span {s} {100 * d['continuum_peak_m']:.1f} cm {d['verdict'].split(' ')[0]} "
+             f"[{100 * d['low_m']:.1f}, {100 * d['high_m']:.1f}]" for s, d in eng["spans"].items()]
+    return (f" Bump course, {eng['modes']} modes beside the running track against the reference's engagement-model "
+            f"range (first {eng['window_s']:g} s of the course, every engagement build's ensemble, the forced "
+            "study's bump_engagement): " + "; ".join(parts) + " cm.")
+
+
 def two_mode_table(df, n20):
     """"When do two modes suffice": one row per (input, speed, span, reference) at N = 2, with the
     all-modes error against the same reference beside it."""
@@ -272,12 +341,14 @@ def run(ctx):
     which, change = _which_modes(ctx, circuit, zeta, f, mbs[0], running, notes)
     if which is not None:
         findings += " " + _which_findings(which, change)
+    eng2 = _bump_engagement(ctx, circuit, zeta)
+    findings += bump_engagement_text(eng2)
     results = {"two_modes_suffice": _records(two[["input", "speed_mph", "span", "reference", "peak_error",
                                                   "rms_error", "suffices"]]),
                "modecount": {"criterion": f"peak and RMS of the mid-span transverse displacement within "
                                           f"{100 * CRITERION:.0f} % of the reference",
                              "mode_counts": list(counts), "modes_below_20_hz": n20,
-                             "bump_converged_modes": n_all, "notes": notes,
+                             "bump_converged_modes": n_all, "notes": notes, "bump_engagement": eng2,
                              "modes_needed": _records(need),
                              "which_modes": None if which is None else _records(which),
                              "which_modes_change": None if which is None else _records(change)}}
@@ -289,6 +360,20 @@ def run(ctx):
     return StudyResult(KEY, TITLE, summary=summary, findings=findings, tables=tables,
                        figures={"error_vs_modes": _figure(df, counts)}, results=results, settings=settings,
                        captions=captions, linked=("error_vs_modes", "which_modes"))
+
+
+def _bump_engagement(ctx, circuit, zeta):
+    """:func:`bump_engagement_two_modes` from the forced study's results (None-safe)."""
+    from comparisons.studies import forced
+    res = getattr(ctx, "results", {}).get("forced")
+    eng = None if res is None or getattr(res, "missing", None) else (res.results.get("forced") or {}).get("bump_engagement")
+    if eng is None or eng.get("not_measured"):
+        return bump_engagement_two_modes(circuit, zeta, None, eng)
+    try:
+        hist = forced.truncated_histories(forced.bump_histories(None), float(eng["window_s"]))
+        return bump_engagement_two_modes(circuit, zeta, hist, eng, forced._DAMPING_CACHE.get("d"))
+    except TrackvibError as exc:
+        return {"modes": TWO_MODES, "window_s": None, "spans": {}, "not_measured": str(exc)}
 
 
 def _speed_columns(df):

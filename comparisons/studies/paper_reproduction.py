@@ -431,14 +431,38 @@ def _forced_claims(ctx, claims):
         mb = [r for r in two if r.get("span") == 3 and r.get("reference") == "multibody"]
         ok = bool(trunc) and all(bool(r.get("suffices")) for r in trunc)
         mb_ok = None if not mb else ("yes" if all(bool(r.get("suffices")) for r in mb) else "no")
-        claims.add("bump course: two modes suffice (span 3)", "sec 4.4.3, 5", "yes", "yes" if ok else "no",
+        value = "yes" if ok else "no"
+        ref, note = _two_modes_engagement_reference(_agree(value, mb_ok), (mc.get("modecount") or {}).get(
+            "bump_engagement"), mb_ok)
+        claims.add("bump course: two modes suffice (span 3)", "sec 4.4.3, 5", "yes", value,
                    "reproduced" if ok else "differs",
                    "criterion: peak and RMS within 10 % (modecount study); continuum column: against the converged "
                    "continuum (truncation, the paper's claim); multibody column: the same criterion against the "
-                   "running track, which adds the continuum's modelling error", multibody=mb_ok, unit="yes/no")
+                   "running track, which adds the continuum's modelling error" + note, multibody=mb_ok, unit="yes/no",
+                   reference=ref)
     else:
         claims.add("bump course: two modes suffice (span 3)", "sec 4.4.3, 5", "yes", None, "not available",
                    "modecount study has no bump rows", unit="yes/no", reference="not run")
+
+
+def _two_modes_engagement_reference(ref, eng, mb_ok):
+    """The reference verdict of "two modes suffice (span 3)" with the engagement distinction: when
+    two modes miss the running track's production ensemble (``mb_ok`` "no") but the two-mode
+    continuum's span-3 peak lies inside the reference's engagement-model range (modecount study's
+    ``bump_engagement``), :data:`WITHIN_ENGAGEMENT`; returns (verdict, note clause)."""
+    if mb_ok is None:
+        return ref, ""
+    if eng is None or eng.get("not_measured") or "3" not in (eng.get("spans") or {}):
+        why = "modecount study absent" if eng is None else eng.get("not_measured") or "no span-3 range"
+        return ref, f"; the reference's engagement-model range was not measured in this run ({why})"
+    from comparisons.studies.forced import ENGAGEMENT_INSIDE
+    d = eng["spans"]["3"]
+    within = d["verdict"] == ENGAGEMENT_INSIDE
+    return (_engagement_reference(ref, within and mb_ok == "no"),
+            f"; against the reference's engagement-model range over the first {eng['window_s']:g} s of the course "
+            f"({100 * d['low_m']:.1f}-{100 * d['high_m']:.1f} cm, every engagement build's ensemble) the "
+            f"{eng['modes']}-mode continuum's span-3 peak {100 * d['continuum_peak_m']:.1f} cm is "
+            + ("inside" if within else "outside"))
 
 
 def _text(v) -> str:

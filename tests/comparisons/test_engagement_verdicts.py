@@ -329,3 +329,49 @@ def test_bump_peak_claim_is_within_engagement_when_the_range_holds_it():
     ref, note = pr._bump_engagement_reference("disagrees", "n", {"not_measured": "--quick skips it"}, True)
     assert ref == "disagrees" and "not measured" in note
     assert pr._bump_engagement_reference("not run", "n", {}, False) == ("not run", "n")
+
+
+# ============================================================================= two modes, bump course
+def _range(spans):
+    return {"window_s": 1.0, "not_measured": None,
+            "spans": {str(s): {"low_m": lo, "high_m": hi} for s, (lo, hi) in spans.items()}}
+
+
+def test_two_mode_continuum_against_the_engagement_range():
+    """modecount.bump_engagement_two_modes: the 2-mode continuum beside the running track over the
+    range's window, inside / outside per span; too short a course and a missing range say why."""
+    from comparisons.studies import modecount as mc
+    from continuum.shared import params
+    circuit = params.load_circuit()
+    hist = forced.truncated_histories(forced.bump_histories(None), 1.0)
+    wide = mc.bump_engagement_two_modes(circuit, 0.05, hist, _range({s: (0.0, 1.0) for s in range(1, 6)}))
+    assert wide["not_measured"] is None and wide["modes"] == 2 and wide["window_s"] == 1.0
+    peaks = {s: d["continuum_peak_m"] for s, d in wide["spans"].items()}
+    assert all(d["verdict"] == forced.ENGAGEMENT_INSIDE for d in wide["spans"].values())
+    assert all(p > 0 for p in peaks.values())
+    off = mc.bump_engagement_two_modes(circuit, 0.05, hist, _range(
+        {s: (peaks[str(s)] * 1.01, peaks[str(s)] * 2) for s in range(1, 6)}))
+    assert all(d["verdict"] == forced.ENGAGEMENT_OUTSIDE for d in off["spans"].values())
+    # the same peaks as the forced study's continuum with two modes (one definition)
+    v = forced.continuum_bump(circuit, hist, model=forced.running_like_bump_model(circuit, 0.05, modes=2))
+    assert peaks["3"] == pytest.approx(float(np.abs(v.midspan_transverse_m[2]).max()), rel=1e-12)
+    short = dict(_range({s: (0.0, 1.0) for s in range(1, 6)}), window_s=5.0)
+    assert "shorter" in mc.bump_engagement_two_modes(circuit, 0.05, hist, short)["not_measured"]
+    assert "did not run" in mc.bump_engagement_two_modes(circuit, 0.05, hist, None)["not_measured"]
+    assert mc.bump_engagement_two_modes(circuit, 0.05, hist, {"not_measured": "--quick"})["not_measured"] == "--quick"
+
+
+def test_two_modes_claim_reads_the_engagement_range():
+    """'bump course: two modes suffice (span 3)': two modes missing the production ensemble but
+    inside the engagement range is 'disagrees (within ...)'; outside stays 'disagrees'."""
+    def eng(verdict):
+        return {"modes": 2, "window_s": 10.0, "not_measured": None,
+                "spans": {"3": {"continuum_peak_m": 0.05, "low_m": 0.016, "high_m": 0.124, "verdict": verdict}}}
+    ref, note = pr._two_modes_engagement_reference("disagrees", eng(forced.ENGAGEMENT_INSIDE), "no")
+    assert ref == pr.WITHIN_ENGAGEMENT and "1.6-12.4 cm" in note and "inside" in note
+    ref, note = pr._two_modes_engagement_reference("disagrees", eng(forced.ENGAGEMENT_OUTSIDE), "no")
+    assert ref == "disagrees" and "outside" in note
+    assert pr._two_modes_engagement_reference("agrees", eng(forced.ENGAGEMENT_INSIDE), "yes")[0] == "agrees"
+    ref, note = pr._two_modes_engagement_reference("disagrees", {"not_measured": "--quick skips it"}, "no")
+    assert ref == "disagrees" and "not measured" in note and "--quick" in note
+    assert pr._two_modes_engagement_reference("not run", None, None) == ("not run", "")

@@ -99,3 +99,10 @@ def test_modes_needed_picks_the_modes_that_carry_each_span():
     need = modes_needed(evaluate, [0, 1, 2, 3])
     assert need[0][0] == (2,)
     assert need[1][0] == (0, 3)
+
+
+def test_bump_engagement_says_why_it_is_missing(quick_result):
+    """Without the forced study's engagement range (here: modecount run alone) the results carry the
+    engagement check as not measured, with the reason, and no invented numbers."""
+    eng = quick_result.results["modecount"]["bump_engagement"]
+    assert eng["not_measured"] and eng["spans"] == {} and eng["modes"] == modecount.TWO_MODES
