@@ -1093,14 +1093,23 @@ def bump_engagement(sensitivity, hist, continuum) -> dict:
         out["not_measured"] = ("no engagement build has a bump ensemble" if not builds else
                                "no continuum beside the running track over the contact-sensitivity window")
         return out
-    w = np.asarray(hist.time_s) <= float(window) + 1e-9
+    ranges = {str(s): (min(float(st["spans"][str(s)]["peak_m"]["p05"]) for st in builds.values()),
+                       max(float(st["spans"][str(s)]["peak_m"]["p95"]) for st in builds.values())) for s in SPANS}
+    out.update(spans=range_verdicts(ranges, hist, continuum, window), window_s=float(window), builds=list(builds))
+    return out
+
+
+def range_verdicts(ranges, hist, continuum, window_s) -> dict:
+    """Per span: the continuum's peak |v| over the first ``window_s`` of ``hist`` against the
+    reference's range ``ranges[span] = (low_m, high_m)``: {"1".."5": {``continuum_peak_m``,
+    ``low_m``, ``high_m``, ``verdict``}} (:data:`ENGAGEMENT_INSIDE` / :data:`ENGAGEMENT_OUTSIDE`)."""
+    w = np.asarray(hist.time_s) <= float(window_s) + 1e-9
+    out = {}
     for i, s in enumerate(SPANS):
-        lo = min(float(st["spans"][str(s)]["peak_m"]["p05"]) for st in builds.values())
-        hi = max(float(st["spans"][str(s)]["peak_m"]["p95"]) for st in builds.values())
+        lo, hi = (float(x) for x in ranges[str(s)])
         c = float(np.abs(np.asarray(continuum.midspan_transverse_m[i])[w]).max())
-        out["spans"][str(s)] = {"continuum_peak_m": c, "low_m": lo, "high_m": hi,
-                                "verdict": ENGAGEMENT_INSIDE if lo <= c <= hi else ENGAGEMENT_OUTSIDE}
-    out.update(window_s=float(window), builds=list(builds))
+        out[str(s)] = {"continuum_peak_m": c, "low_m": lo, "high_m": hi,
+                       "verdict": ENGAGEMENT_INSIDE if lo <= c <= hi else ENGAGEMENT_OUTSIDE}
     return out
 
 

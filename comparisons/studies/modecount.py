@@ -219,7 +219,7 @@ def bump_engagement_two_modes(circuit, zeta, hist, engagement, mb_damping=None, 
         ``modes``, ``window_s``, ``spans``: {"1".."5": {``continuum_peak_m``, ``low_m``, ``high_m``,
         ``verdict``}} (m), ``not_measured`` (None or why).
     """
-    from comparisons.studies.forced import ENGAGEMENT_INSIDE, ENGAGEMENT_OUTSIDE, continuum_bump, running_like_bump_model
+    from comparisons.studies.forced import continuum_bump, range_verdicts, running_like_bump_model
     out = {"modes": int(modes), "window_s": None, "spans": {}, "not_measured": None}
     if engagement is None or engagement.get("not_measured") or not engagement.get("spans"):
         out["not_measured"] = ("the forced study did not run" if engagement is None
@@ -230,13 +230,8 @@ def bump_engagement_two_modes(circuit, zeta, hist, engagement, mb_damping=None, 
         out["not_measured"] = f"the course here ({float(hist.time_s[-1]):g} s) is shorter than the range's window"
         return out
     v = continuum_bump(circuit, hist, model=running_like_bump_model(circuit, zeta, mb_damping, modes=modes))
-    w = np.asarray(hist.time_s) <= window + 1e-9
-    for i, s in enumerate(SPANS):
-        e = engagement["spans"][str(s)]
-        c = float(np.abs(np.asarray(v.midspan_transverse_m[i])[w]).max())
-        out["spans"][str(s)] = {"continuum_peak_m": c, "low_m": float(e["low_m"]), "high_m": float(e["high_m"]),
-                                "verdict": ENGAGEMENT_INSIDE if e["low_m"] <= c <= e["high_m"] else ENGAGEMENT_OUTSIDE}
-    out["window_s"] = window
+    ranges = {k: (e["low_m"], e["high_m"]) for k, e in engagement["spans"].items()}
+    out.update(spans=range_verdicts(ranges, hist, v, window), window_s=window)
     return out
 
 
@@ -671,7 +666,6 @@ def which_modes_rows(circuit, zeta, quick, realised, f, mb8, running, hist, ense
     ``realised``: the multibody circuit's realised circuit (harmonic rows); ``running_realised``: the
     running track's (polygonal and bump rows; default ``realised``).
     """
-    from comparisons.studies import forced
     from comparisons.studies.running import verdict
     from continuum import forcing
     sites = forcing.polygonal_sites_from_geometry()
