@@ -56,7 +56,7 @@ seats (the drive passes through the tooth normal forces), and a ground circle of
 (it turns with the track travel and the ground tilt; centre and slope from the end-of-step
 roadwheel centres, no lag); each pitch's link is an ``ObjectContactCurveCircles`` segment on the rollers.
 Normal force k (-g) - d dg/dt, regularised Coulomb friction (``friction_regularisation_m_s``: see
-data/running.toml for why it is large).  A broad phase in the pre-step (every 2nd step,
+data/running.toml for why it is large).  A broad phase in the pre-step (every ``contact_broad_phase_steps``-th step,
 :class:`multibody.contact.CandidatePairs`) keeps active only pairs within
 ``contact_activation_band_m`` (exudyn differentiates every active contact numerically); it decides
 no contact (``late`` counts activations of already-touching pairs and stays 0).  Statics: the seat
