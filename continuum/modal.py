@@ -93,6 +93,13 @@ class ModalBasis:
                           self.wheel_radii_m, self.ea_n, self.span_lengths_m, lon, self.stretching,
                           self.held_wheels)
 
+    def span_energy_share(self) -> np.ndarray:
+        """Share of each mode's transverse kinetic energy per span, (N, n_spans), rows sum to 1
+        (rho int V_i^2 dS per span over the sum)."""
+        e = np.einsum("jiq,iq->ji", self.transverse_at_nodes ** 2, self.quadrature_w_m)
+        tot = e.sum(axis=1, keepdims=True)
+        return np.divide(e, tot, out=np.zeros_like(e), where=tot > 0)
+
     def mass_products(self, lifting: Lifting) -> np.ndarray:
         """Kinetic-energy inner products ``M(psi_j, Phi_b)``, shape (N, n_inputs) (kg per unit amplitude)."""
         phi = np.stack([lifting.transverse(i + 1, self.quadrature_s_m[i]) for i in range(N_SPANS)],
@@ -253,6 +260,10 @@ class ModalForcedModel:
     input_names, output_names : tuple of str
     held_wheels : tuple of int
         Wheels held in the basis and liftings (a driven sprocket; ``()``: the paper's free wheels).
+    span_energy_share : ndarray (N, n_spans) or None
+        Share of each mode's transverse kinetic energy per span (rows sum to 1), from the basis's
+        shapes; None when built without a basis.  Which span a mode belongs to (the damping like
+        for like of :func:`comparisons.studies.forced.matched_damping` pairs modes by it).
     """
 
     frequencies_rad_s: np.ndarray
@@ -266,6 +277,7 @@ class ModalForcedModel:
     input_names: tuple = INPUTS
     output_names: tuple = field(default_factory=output_names)
     held_wheels: tuple = ()
+    span_energy_share: np.ndarray | None = None
 
     @property
     def sprocket(self) -> str:
@@ -365,7 +377,8 @@ def build_forced_model(basis: ModalBasis, params, damping_ratio: float | None = 
         c_res = np.vstack([res.midspan_transverse().T, ea * res.strain.T])             # (n_outputs, n_inputs)
         acc = -(c_res - c_modal @ (g / basis.frequencies_rad_s[:, None] ** 2))
     return ModalForcedModel(np.asarray(basis.frequencies_rad_s, float), zeta, g, p, c_static, c_modal,
-                            bool(static_correction), acc, names, held_wheels=held)
+                            bool(static_correction), acc, names, held_wheels=held,
+                            span_energy_share=basis.span_energy_share())
 
 
 def check_damping(value) -> float:

@@ -1132,14 +1132,21 @@ def _set_transport_speed(tr, speed_m_s):
         tr.mbs.SetObjectParameter(int(tr.long_connectors[j]), "velocityOffset", float(-speed_m_s))
 
 
+#: ``damping_check`` labels of a mode's dominant motion (besides ``"span1"`` .. ``"span5"``).
+MODE_REGIONS = ("longitudinal", "lower run", "seated")
+
+
 def damping_check(tr) -> dict:
     """Damped eigenvalues of the linearised static system (with the running dampers).
 
     Returns
     -------
     dict
-        ``frequency_hz`` and ``damping_ratio`` of the lowest complex modes (ascending), and the
-        calibrated ``span_fundamental_hz``.
+        ``frequency_hz`` and ``damping_ratio`` of the lowest complex modes (ascending), the
+        calibrated ``span_fundamental_hz``, and per mode ``dominant``: where most of its pin
+        motion is (squared displacement of the pitch bodies): ``"span1"`` .. ``"span5"`` (normal
+        to that free span), ``"longitudinal"`` (along the free spans), ``"lower run"`` (the pins
+        on the ground) or ``"seated"`` (pins on the wheels), :data:`MODE_REGIONS`.
     """
     import scipy.linalg
     from continuum.shared.sweep import single_threaded
@@ -1155,13 +1162,33 @@ def _damped_modes(tr, linalg) -> dict:
     D = sysl.damping[np.ix_(f, f)]
     n = len(f)
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
-    lam = linalg.eigvals(a)
-    lam = lam[lam.imag > 2 * math.pi * 0.2]
-    order = np.argsort(np.abs(lam))
-    lam = lam[order][:20]
+    lam, vec = linalg.eig(a)
+    keep = np.nonzero(lam.imag > 2 * math.pi * 0.2)[0]
+    keep = keep[np.argsort(np.abs(lam[keep]))][:20]
+    lam = lam[keep]
     return {"frequency_hz": (np.abs(lam) / (2 * math.pi)).tolist(),
             "damping_ratio": (-lam.real / np.abs(lam)).tolist(),
-            "span_fundamental_hz": tr.span_fundamental_hz.tolist()}
+            "span_fundamental_hz": tr.span_fundamental_hz.tolist(),
+            "dominant": [_mode_region(tr, f, vec[:n, k]) for k in keep]}
+
+
+def _mode_region(tr, free, shape) -> str:
+    """Where a mode's pin motion is (:func:`damping_check` ``dominant``): ``shape`` on the free
+    coordinates ``free``, complex."""
+    q0 = np.asarray(tr.mbs.systemData.GetODE2Coordinates())
+    x = np.zeros(len(q0), complex)
+    x[free] = shape
+    pins = tr.pin_positions(q0)
+    reg = _regions(tr, pins)
+    d = x[tr.indices()["chain"][:, :2]]                       # (n_pins, 2) complex
+    share = {}
+    for s in SPANS:
+        on = reg == s
+        share[f"span{s}"] = float(np.sum(np.abs(d[on] @ tr.span_normals[s - 1]) ** 2))
+        share["longitudinal"] = share.get("longitudinal", 0.0) + float(np.sum(np.abs(d[on] @ tr.span_tangents[s - 1]) ** 2))
+    share["lower run"] = float(np.sum(np.abs(d[reg == 6]) ** 2))
+    share["seated"] = float(np.sum(np.abs(d[reg == 0]) ** 2))
+    return max(share, key=share.get)
 
 
 # ----------------------------------------------------------------------------- driving

@@ -176,7 +176,7 @@ class Evaluator:
         cm = corrected_model(self.circuit, cs, forced.CONTINUUM_MODES, self.zeta, v, realised=self.running_realised)
         model = cm.model_at(v)
         if self.mb_damping is not None:
-            model = with_mode_damping(model, forced.matched_damping(model.frequencies_rad_s, self.mb_damping))
+            model = with_mode_damping(model, forced.matched_damping_for(model, self.mb_damping))
         return model, cm
 
     def measured_at(self, cs, run):
@@ -215,7 +215,7 @@ class Evaluator:
             model = forcing.model_for(self.circuit, forced.CONTINUUM_MODES, self.zeta)
             p0 = self.circuit.static_tension_n
         if matched and self.mb_damping is not None:
-            model = with_mode_damping(model, forced.matched_damping(model.frequencies_rad_s, self.mb_damping))
+            model = with_mode_damping(model, forced.matched_damping_for(model, self.mb_damping))
         return model, cm, p0
 
     def _window_stats(self, time_s, vm, tn, p0, window_end_s):

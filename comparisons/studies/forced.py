@@ -525,7 +525,7 @@ def running_like_model(circuit, zeta, mb_damping=None, sprocket=RUNNING_SPROCKET
     from continuum.modal import with_mode_damping
     model = forcing.model_for(circuit, CONTINUUM_MODES if modes is None else modes, zeta, sprocket=sprocket)
     if mb_damping is not None:
-        model = with_mode_damping(model, matched_damping(model.frequencies_rad_s, mb_damping))
+        model = with_mode_damping(model, matched_damping_for(model, mb_damping))
     return model
 
 
@@ -551,17 +551,44 @@ def running_like_bump_model(circuit, zeta, mb_damping=None, modes=None):
     cm = corrected_model(circuit, "boundary", CONTINUUM_MODES if modes is None else modes, zeta,
                          realised=running_realised_paper_circuit(circuit))
     if mb_damping is not None:
-        cm = dataclasses.replace(cm, model=with_mode_damping(cm.model, matched_damping(cm.model.frequencies_rad_s,
-                                                                                         mb_damping)))
+        cm = dataclasses.replace(cm, model=with_mode_damping(cm.model, matched_damping_for(cm.model, mb_damping)))
     return cm
 
 
-def matched_damping(frequencies_rad_s, mb_damping) -> np.ndarray:
-    """Per continuum mode: zeta of the multibody running-track mode nearest in frequency."""
+def matched_damping(frequencies_rad_s, mb_damping, span_energy_share=None) -> np.ndarray:
+    """Per continuum mode: zeta of its multibody running-track mode.
+
+    With the running track's mode labels (``mb_damping["dominant"]``, :func:`multibody.running.damping_check`)
+    and the continuum's ``span_energy_share`` (N, 5) (:attr:`continuum.modal.ModalForcedModel.span_energy_share`),
+    a continuum mode is paired with the multibody mode nearest in frequency **among those
+    dominated by the same span** (the span holding most of its transverse energy), so that neither
+    a lower-run, wrap or longitudinal mode of the multibody (the continuum holds its lower run and
+    has no such modes) nor another span's overtone lends it its damping (e.g. the contact's span-3
+    second mode at 7.41 Hz, 2.9 %, lies nearer the continuum's span-2 fundamental at 7.34 Hz than
+    the contact's span-2 fundamental at 6.90 Hz, 6.0 %); without a same-span mode, among every
+    span-dominated one.  Without labels or shares: the mode nearest in frequency (all modes)."""
     f_mb = np.asarray(mb_damping["frequency_hz"], float)
     z_mb = np.asarray(mb_damping["damping_ratio"], float)
     f = np.asarray(frequencies_rad_s, float) / (2 * np.pi)
-    return np.array([z_mb[np.argmin(np.abs(f_mb - fk))] for fk in f])
+    labels = mb_damping.get("dominant")
+    if labels is None or span_energy_share is None:
+        return np.array([z_mb[np.argmin(np.abs(f_mb - fk))] for fk in f])
+    labels = np.asarray(labels, dtype=object)
+    spans = np.argmax(np.asarray(span_energy_share, float), axis=1) + 1
+    any_span = np.array([str(x).startswith("span") for x in labels])
+    out = []
+    for fk, sk in zip(f, spans):
+        cand = np.nonzero(labels == f"span{sk}")[0]
+        if not len(cand):
+            cand = np.nonzero(any_span)[0] if any_span.any() else np.arange(len(f_mb))
+        out.append(z_mb[cand[np.argmin(np.abs(f_mb[cand] - fk))]])
+    return np.array(out)
+
+
+def matched_damping_for(model, mb_damping) -> np.ndarray:
+    """:func:`matched_damping` of a forced model (a coupled model: its base's modes and shares)."""
+    base = getattr(model, "base", model)
+    return matched_damping(model.frequencies_rad_s, mb_damping, getattr(base, "span_energy_share", None))
 
 
 _DAMPING_CACHE: dict = {}

@@ -576,7 +576,9 @@ def subset_model(model, sel):
         w2 = model.frequencies_rad_s[drop] ** 2
         acc = acc - model.modal_output[:, drop] @ (model.inertia_participation[drop] / w2[:, None])
     z = model.damping_ratio if np.ndim(model.damping_ratio) == 0 else np.asarray(model.damping_ratio)[sel]
+    share = None if getattr(model, "span_energy_share", None) is None else model.span_energy_share[sel]
     return dataclasses.replace(model, frequencies_rad_s=model.frequencies_rad_s[sel], damping_ratio=z,
+                               span_energy_share=share,
                                inertia_participation=model.inertia_participation[sel],
                                stiffness_participation=model.stiffness_participation[sel],
                                modal_output=model.modal_output[:, sel], acceleration_output=acc)
@@ -633,7 +635,7 @@ class _Variant:
             self.cm = None
             model = forcing.model_for(circuit, n20, zeta)
         if mb_damping is not None:
-            model = with_mode_damping(model, forced.matched_damping(model.frequencies_rad_s, mb_damping))
+            model = with_mode_damping(model, forced.matched_damping_for(model, mb_damping))
         self.model = model
         f = model.frequencies_rad_s / (2 * np.pi)
         self.candidates = [int(j) for j in np.flatnonzero(f < ALL_BELOW_HZ)]

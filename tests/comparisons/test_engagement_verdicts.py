@@ -375,3 +375,21 @@ def test_two_modes_claim_reads_the_engagement_range():
     ref, note = pr._two_modes_engagement_reference("disagrees", {"not_measured": "--quick skips it"}, "no")
     assert ref == "disagrees" and "not measured" in note and "--quick" in note
     assert pr._two_modes_engagement_reference("not run", None, None) == ("not run", "")
+
+
+# ============================================================================= damping like for like
+def test_matched_damping_pairs_modes_of_the_same_span():
+    """forced.matched_damping: with the running track's mode labels and the continuum's span shares
+    a continuum mode takes the zeta of the nearest multibody mode of its own span; a lower-run or
+    longitudinal mode never lends its damping; without labels: nearest in frequency (old rule)."""
+    mb = {"frequency_hz": [3.69, 6.90, 7.41, 7.61, 8.76, 10.51],
+          "damping_ratio": [0.053, 0.060, 0.029, 0.191, 0.010, 0.054],
+          "dominant": ["span3", "span2", "span3", "longitudinal", "lower run", "span1"]}
+    f = 2 * np.pi * np.array([3.70, 7.34, 7.58, 9.0, 12.0])
+    share = np.zeros((5, 5))
+    share[0, 2] = share[1, 1] = share[2, 2] = share[3, 0] = share[4, 4] = 1.0    # spans 3, 2, 3, 1, 5
+    z = forced.matched_damping(f, mb, share)
+    assert z.tolist() == [0.053, 0.060, 0.029, 0.054, 0.054]    # span 5 has no mode: nearest span mode (10.51)
+    assert forced.matched_damping(f, mb).tolist() == [0.053, 0.029, 0.191, 0.010, 0.054]
+    assert forced.matched_damping(f, {k: v for k, v in mb.items() if k != "dominant"}, share).tolist() == \
+        forced.matched_damping(f, mb).tolist()

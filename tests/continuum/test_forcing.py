@@ -112,3 +112,23 @@ def test_roadarm_input_matrix_maps_alpha_to_boundary_values():
 def test_bad_input_names_the_parameter(call, name):
     with pytest.raises(TrackvibError, match=name):
         call()
+
+
+def test_span_energy_share_names_each_modes_span():
+    """ModalForcedModel.span_energy_share: rows sum to 1 and name the span of each mode the same
+    way as continuum.modes (its kinetic-energy dominant span), for the free and the driven sprocket."""
+    from continuum import forcing as fc
+    from continuum.modes import circuit_modes
+    from continuum.shared.params import load_circuit
+    from continuum.inputs import held_wheels_for
+    c = load_circuit()
+    for sprocket in ("free", "driven"):
+        m = fc.model_for(c, 8, 0.05, sprocket=sprocket)
+        share = m.span_energy_share
+        assert share.shape == (8, 5) and np.allclose(share.sum(axis=1), 1.0, atol=1e-12)
+        modes = circuit_modes(c, 14.0, certify=False, held_wheels=held_wheels_for(sprocket))
+        for j, fj in enumerate(m.frequencies_rad_s / (2 * np.pi)):
+            k = int(np.argmin(np.abs(modes.frequencies_hz - fj)))
+            assert abs(modes.frequencies_hz[k] / fj - 1) < 1e-9
+            if np.max(share[j]) > 0.6:            # a clearly one-span mode
+                assert np.argmax(share[j]) + 1 == modes.dominant_span[k]

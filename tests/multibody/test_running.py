@@ -97,6 +97,22 @@ def test_contact_damping_is_the_calibrated_dashpots_plus_the_rims():
     assert 0.05 <= z[k2] <= 0.065, (f[k2], z[k2])
     below = f < 30.0
     assert below.sum() >= 15 and np.all(z[below] > 0.005) and f.min() > 3.0
+    # the mode labels: span fundamentals where the calibration put them, the lower run's own modes
+    lab = dc["dominant"]
+    for span in (2, 3, 4):
+        k = np.argmin(np.abs(f - tr.span_fundamental_hz[span - 1]))
+        assert lab[k] == f"span{span}", (span, f[k], lab[k])
+    assert "lower run" in lab and set(lab) <= {f"span{s}" for s in range(1, 6)} | set(R.MODE_REGIONS)
+    # like for like: a continuum mode takes the damping of the same span's multibody mode, so the
+    # continuum's span-2 fundamental (7.34 Hz) gets the contact's span-2 fundamental's, not the
+    # span-3 overtone's nearer in frequency
+    from comparisons.studies import forced
+    from continuum import forcing
+    model = forcing.model_for(load_circuit(), 8, 0.05)
+    zc = forced.matched_damping_for(model, dc)
+    j2 = int(np.nonzero(np.argmax(model.span_energy_share, axis=1) == 1)[0][0])
+    k2 = np.argmin(np.abs(f - tr.span_fundamental_hz[1]))
+    assert zc[j2] == z[k2]
 
 
 def test_running_tension_stays_near_p0(short_run):
@@ -239,10 +255,15 @@ def test_damping_like_for_like_continuum_gets_the_running_zeta(seats_track):
     assert np.sum(np.abs(z[below] - 0.05) < 0.005) >= 5          # the five span fundamentals
     assert np.sum(z[below] < 0.03) >= 8                            # the rest: not 5 %
     model = forcing.model_for(load_circuit(), 8, 0.05)
-    zc = forced.matched_damping(model.frequencies_rad_s, dc)
+    zc = forced.matched_damping_for(model, dc)
     fc = model.frequencies_rad_s / (2 * np.pi)
-    for fk, zk in zip(fc, zc):
-        assert zk == z[np.argmin(np.abs(f - fk))]
+    labels = np.array(dc["dominant"], dtype=object)
+    spans = np.argmax(model.span_energy_share, axis=1) + 1
+    for fk, sk, zk in zip(fc, spans, zc):
+        same = np.nonzero(labels == f"span{sk}")[0]          # the same span's modes, nearest in frequency
+        assert len(same) and zk == z[same[np.argmin(np.abs(f[same] - fk))]]
+    # the span fundamentals (continuum mode 1 = span 3, 2 = span 4) get the calibrated 5 %
+    assert zc[0] == pytest.approx(0.05, abs=0.005) and zc[1] == pytest.approx(0.05, abs=0.005)
 
 
 def test_ground_under_the_lower_run_follows_the_end_of_step_roadwheels():
