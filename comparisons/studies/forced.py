@@ -563,10 +563,11 @@ def matched_damping(frequencies_rad_s, mb_damping, span_energy_share=None) -> np
     a continuum mode is paired with the multibody mode nearest in frequency **among those
     dominated by the same span** (the span holding most of its transverse energy), so that neither
     a lower-run, wrap or longitudinal mode of the multibody (the continuum holds its lower run and
-    has no such modes) nor another span's overtone lends it its damping (e.g. the contact's span-3
-    second mode at 7.41 Hz, 2.9 %, lies nearer the continuum's span-2 fundamental at 7.34 Hz than
-    the contact's span-2 fundamental at 6.90 Hz, 6.0 %); without a same-span mode, among every
-    span-dominated one.  Without labels or shares: the mode nearest in frequency (all modes)."""
+    has no such modes) nor another span's mode lends it its damping (e.g. the contact's
+    idler-rotation / longitudinal mode at 7.61 Hz, 19 %, lies nearer the continuum's span-2
+    fundamental at 7.58 Hz than the contact's span-2 fundamental at 6.90 Hz, 6.0 %; the continuum's
+    span-5 fundamental at 11.05 Hz would take span 3's 11.20 Hz overtone, 2.3 %, instead of span 5's
+    13.66 Hz mode, 4.4 %); without a same-span mode, among every span-dominated one.  Without labels or shares: the mode nearest in frequency (all modes)."""
     f_mb = np.asarray(mb_damping["frequency_hz"], float)
     z_mb = np.asarray(mb_damping["damping_ratio"], float)
     f = np.asarray(frequencies_rad_s, float) / (2 * np.pi)

@@ -104,8 +104,8 @@ def test_contact_damping_is_the_calibrated_dashpots_plus_the_rims():
         assert lab[k] == f"span{span}", (span, f[k], lab[k])
     assert "lower run" in lab and set(lab) <= {f"span{s}" for s in range(1, 6)} | set(R.MODE_REGIONS)
     # like for like: a continuum mode takes the damping of the same span's multibody mode, so the
-    # continuum's span-2 fundamental (7.34 Hz) gets the contact's span-2 fundamental's, not the
-    # span-3 overtone's nearer in frequency
+    # continuum's span-2 fundamental (7.58 Hz) gets the contact's span-2 fundamental's (6.90 Hz),
+    # not the idler-rotation mode's nearer in frequency (7.61 Hz, 19 %)
     from comparisons.studies import forced
     from continuum import forcing
     model = forcing.model_for(load_circuit(), 8, 0.05)
