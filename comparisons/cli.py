@@ -142,7 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true",
                    help="shortened runs: coarser grids, a 20 s continuum bump course, the multibody bump ensemble "
                         "over the first 2.0 s of the course after its 4.5 s lead-in (4 members), no multibody Fig 9 "
-                        "speed sweep; ~1.5 min on 2 idle cores instead of ~37 min with 2 Dask workers "
+                        "speed sweep; ~2 min on 2 idle cores instead of 40-80 min with 2 Dask workers "
                         "(default: the full report)")
     p.add_argument("--ensemble", type=int, default=None, metavar="N",
                    help="bump-course ensemble members of the multibody running track, a count >= 3 (default 8; 4 with "
