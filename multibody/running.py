@@ -1169,23 +1169,31 @@ def _damped_modes(tr, linalg) -> dict:
     return {"frequency_hz": (np.abs(lam) / (2 * math.pi)).tolist(),
             "damping_ratio": (-lam.real / np.abs(lam)).tolist(),
             "span_fundamental_hz": tr.span_fundamental_hz.tolist(),
-            "dominant": [_mode_region(tr, f, vec[:n, k]) for k in keep]}
+            "dominant": _mode_regions(tr, f, vec[:n, keep])}
 
 
-def _mode_region(tr, free, shape) -> str:
-    """Where a mode's pin motion is (:func:`damping_check` ``dominant``): ``shape`` on the free
-    coordinates ``free``, complex."""
+def _mode_regions(tr, free, shapes) -> list:
+    """Where each mode's pin motion is (:func:`damping_check` ``dominant``): ``shapes`` (n_free,
+    modes) on the free coordinates ``free``, complex."""
     q0 = np.asarray(tr.mbs.systemData.GetODE2Coordinates())
-    x = np.zeros(len(q0), complex)
-    x[free] = shape
-    pins = tr.pin_positions(q0)
-    reg = _regions(tr, pins)
-    d = x[tr.indices()["chain"][:, :2]]                       # (n_pins, 2) complex
+    reg = _regions(tr, tr.pin_positions(q0))
+    chain = tr.indices()["chain"][:, :2]
+    out = []
+    for k in range(shapes.shape[1]):
+        x = np.zeros(len(q0), complex)
+        x[free] = shapes[:, k]
+        out.append(_mode_region(x[chain], reg, tr.span_normals, tr.span_tangents))
+    return out
+
+
+def _mode_region(d, reg, normals, tangents) -> str:
+    """The region label of one mode from its pitch displacements ``d`` (n_pins, 2), complex, and
+    the pins' regions ``reg`` (:func:`_regions`)."""
     share = {}
     for s in SPANS:
         on = reg == s
-        share[f"span{s}"] = float(np.sum(np.abs(d[on] @ tr.span_normals[s - 1]) ** 2))
-        share["longitudinal"] = share.get("longitudinal", 0.0) + float(np.sum(np.abs(d[on] @ tr.span_tangents[s - 1]) ** 2))
+        share[f"span{s}"] = float(np.sum(np.abs(d[on] @ normals[s - 1]) ** 2))
+        share["longitudinal"] = share.get("longitudinal", 0.0) + float(np.sum(np.abs(d[on] @ tangents[s - 1]) ** 2))
     share["lower run"] = float(np.sum(np.abs(d[reg == 6]) ** 2))
     share["seated"] = float(np.sum(np.abs(d[reg == 0]) ** 2))
     return max(share, key=share.get)

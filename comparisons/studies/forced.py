@@ -567,7 +567,8 @@ def matched_damping(frequencies_rad_s, mb_damping, span_energy_share=None) -> np
     idler-rotation / longitudinal mode at 7.61 Hz, 19 %, lies nearer the continuum's span-2
     fundamental at 7.58 Hz than the contact's span-2 fundamental at 6.90 Hz, 6.0 %; the continuum's
     span-5 fundamental at 11.05 Hz would take span 3's 11.20 Hz overtone, 2.3 %, instead of span 5's
-    13.66 Hz mode, 4.4 %); without a same-span mode, among every span-dominated one.  Without labels or shares: the mode nearest in frequency (all modes)."""
+    13.66 Hz mode, 4.4 %); without a same-span mode, among every span-dominated one.  Without
+    labels or shares: the mode nearest in frequency (all modes)."""
     f_mb = np.asarray(mb_damping["frequency_hz"], float)
     z_mb = np.asarray(mb_damping["damping_ratio"], float)
     f = np.asarray(frequencies_rad_s, float) / (2 * np.pi)
