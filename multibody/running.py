@@ -185,6 +185,8 @@ class RunningParameters:
     rim_reference_stiffness_n_per_m: float = 2.0e6
     contact_broad_phase_steps: int = 2
     newton_contractivity: float = 0.1
+    newton_relative_tolerance: float = 1e-4
+    seat_newton_relative_tolerance: float = 1e-6
 
     def __post_init__(self):
         for name in ("roadwheel_inertia_kg_m2", "wheel_translational_mass_kg", "seat_stiffness_factor",
@@ -211,6 +213,8 @@ class RunningParameters:
         check_int("sprocket_teeth", self.sprocket_teeth, 3)
         check_int("contact_broad_phase_steps", self.contact_broad_phase_steps, 1)
         check_range("newton_contractivity", self.newton_contractivity, 0.0, 1.0)
+        check_range("newton_relative_tolerance", self.newton_relative_tolerance, 0.0, 1.0, low_open=True)
+        check_range("seat_newton_relative_tolerance", self.seat_newton_relative_tolerance, 0.0, 1.0, low_open=True)
         check_range("damping_ratio", self.damping_ratio, 0.0, 0.5)
         check_range("spectral_radius", self.spectral_radius, 0.0, 1.0)
         d = np.asarray(self.tensioner_direction, float)
@@ -1333,7 +1337,7 @@ class RunningResult:
 def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadarm_front=None,
              roadarm_rear=None, progress: bool = False, ramp_time_s: float | None = None,
              tensioner_lock_time_s: float | None = None, time_step_s: float | None = None,
-             sample_rate_hz: float | None = None, newton_tolerance: float = 1e-6,
+             sample_rate_hz: float | None = None, newton_tolerance: float | None = None,
              sprocket_delay_s: float = 0.0, roadarm_delay_s: float = 0.0,
              roadarm_scale: float = 1.0, sample_sites: bool = False, monitor=None) -> RunningResult:
     """Run the track from its static state: sprocket ramp to ``speed_m_s``, then steady running.
@@ -1352,6 +1356,9 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
         True: tqdm bar on stderr; a callable ``progress(done_steps, total_steps)``: called every
         200 steps; False (default): the step-progress callback of the sweep case running this
         simulation, if any (:func:`continuum.shared.sweep.step_progress`; it never changes numbers).
+    newton_tolerance : float, optional
+        Relative Newton tolerance of exudyn's step (default data/running.toml
+        ``newton_relative_tolerance`` for the contact, ``seat_newton_relative_tolerance`` for the seats).
     ramp_time_s, tensioner_lock_time_s, time_step_s, sample_rate_hz : float, optional
         Defaults from data/running.toml; ``tensioner_lock_time_s`` = 0 disables the running
         tensioner; ``time_step_s`` defaults to :func:`production_time_step_s` at this speed (given
@@ -1390,6 +1397,8 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     t_sp = check_nonnegative("sprocket_delay_s", sprocket_delay_s, "s")
     t_ra = check_nonnegative("roadarm_delay_s", roadarm_delay_s, "s")
     scale = check_positive("roadarm_scale", roadarm_scale, "")
+    newton_tolerance = (newton_relative_tolerance(p) if newton_tolerance is None else
+                        check_range("newton_tolerance", newton_tolerance, 0.0, 1.0, low_open=True))
     n_steps = int(round(t_end / dt))
     if track.contact is not None and p.ground_contact == "friction" and (roadarm_front or roadarm_rear):
         raise TrackvibError("running track: ground_contact = 'friction' needs flat ground (a tilting ground circle "
@@ -1465,6 +1474,14 @@ def production_time_step_s(params: RunningParameters, speed_m_s: float) -> float
         return h
     n = max(1, math.ceil(v * h / float(params.max_advance_per_step_m) - 1e-9))
     return h / n
+
+
+def newton_relative_tolerance(params: RunningParameters) -> float:
+    """exudyn's relative Newton tolerance of a running simulation with ``params`` (data/running.toml):
+    ``newton_relative_tolerance`` for the contact engagement, ``seat_newton_relative_tolerance`` for
+    the seats (whose Python seat switching reacts to a looser state: the sources give the A/B)."""
+    return float(params.newton_relative_tolerance if params.engagement == "contact"
+                 else params.seat_newton_relative_tolerance)
 
 
 def _simulation_settings(exu, p, n_steps, dt, newton_tolerance):

@@ -39,7 +39,7 @@ def test_step_halves_above_and_bounds_the_advance(p):
         assert v * p.time_step_s / (n - 1) > p.max_advance_per_step_m  # ... with the fewest steps
 
 
-def test_contact_engagement_keeps_the_data_step():
+def test_contact_engagement_keeps_the_data_step_at_every_speed():
     p = rn.load_running_parameters().replace(engagement="contact")
     for v_mph in (1.43, 5.6, 11.0, 25.0):
         assert rn.production_time_step_s(p, v_mph * MPH) == p.time_step_s
@@ -55,3 +55,14 @@ def test_contact_engagement_keeps_the_data_step(p):
     # converged at time_step_s at 11 mph (benchmarks/README.md)
     c = p.replace(engagement="contact")
     assert rn.production_time_step_s(c, 11.0 * MPH) == c.time_step_s
+
+
+def test_newton_tolerance_per_engagement(p):
+    # the contact runs at data/running.toml newton_relative_tolerance (1e-4: the steady amplitudes
+    # moved <= 0.01 % against 1e-6); the seats keep seat_newton_relative_tolerance (1e-6: 1e-4 moved
+    # their 11 mph amplitudes by 8 %)
+    c = p.replace(engagement="contact")
+    assert rn.newton_relative_tolerance(c) == c.newton_relative_tolerance == 1e-4
+    assert rn.newton_relative_tolerance(p) == p.seat_newton_relative_tolerance == 1e-6
+    with pytest.raises(TrackvibError, match="newton_relative_tolerance"):
+        c.replace(newton_relative_tolerance=0.0)
