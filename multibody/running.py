@@ -186,6 +186,8 @@ class RunningParameters:
     contact_broad_phase_steps: int = 2
     newton_contractivity: float = 0.1
     newton_relative_tolerance: float = 1e-4
+    ground_contact_damping_n_s_per_m: float = 4.0e3
+    discontinuous_tolerance_n: float = 100.0
     seat_newton_relative_tolerance: float = 1e-6
 
     def __post_init__(self):
@@ -205,9 +207,10 @@ class RunningParameters:
         check_choice("ground_contact", self.ground_contact, GROUND_CONTACTS)
         for name in ("pin_contact_radius_m", "rim_contact_stiffness_n_per_m", "tooth_contact_stiffness_n_per_m",
                      "friction_regularisation_m_s", "tooth_radius_m", "ground_sphere_radius_m",
-                     "contact_activation_band_m", "rim_reference_stiffness_n_per_m"):
+                     "contact_activation_band_m", "rim_reference_stiffness_n_per_m", "discontinuous_tolerance_n"):
             check_positive(name, getattr(self, name))
-        for name in ("rim_contact_damping_n_s_per_m", "tooth_contact_damping_n_s_per_m", "friction_coefficient",
+        for name in ("rim_contact_damping_n_s_per_m", "tooth_contact_damping_n_s_per_m",
+                     "ground_contact_damping_n_s_per_m", "friction_coefficient",
                      "tooth_friction_coefficient", "roller_friction_coefficient"):
             check_nonnegative(name, getattr(self, name))
         check_int("sprocket_teeth", self.sprocket_teeth, 3)
@@ -583,7 +586,7 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state, tensi
         gcons.append(mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[gm[cc], mk], offset=0.0,
                                                                 visualization=_hidden())))
     ground = pin_contacts(centre_marker(gbody), rg, p.rim_contact_stiffness_n_per_m,
-                          p.rim_contact_damping_n_s_per_m, mu if p.ground_contact == "friction" else 0.0, -1)
+                          p.ground_contact_damping_n_s_per_m, mu if p.ground_contact == "friction" else 0.0, -1)
     # statics hold: frictionless at rest, the chain could slide around the loop inside the tooth
     # clearance (singular statics); a tangential distance spring (lever ``damper_lever_m``) from the
     # sprocket to its middle static pin holds it there during the contact statics only
@@ -1423,6 +1426,7 @@ def simulate(track: RunningTrack, speed_m_s: float, duration_s: float, *, roadar
     if track.contact is not None:
         # fixed step: exudyn's contact would otherwise stop at its recommended (smaller) step size
         s.timeIntegration.discontinuous.useRecommendedStepSize = False
+        s.timeIntegration.discontinuous.iterationTolerance = float(p.discontinuous_tolerance_n)
     t0 = time.perf_counter()
     try:
         with quiet_exudyn():
@@ -1560,6 +1564,8 @@ class _RunningStep:
                 pins = _pin_points(self.track, q)
                 _contact_candidates(self.track, q, pins)
             if k % 8 == 0:
+                if pins is None:
+                    pins = _pin_points(self.track, q)
                 _contact_regions(self.track, q, pins)
                 _update_dampers(self.track, pins)
         sample = k % self.sample_every == 0
