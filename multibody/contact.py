@@ -10,8 +10,7 @@ exudyn's discontinuous iteration; no per-step Python contact decision):
   R); the wheel's rotation enters the slip velocity (Position + Orientation markers), so rolling
   without slip emerges from friction;
 * **sprocket teeth**: circles of radius r_t on the sprocket's pitch circle, centred between the pin
-  seats (``teeth`` per turn): the drive torque passes through tooth-pin normal forces; each pin has
-  two tooth contacts, on the teeth either side of it (:class:`ToothSlots`);
+  seats (``teeth`` per turn): the drive torque passes through tooth-pin normal forces;
 * **ground** under the lower run: a circle of very large radius R_g whose top is the pin-centre
   line minus r_p, rotating at V / R_g about its (prescribed) centre, so its surface moves rearward at
   the track speed V (the terrain in the hull frame) and friction ties the lower run to it.
@@ -27,8 +26,7 @@ Public API
 ``add_sphere_contact(mbs, marker_0, marker_1, radius_0_m, radius_1_m, stiffness_n_per_m,
 damping_n_s_per_m, friction, regularisation_m_s, active=True) -> int``;
 ``tooth_angles_rad(seat_phase_rad, teeth) -> ndarray``; ``seat_phase_rad(pins, centre, radius_m, teeth)``;
-``ground_sphere_centre(...)``; ``contact_forces(mbs, objects) -> ndarray``; ``bracketing_teeth(angles,
-seat_phase, teeth)``; ``CandidatePairs`` (broad phase); ``ToothSlots`` (the pins' two tooth contacts).
+``ground_sphere_centre(...)``; ``contact_forces(mbs, objects) -> ndarray``.
 Units: SI (m, s, N, rad).
 """
 from __future__ import annotations
@@ -160,8 +158,7 @@ class CandidatePairs:
     """Broad phase of the sphere contacts: which (pin, partner) objects are active.
 
     exudyn differentiates every *active* contact object numerically in each Jacobian, open or not
-    (~550 pairs: 78 pins x (3 rims, the sprocket's gap bottom, 2 tooth slots, the ground)), so only
-    pairs whose gap is below ``band_m`` are kept active.
+    (~1 300 pairs: 17 ms per Jacobian), so only pairs whose gap is below ``band_m`` are kept active.
     This decides nothing about the contact itself (a pair more than ``band_m`` apart carries no
     force either way; normal force, stick and slip are exudyn's): :meth:`update` must run often
     enough that no pair closes ``band_m`` between two calls, which it checks (``late``).
@@ -233,91 +230,3 @@ def gaps_to_data(mbs, objects) -> None:
             data[i[0]] = g
             data[i[1]] = 0.0
         mbs.systemData.SetDataCoordinates(data, cfg)
-
-
-def bracketing_teeth(angles_rad, seat_phase: float, teeth: int) -> np.ndarray:
-    """The two teeth either side of each pin, (n, 2) tooth indices (:func:`tooth_angles_rad`
-    numbering), from the pins' angles in the sprocket frame (rad): tooth k lies at
-    ``seat_phase + 2 pi (k + 1/2) / z``, so a pin at seat m (angle ``seat_phase + 2 pi m / z``)
-    lies between teeth m - 1 and m."""
-    z = check_int("sprocket_teeth", teeth, 3)
-    u = (np.asarray(angles_rad, float) - seat_phase) * (z / TWO_PI)
-    lo = np.floor(u - 0.5).astype(int) % z
-    return np.column_stack([lo, (lo + 1) % z])
-
-
-class ToothSlots:
-    """Two sprocket-tooth contacts per pin, re-targeted to the teeth either side of it.
-
-    A pin can touch only the two teeth that bracket it (the next tooth beyond is a tooth pitch
-    away, > 10 cm, against an activation band of a few cm), so instead of one contact object per
-    (pin, tooth) pair (z per pin, all but ~20 of them open at any time: each costs exudyn a loop
-    pass per residual) every pin has two, each on its own sprocket marker whose ``localPosition``
-    :meth:`retarget` moves to the bracketing tooth.  A slot is moved only while its gap exceeds the
-    activation band (it carries no force and is inactive); a bracketing tooth that is already
-    within the band when it is taken on is counted (``late``: must stay 0, as the broad phase's).
-
-    Parameters
-    ----------
-    pairs : int array (n, 2)
-        Index in :class:`CandidatePairs` of each pin's two slot pairs.
-    markers : int array (n, 2)
-        The slots' sprocket markers.
-    tooth : int array (n, 2)
-        The tooth each slot is on now.
-    tooth_local_m : (z, 2) array
-        Tooth centres in the sprocket frame, m.
-    seat_phase_rad : float
-        :func:`seat_phase_rad` of the sprocket.
-    """
-
-    def __init__(self, pairs, markers, tooth, tooth_local_m, seat_phase_rad: float):
-        self.pairs = np.asarray(pairs, dtype=int)
-        self.markers = np.asarray(markers, dtype=int)
-        self.tooth = np.asarray(tooth, dtype=int)
-        self.tooth_local_m = np.asarray(tooth_local_m, float)
-        self.seat_phase_rad = float(seat_phase_rad)
-        self.moves = 0
-        self.held = 0            # slots that should move but were within the band
-        self.late = 0            # teeth taken on within the band
-
-    @property
-    def teeth(self) -> int:
-        return len(self.tooth_local_m)
-
-    def retarget(self, mbs, cand: CandidatePairs, pins, centre, angle_rad: float, gaps) -> np.ndarray:
-        """Move the slots to the teeth bracketing each pin (pins (n, 2) and sprocket centre (2,),
-        m; sprocket rotation, rad; ``gaps``: :meth:`CandidatePairs.gaps`, m, updated in place for the
-        moved slots).  Returns the moved pair indices."""
-        rel = np.asarray(pins, float) - np.asarray(centre, float)
-        want = bracketing_teeth(np.arctan2(rel[:, 1], rel[:, 0]) - angle_rad, self.seat_phase_rad, self.teeth)
-        have = self.tooth
-        ok0 = (have[:, 0] == want[:, 0]) | (have[:, 0] == want[:, 1])
-        ok1 = (have[:, 1] == want[:, 0]) | (have[:, 1] == want[:, 1])
-        moved = []
-        for j in np.nonzero(~(ok0 & ok1))[0]:
-            w = [int(want[j, 0]), int(want[j, 1])]
-            missing = [k for k in w if k not in have[j]]
-            for s in (0, 1):
-                if int(have[j, s]) in w:
-                    continue
-                i = int(self.pairs[j, s])
-                if gaps[i] < cand.band_m:
-                    self.held += 1
-                    continue
-                k = missing.pop(0)
-                loc = self.tooth_local_m[k]
-                mbs.SetMarkerParameter(int(self.markers[j, s]), "localPosition", [float(loc[0]), float(loc[1]), 0.0])
-                cand.local_m[i] = loc
-                have[j, s] = k
-                moved.append(i)
-        if moved:
-            moved = np.asarray(moved, dtype=int)
-            c, s_ = math.cos(angle_rad), math.sin(angle_rad)
-            loc = cand.local_m[moved]
-            ctr = np.asarray(centre, float) + np.column_stack([c * loc[:, 0] - s_ * loc[:, 1], s_ * loc[:, 0] + c * loc[:, 1]])
-            d = np.asarray(pins, float)[cand.pins[moved]] - ctr
-            gaps[moved] = np.hypot(d[:, 0], d[:, 1]) - cand.radii_m[moved]
-            self.late += int(np.count_nonzero(gaps[moved] < cand.band_m))
-            self.moves += len(moved)
-        return np.asarray(moved, dtype=int)

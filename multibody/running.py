@@ -504,9 +504,7 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state, tensi
       wrap where the reference stiffness puts it at another stiffness k (contact sensitivity);
     * the sprocket: its gap bottom (radius R_s - r_p) and ``sprocket_teeth`` teeth (circles of
       ``tooth_radius_m`` on the pitch circle midway between the pin seats, the seats centred on the
-      static pins of the wrap), ``tooth_contact_*``, friction ``tooth_friction_coefficient``; per pin
-      two tooth contacts on the teeth either side of it, moved on by the broad phase
-      (:class:`multibody.contact.ToothSlots`: 156 objects instead of 78 x 11 = 858, the same forces);
+      static pins of the wrap), ``tooth_contact_*``, friction ``tooth_friction_coefficient``;
     * the ground: a circle of ``ground_sphere_radius_m`` whose top is the pin-centre line y = 0
       minus r_p, on a body whose centre and rotation are prescribed per step (it turns at V / R_g,
       so its surface moves rearward at the track speed), ``rim_contact_*``, friction only with
@@ -553,29 +551,11 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state, tensi
     ct.tooth_clearance_m(rs, p.sprocket_teeth, rp, p.tooth_radius_m)
     phase = ct.seat_phase_rad(pins, centres[SPROCKET], rs, p.sprocket_teeth)
     objects[SPROCKET] = pin_contacts(centre_marker(wh["bodies"][SPROCKET]), rs - rp, ks, ds, mus, SPROCKET)
-    # teeth: two slots per pin, each a contact on its own sprocket marker, on the two teeth either
-    # side of the pin (multibody.contact.ToothSlots: the broad phase moves a slot to a new tooth
-    # while it is open and far)
-    ang_t = ct.tooth_angles_rad(phase, p.sprocket_teeth)
-    tooth_local = np.column_stack([rs * np.cos(ang_t), rs * np.sin(ang_t)])
-    rel = pins - centres[SPROCKET]
-    tooth0 = ct.bracketing_teeth(np.arctan2(rel[:, 1], rel[:, 0]), phase, p.sprocket_teeth)
-    teeth, slot_pairs, slot_markers = [], np.zeros((n, 2), dtype=int), np.zeros((n, 2), dtype=int)
-    for j in range(n):
-        for s_ in (0, 1):
-            local = tooth_local[tooth0[j, s_]]
-            mk = centre_marker(wh["bodies"][SPROCKET], local)
-            slot_pairs[j, s_] = len(pairs["objects"])
-            slot_markers[j, s_] = mk
-            obj = ct.add_sphere_contact(mbs, mk, pin_m[j], p.tooth_radius_m, rp, ks, ds, mus, vreg, active=False)
-            teeth.append(obj)
-            pairs["objects"].append(obj)
-            pairs["pins"].append(j)
-            pairs["partners"].append(SPROCKET)
-            pairs["local"].append(list(local))
-            pairs["radii"].append(p.tooth_radius_m + rp)
-            pairs["k"].append(ks)
-            pairs["d"].append(ds)
+    teeth = []
+    for a in ct.tooth_angles_rad(phase, p.sprocket_teeth):
+        local = (rs * math.cos(a), rs * math.sin(a))
+        teeth += pin_contacts(centre_marker(wh["bodies"][SPROCKET], local), p.tooth_radius_m, ks, ds, mus, SPROCKET,
+                              local)
     # rollers: link segment of each pitch against both rollers (contactModel 0: force per unit
     # segment length, so k_c = k / L_b)
     roller_m = [centre_marker(wh["bodies"][w]) for w in ROLLERS]
@@ -623,7 +603,6 @@ def _add_physical_contacts(mbs, p, chain, wh, pins, radii, centres, state, tensi
                 ground_centre=c0, ground_body=gbody, seat_phase_rad=phase, pin_markers=pin_m, static_holder=holder,
                 candidates=ct.CandidatePairs(pairs["objects"], pairs["pins"], pairs["partners"], pairs["local"],
                                              pairs["radii"], p.contact_activation_band_m, pairs["k"], pairs["d"]),
-                tooth_slots=ct.ToothSlots(slot_pairs, slot_markers, tooth0, tooth_local, phase),
                 links_active=np.ones(n, dtype=bool))
 
 
@@ -666,9 +645,7 @@ def _contact_candidates(tr, q, pins):
     ig = tr.mbs.systemData.GetObjectLTGODE2(cont["ground_body"])
     cg = cont["ground_centre"] + q[list(ig[:2])]
     cand = cont["candidates"]
-    gaps = cand.gaps(pins, centres, q[idx_w[:, 2]], cg)
-    cont["tooth_slots"].retarget(tr.mbs, cand, pins, centres[SPROCKET], float(q[idx_w[SPROCKET, 2]]), gaps)
-    cand.update(tr.mbs, gaps)
+    cand.update(tr.mbs, cand.gaps(pins, centres, q[idx_w[:, 2]], cg))
     mid = 0.5 * (pins + np.roll(pins, -1, axis=0))
     band = cand.band_m + 0.5 * tr.chain.pitch_length_m
     d = np.hypot(*(mid[:, None, :] - centres[None, list(ROLLERS), :]).transpose(2, 0, 1))

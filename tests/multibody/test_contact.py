@@ -115,71 +115,6 @@ def test_tooth_layout_and_clearance():
         ct.tooth_clearance_m(0.34, teeth, 0.005, 0.095)
 
 
-def test_bracketing_teeth_are_the_two_either_side():
-    z, phase = 11, 0.3
-    step = 2 * math.pi / z
-    # a pin in seat m lies between teeth m - 1 and m
-    seats = phase + step * np.arange(-z, 2 * z)
-    assert np.array_equal(ct.bracketing_teeth(seats, phase, z),
-                          np.column_stack([(np.arange(-z, 2 * z) - 1) % z, np.arange(-z, 2 * z) % z]))
-    rng = np.random.default_rng(1)
-    ang = rng.uniform(-10, 10, 500)
-    k = ct.bracketing_teeth(ang, phase, z)
-    t = ct.tooth_angles_rad(phase, z)
-    lo = (ang - t[k[:, 0]]) % (2 * math.pi)
-    hi = (t[k[:, 1]] - ang) % (2 * math.pi)
-    assert np.all(lo <= step + 1e-12) and np.all(hi <= step + 1e-12)
-    assert np.allclose(lo + hi, step)
-
-
-def test_two_tooth_slots_cover_every_tooth_within_the_band():
-    """No pin near the sprocket is within the activation band of a third tooth (so two contacts
-    per pin, on the bracketing teeth, carry every tooth force), for the data's sprocket."""
-    from continuum.shared.params import load_circuit
-    from multibody.running import SPROCKET, build_running_track
-    p = load_running_parameters()
-    tr = build_running_track(load_circuit(), p)
-    slots = tr.contact["tooth_slots"]
-    r_s = tr.wheel_radii_m[SPROCKET]
-    ang = np.linspace(0, 2 * math.pi, 721)
-    for r in np.linspace(r_s - 0.03, r_s + 0.15, 19):
-        pins = r * np.column_stack([np.cos(ang), np.sin(ang)])
-        d = np.hypot(*(pins[:, None, :] - slots.tooth_local_m[None, :, :]).transpose(2, 0, 1))
-        gap = d - (p.tooth_radius_m + p.pin_contact_radius_m)
-        k = ct.bracketing_teeth(ang, slots.seat_phase_rad, slots.teeth)
-        others = np.ones_like(gap, dtype=bool)
-        others[np.arange(len(ang)), k[:, 0]] = False
-        others[np.arange(len(ang)), k[:, 1]] = False
-        assert gap[others].min() > p.contact_activation_band_m
-
-
-def test_tooth_slot_moves_only_when_open_and_far():
-    from types import SimpleNamespace
-    calls = []
-    mbs = SimpleNamespace(SetMarkerParameter=lambda m, name, v: calls.append((m, name, v)))
-    z, phase, r = 11, 0.0, 0.3
-    t = ct.tooth_angles_rad(phase, z)
-    local = np.column_stack([r * np.cos(t), r * np.sin(t)])
-    # one pin, two slots on teeth 3 and 4; the pin sits in seat 1 (between teeth 0 and 1)
-    cand = ct.CandidatePairs([10, 11], [0, 0], [0, 0], local[[3, 4]], [0.075, 0.075], 0.05)
-    slots = ct.ToothSlots([[0, 1]], [[20, 21]], [[3, 4]], local, phase)
-    pin = np.array([[r * math.cos(2 * math.pi / z), r * math.sin(2 * math.pi / z)]])
-    gaps = cand.gaps(pin, np.zeros((1, 2)), np.zeros(1), np.zeros(2))
-    moved = slots.retarget(mbs, cand, pin, np.zeros(2), 0.0, gaps)
-    assert sorted(moved.tolist()) == [0, 1]
-    assert sorted(slots.tooth[0].tolist()) == [0, 1]
-    assert {c[0] for c in calls} == {20, 21}
-    assert np.allclose(gaps, cand.gaps(pin, np.zeros((1, 2)), np.zeros(1), np.zeros(2)))
-    assert slots.late == 2            # taken on within the band: counted
-    # a slot within the band is held, not moved
-    slots2 = ct.ToothSlots([[0, 1]], [[20, 21]], [[0, 5]], local, phase)
-    cand2 = ct.CandidatePairs([10, 11], [0, 0], [0, 0], local[[0, 5]], [0.075, 0.075], 0.05)
-    g2 = cand2.gaps(pin, np.zeros((1, 2)), np.zeros(1), np.zeros(2))
-    g2[1] = 0.0
-    assert len(slots2.retarget(mbs, cand2, pin, np.zeros(2), 0.0, g2)) == 0
-    assert slots2.held == 1 and slots2.tooth[0].tolist() == [0, 5]
-
-
 def test_seat_phase_puts_the_seats_on_the_pins():
     z, r = 11, 0.34
     ang = 1.0 + 2 * math.pi / z * np.arange(4) + np.array([0.0, 0.01, -0.01, 0.0])
@@ -204,17 +139,6 @@ def test_contact_track_keeps_every_pin_at_11_mph():
     assert res.steps == 3000
     assert np.max(res.max_path_deviation_m) < 0.1 * p.pin_path_band_m
     assert tr.contact["candidates"].late == 0
-    slots = tr.contact["tooth_slots"]
-    assert slots.moves > 0 and slots.late == 0 and slots.held == 0
-    # at the end every pin's two tooth slots sit on the teeth either side of it
-    from multibody.running import SPROCKET
-    q = np.asarray(tr.mbs.systemData.GetODE2Coordinates())
-    iw = tr.indices()["wheel"][SPROCKET]
-    rel = tr.pin_positions(q) - (tr.wheel_centres_m[SPROCKET] + q[iw[:2]])
-    want = ct.bracketing_teeth(np.arctan2(rel[:, 1], rel[:, 0]) - q[iw[2]], slots.seat_phase_rad, slots.teeth)
-    near = np.hypot(rel[:, 0], rel[:, 1]) < tr.wheel_radii_m[SPROCKET] + 0.1
-    assert near.sum() >= 3
-    assert np.array_equal(np.sort(slots.tooth[near], axis=1), np.sort(want[near], axis=1))
     # the chain runs at the track speed: lower run (ground) pins move rearward at ~V
     assert np.all(np.isfinite(res.station_tension_n))
 
